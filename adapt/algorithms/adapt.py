@@ -1,0 +1,39 @@
+"""ADAPT: Alternating Dynamics Approximation and Policy opTimization (thesis §3.2.1, Algorithm 6)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from adapt.algorithms.base import ModelBasedPolicyGradient, Objective
+from adapt.data import Transitions
+
+OBJECTIVES = ("consistent", "printed")
+
+
+class ADAPT(ModelBasedPolicyGradient):
+    """Ridge-regression model of the feature dynamics; gradient ascent on its J(θ).
+
+    Args (beyond :class:`ModelBasedPolicyGradient`):
+        objective: ``consistent`` — the fitted model's expected discounted return
+            Eᵀ(C_λ − γDᵀ)⁻¹W; ``printed`` — the thesis' formula (C_λ⁻¹E)ᵀ(C_λ − γD)⁻¹C_λW.
+        ridge: λ of C_λ = XᵀX + λI (0.01 in the thesis code).
+        buffer_size: fit on the most recent transitions only (the thesis code: 10,000);
+            ``None`` fits on all data so far, as Algorithm 6 is written.
+    """
+
+    def __init__(
+        self,
+        *args,
+        objective: Literal["consistent", "printed"] = "consistent",
+        ridge: float = 0.01,
+        **kwargs,
+    ) -> None:
+        super().__init__(*args, **kwargs)
+        if objective not in OBJECTIVES:
+            raise ValueError(f"algorithm.objective={objective}: allowed {', '.join(OBJECTIVES)}")
+        self.objective = objective
+        self.ridge = ridge
+
+    def fit(self, data: Transitions) -> Objective:
+        fitted = self.features.fit_ridge(data, self.ridge, self.gamma)
+        return getattr(fitted, self.objective)

@@ -1,0 +1,165 @@
+"""The interface every agent shares (stable-baselines3 style) and the model-based PG loop."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from adapt.data import RolloutCollector, Transitions
+from adapt.features.base import Features
+from adapt.policies import SoftmaxPolicy
+
+Tensor = torch.Tensor
+Objective = Callable[[SoftmaxPolicy], Tensor]
+
+
+class NumericalError(RuntimeError):
+    """A singular system or a non-finite objective/gradient during training."""
+
+
+class TrainingCallback:
+    """Hooks an agent calls while learning; the default does nothing.
+
+    ``step`` is the x-axis of the curves: env steps online, epochs in exploitation-only mode.
+    """
+
+    def on_objective(self, value: float) -> None: ...
+
+    def on_episodes(self, step: int, returns: list[float]) -> None: ...
+
+    def on_checkpoint(self, step: int, final: bool = False) -> None: ...
+
+    def on_progress(self, done: int, total: int) -> None: ...
+
+
+class Agent(ABC):
+    """``learn(total_timesteps)`` and ``predict(obs, deterministic)`` as in stable-baselines3,
+    so SB3 tools such as ``evaluate_policy`` accept our agents too."""
+
+    #: curves are per epoch (exploitation-only) instead of per env step
+    per_epoch: bool = False
+
+    @abstractmethod
+    def learn(self, total_timesteps: int, callback: TrainingCallback | None = None) -> Agent: ...
+
+    @abstractmethod
+    def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
+        """π(·|x) for a batch of observations, as a numpy array (m, |A|)."""
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, None]:
+        probs = self.action_probabilities(np.asarray(observation))
+        if deterministic:
+            return probs.argmax(axis=1), None
+        cumulative = probs.cumsum(axis=1)
+        draws = np.random.random((len(probs), 1)) * cumulative[:, -1:]
+        return (draws > cumulative).sum(axis=1).clip(max=probs.shape[1] - 1), None
+
+
+def ascend(optimizer: torch.optim.Optimizer, objective: Callable[[], Tensor], params) -> float:
+    """One gradient-ascent step on J; raises :class:`NumericalError` on a non-finite J or ∇J."""
+    optimizer.zero_grad()
+    try:
+        value = objective()
+    except torch.linalg.LinAlgError as error:
+        raise NumericalError(f"singular linear system in the objective: {error}") from error
+    if not torch.isfinite(value):
+        raise NumericalError(f"objective is {value.item()}")
+    (-value).backward()
+    for p in params:
+        if p.grad is not None and not torch.isfinite(p.grad).all():
+            raise NumericalError("gradient of the objective is not finite")
+    optimizer.step()
+    return float(value.item())
+
+
+class ModelBasedPolicyGradient(Agent):
+    """Algorithms 5 and 6: alternate data collection, model fitting and K epochs of ascent on J.
+
+    Online: batches of ``batch_size`` env steps, ``epochs`` ascent steps after each.
+    Exploitation-only (``offline=True``, thesis §4.1): one dataset of ``total_timesteps``
+    steps collected by the initial (uniform) policy, then ``epochs`` ascent steps on it.
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        features: Features,
+        optimizer: Callable[..., torch.optim.Optimizer],
+        batch_size: int,
+        epochs: int,
+        gamma: float,
+        temperature: float,
+        offline: bool = False,
+        seed: int = 0,
+        buffer_size: int | None = None,
+    ) -> None:
+        self.env = env
+        self.features = features
+        self.batch_size = batch_size
+        self.epochs = epochs
+        self.gamma = gamma
+        self.offline = offline
+        self.per_epoch = offline
+        self.buffer_size = buffer_size
+        self.policy = SoftmaxPolicy(features, temperature)
+        self.optimizer = optimizer(self.policy.parameters())
+        self.collector = RolloutCollector(env, seed)
+        self.data: Transitions | None = None
+        self.num_timesteps = 0
+
+    @abstractmethod
+    def fit(self, data: Transitions) -> Objective:
+        """The model of this batch, as the objective J(π) to ascend."""
+
+    def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return self.policy.probs(obs).numpy()
+
+    def _sampler(self) -> Callable[[np.ndarray], np.ndarray]:
+        if self.features.tabular:
+            table = self.action_probabilities(np.arange(self.features.n_states))
+            return lambda obs: table[np.asarray(obs, dtype=np.int64).reshape(-1)]
+        return self.action_probabilities
+
+    def _collect(self, n_steps: int) -> None:
+        batch = self.collector.collect(n_steps, self._sampler())
+        self.data = batch if self.data is None else self.data.concat(batch).tail(self.buffer_size)
+        self.num_timesteps += n_steps
+
+    def _ascend(self, objective: Objective) -> float:
+        return ascend(self.optimizer, lambda: objective(self.policy), self.policy.parameters())
+
+    def learn(
+        self, total_timesteps: int, callback: TrainingCallback | None = None
+    ) -> ModelBasedPolicyGradient:
+        callback = callback or TrainingCallback()
+        if self.offline:
+            self._collect(total_timesteps)
+            callback.on_episodes(0, self.collector.pop_episode_returns())
+            objective = self.fit(self.data)
+            callback.on_checkpoint(0)
+            for epoch in range(1, self.epochs + 1):
+                callback.on_objective(self._ascend(objective))
+                callback.on_checkpoint(epoch, final=epoch == self.epochs)
+                callback.on_progress(epoch, self.epochs)
+            return self
+        while self.num_timesteps < total_timesteps:
+            self._collect(min(self.batch_size, total_timesteps - self.num_timesteps))
+            callback.on_episodes(self.num_timesteps, self.collector.pop_episode_returns())
+            objective = self.fit(self.data)
+            for _ in range(self.epochs):
+                callback.on_objective(self._ascend(objective))
+            callback.on_checkpoint(self.num_timesteps, final=self.num_timesteps >= total_timesteps)
+            callback.on_progress(self.num_timesteps, total_timesteps)
+        return self

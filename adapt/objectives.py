@@ -1,0 +1,113 @@
+"""The objectives J(θ) of Counting (Algorithm 5) and ADAPT (Algorithm 6) as pure functions.
+
+Every function is differentiable with torch autograd and has a direct dense counterpart
+that follows the thesis' formula literally; ``tests/test_objectives.py`` checks each fast
+form against its formula to 1e-9 in float64.
+
+Notation (thesis §3.2.1): features φ(x, a) ∈ R^K, data rows X_i = φ(x_i, a_i),
+Y_i = Σ_b π(b|x'_i) φ(x'_i, b) (zero when the step terminated), R_i = r_i;
+C_λ = XᵀX + λI, D = XᵀY, E = XᵀR, W = mean over episode starts of Σ_b π(b|x_0) φ(x_0, b).
+"""
+
+from __future__ import annotations
+
+import torch
+
+from adapt.tabular import TabularModel
+
+Tensor = torch.Tensor
+
+
+def discounted_return(initial: Tensor, p_pi: Tensor, r_pi: Tensor, gamma: float) -> Tensor:
+    """J = vᵀ(I − γP_π)⁻¹R_π (thesis §3.1, Algorithm 5 line 10)."""
+    eye = torch.eye(p_pi.shape[0], dtype=p_pi.dtype, device=p_pi.device)
+    values = torch.linalg.solve(eye - gamma * p_pi, r_pi)
+    return initial @ values
+
+
+def ridge_statistics(
+    x: Tensor, y: Tensor, rewards: Tensor, ridge: float
+) -> tuple[Tensor, Tensor, Tensor]:
+    """C_λ = XᵀX + λI, D = XᵀY, E = XᵀR (thesis §3.2.1)."""
+    eye = torch.eye(x.shape[1], dtype=x.dtype, device=x.device)
+    return x.T @ x + ridge * eye, x.T @ y, x.T @ rewards
+
+
+def printed_objective(c: Tensor, d: Tensor, e: Tensor, w: Tensor, gamma: float) -> Tensor:
+    """The thesis' printed ADAPT objective J = (C_λ⁻¹E)ᵀ(C_λ − γD)⁻¹C_λW (Algorithm 6, line 7).
+
+    It follows from M̂ = C_λ⁻¹D, the transpose of the ridge fit of M̂φ(x,a) ≈ y.
+    """
+    reward_weights = torch.linalg.solve(c, e)
+    return reward_weights @ torch.linalg.solve(c - gamma * d, c @ w)
+
+
+def consistent_objective(c: Tensor, d: Tensor, e: Tensor, w: Tensor, gamma: float) -> Tensor:
+    """Expected discounted return of the fitted linear model, J = Eᵀ(C_λ − γDᵀ)⁻¹W.
+
+    The ridge fit of M̂φ(x_i, a_i) ≈ y_i is M̂ = DᵀC_λ⁻¹ and ŵ = C_λ⁻¹E, so
+    J = ŵᵀ(I − γM̂)⁻¹W = Eᵀ((I − γDᵀC_λ⁻¹)C_λ)⁻¹W = Eᵀ(C_λ − γDᵀ)⁻¹W (derived from §3.2.1).
+    """
+    return e @ torch.linalg.solve(c - gamma * d.T, w)
+
+
+def policy_transition(model: TabularModel, pi: Tensor) -> Tensor:
+    """P_π(s, s') = Σ_a π(a|s) P(s'|s, a), dense (|S|, |S|), built from the sparse model."""
+    n_states = model.n_states
+    sa = torch.as_tensor(model.sa)
+    weights = torch.as_tensor(model.prob, dtype=pi.dtype) * pi.reshape(-1)[sa]
+    p_pi = torch.zeros(n_states, n_states, dtype=pi.dtype)
+    p_pi = p_pi.index_put(
+        (torch.as_tensor(model.state_of), torch.as_tensor(model.next_state)),
+        weights,
+        accumulate=True,
+    )
+    if model.uniform is not None:
+        uniform = torch.as_tensor(model.uniform, dtype=pi.dtype)
+        p_pi = p_pi + (pi * uniform).sum(dim=1, keepdim=True)
+    return p_pi
+
+
+def tabular_return(model: TabularModel, pi: Tensor, gamma: float) -> Tensor:
+    """Counting objective v̂ᵀ(I − γP̂_π)⁻¹R̂_π on a tabular model and policy table π (|S|, |A|).
+
+    With ``model = TabularModel.from_counts(counts, ridge=λ)`` this is also ADAPT's
+    *consistent* objective with one-hot features: C_λ is diagonal and D factors through
+    the state space, so the |S||A| system reduces to one |S|×|S| solve.
+    """
+    reward = torch.as_tensor(model.reward, dtype=pi.dtype)
+    initial = torch.as_tensor(model.initial, dtype=pi.dtype)
+    return discounted_return(initial, policy_transition(model, pi), (pi * reward).sum(dim=1), gamma)
+
+
+def printed_reward_flow(model: TabularModel) -> Tensor:
+    """g(s') = Σ_{s,a} ŵ(s,a) P̃(s'|s,a): the θ-independent part of the printed one-hot objective."""
+    flow = torch.zeros(model.n_states, dtype=torch.float64)
+    reward = torch.as_tensor(model.reward.reshape(-1))
+    sa = torch.as_tensor(model.sa)
+    return flow.index_add(
+        0, torch.as_tensor(model.next_state), reward[sa] * torch.as_tensor(model.prob)
+    )
+
+
+def tabular_printed_objective(
+    model: TabularModel, pi: Tensor, gamma: float, reward_flow: Tensor | None = None
+) -> Tensor:
+    """The printed objective with one-hot features, reduced to one |S|×|S| solve.
+
+    With C_λ = diag(N(s,a) + λ), ŵ = r̃ and W(s,a) = v̂(s)π(a|s), solving (C_λ − γD)z = C_λW
+    gives z(s,a) = W(s,a) + γΣ_s' P̃(s'|s,a)Z(s'), Z = (I − γP̃_π)⁻¹W_π with
+    W_π(s) = v̂(s)Σ_a π(a|s)². Hence J = ŵᵀW + γ gᵀZ with g = :func:`printed_reward_flow`.
+    ``model`` must come from ``TabularModel.from_counts(counts, ridge=λ)`` (no pseudo-counts).
+    """
+    if model.uniform is not None:
+        raise ValueError("the printed one-hot objective takes a model without pseudo-counts")
+    if reward_flow is None:
+        reward_flow = printed_reward_flow(model)
+    reward = torch.as_tensor(model.reward, dtype=pi.dtype)
+    initial = torch.as_tensor(model.initial, dtype=pi.dtype)
+    start_weights = initial[:, None] * pi
+    p_pi = policy_transition(model, pi)
+    eye = torch.eye(model.n_states, dtype=pi.dtype)
+    z = torch.linalg.solve(eye - gamma * p_pi, (start_weights * pi).sum(dim=1))
+    return (reward * start_weights).sum() + gamma * reward_flow.to(pi.dtype) @ z

@@ -1,0 +1,146 @@
+"""The one module that talks to MLflow.
+
+Every run of every job lands in one store: ``MLFLOW_TRACKING_URI`` if set, otherwise
+``sqlite:///<project root>/mlflow.db`` with artifacts under ``<project root>/mlartifacts``.
+Metrics are buffered and written with ``log_batch``; the buffer is flushed at the end of
+every run, however it ends, so an interrupted run keeps everything it measured.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from mlflow.entities import Metric, Param, RunStatus, RunTag
+from mlflow.exceptions import MlflowException
+from mlflow.tracking import MlflowClient
+
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+MAX_PARAMS_PER_BATCH = 100
+MAX_METRICS_PER_BATCH = 1000
+
+
+def tracking_uri() -> str:
+    return os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{PROJECT_ROOT / 'mlflow.db'}"
+
+
+def client() -> MlflowClient:
+    return MlflowClient(tracking_uri=tracking_uri())
+
+
+def ensure_experiment(name: str) -> str:
+    """The id of experiment ``name``, created if missing (safe when workers race to create it)."""
+    mlflow_client = client()
+    experiment = mlflow_client.get_experiment_by_name(name)
+    if experiment is not None:
+        return experiment.experiment_id
+    location = None
+    if tracking_uri().startswith("sqlite:"):
+        location = (PROJECT_ROOT / "mlartifacts").as_uri()
+    try:
+        return mlflow_client.create_experiment(name, artifact_location=location)
+    except MlflowException:
+        experiment = mlflow_client.get_experiment_by_name(name)
+        if experiment is None:
+            raise
+        return experiment.experiment_id
+
+
+def git_commit() -> str:
+    try:
+        return subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=PROJECT_ROOT, capture_output=True, text=True,
+            check=True, timeout=10,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def flatten(config: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
+    """Nested mapping → {"a.b.c": "value"} for MLflow params."""
+    flat: dict[str, str] = {}
+    for key, value in config.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, f"{name}."))
+        else:
+            flat[name] = str(value)
+    return flat
+
+
+class TrackedRun:
+    """An MLflow run as a context manager: FINISHED, FAILED (exception) or KILLED (Ctrl-C).
+
+    Args:
+        experiment: experiment name (created on first use).
+        run_name: what the run is, e.g. ``adapt-consistent/deepsea-n10/seed0``.
+        tags, params: logged when the run starts.
+        parent_run_id: makes this a child run (sweeps).
+    """
+
+    def __init__(
+        self,
+        experiment: str,
+        run_name: str,
+        tags: Mapping[str, str] | None = None,
+        params: Mapping[str, str] | None = None,
+        parent_run_id: str | None = None,
+        flush_seconds: float = 5.0,
+    ) -> None:
+        self.client = client()
+        self.experiment_id = ensure_experiment(experiment)
+        all_tags = {"mlflow.source.git.commit": git_commit(), **(tags or {})}
+        if parent_run_id:
+            all_tags["mlflow.parentRunId"] = parent_run_id
+        self.run = self.client.create_run(self.experiment_id, run_name=run_name, tags=all_tags)
+        self.run_id = self.run.info.run_id
+        items = [Param(k, v) for k, v in (params or {}).items()]
+        for i in range(0, len(items), MAX_PARAMS_PER_BATCH):
+            self.client.log_batch(self.run_id, params=items[i : i + MAX_PARAMS_PER_BATCH])
+        self._metrics: list[Metric] = []
+        self._flush_seconds = flush_seconds
+        self._last_flush = time.monotonic()
+
+    def log_metric(self, key: str, value: float, step: int) -> None:
+        self._metrics.append(Metric(key, float(value), int(time.time() * 1000), int(step)))
+        if (
+            len(self._metrics) >= MAX_METRICS_PER_BATCH
+            or time.monotonic() - self._last_flush > self._flush_seconds
+        ):
+            self.flush()
+
+    def flush(self) -> None:
+        while self._metrics:
+            chunk, self._metrics = (
+                self._metrics[:MAX_METRICS_PER_BATCH],
+                self._metrics[MAX_METRICS_PER_BATCH:],
+            )
+            self.client.log_batch(self.run_id, metrics=chunk)
+        self._last_flush = time.monotonic()
+
+    def set_tags(self, tags: Mapping[str, str]) -> None:
+        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+
+    def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
+        self.client.log_artifact(self.run_id, str(path), artifact_path)
+
+    def end(self, status: str = "FINISHED") -> None:
+        self.flush()
+        self.client.set_terminated(self.run_id, status=status)
+
+    def __enter__(self) -> TrackedRun:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.end(RunStatus.to_string(RunStatus.FINISHED))
+            return
+        status = RunStatus.KILLED if issubclass(exc_type, KeyboardInterrupt) else RunStatus.FAILED
+        try:
+            self.set_tags({"error": f"{exc_type.__name__}: {exc}"[:5000]})
+        finally:
+            self.end(RunStatus.to_string(status))

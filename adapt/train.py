@@ -1,0 +1,161 @@
+"""``python -m adapt.train env=<env> n=<size> algorithm=<alg> ...``: one run, tracked in MLflow."""
+
+from __future__ import annotations
+
+import csv
+import signal
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import hydra
+import numpy as np
+import torch
+from hydra.core.hydra_config import HydraConfig
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+import adapt.envs  # noqa: F401  (registers the adapt/ envs)
+from adapt.algorithms.base import NumericalError
+from adapt.config import ConfigError, check_group_choices, validate, validate_spaces
+from adapt.evaluation import Evaluator, RunMonitor
+from adapt.tracking import TrackedRun, flatten
+
+
+def _choices() -> dict[str, str]:
+    if not HydraConfig.initialized():
+        return {}
+    return {k: v for k, v in HydraConfig.get().runtime.choices.items() if v is not None}
+
+
+def describe(cfg: DictConfig) -> tuple[str, dict[str, str]]:
+    """Run name (``adapt-consistent/deepsea-n10/seed0``) and tags from the composed config."""
+    choices = _choices()
+    algorithm = choices.get("algorithm", cfg.algorithm._target_.rsplit(".", 1)[-1].lower())
+    objective = cfg.algorithm.get("objective")
+    algorithm_label = f"{algorithm}-{objective}" if objective else algorithm
+    env_label = choices.get("env", "env")
+    if env_label == "gym":
+        env_label = str(cfg.env.id)
+    if cfg.get("n") is not None:
+        env_label += f"-n{cfg.n}"
+    if cfg.algorithm.get("offline"):
+        algorithm_label += "-offline"
+    tags = {
+        "env": env_label,
+        "env_id": str(cfg.env.id),
+        "algorithm": algorithm,
+        "features": choices.get("features", "-"),
+        "optimizer": choices.get("optimizer", "-"),
+        "seed": str(cfg.seed),
+        "objective": str(objective) if objective else "-",
+        "mode": "exploitation-only" if cfg.algorithm.get("offline") else "online",
+    }
+    if "experiment" in choices:
+        tags["experiment"] = choices["experiment"]
+    return f"{algorithm_label}/{env_label}/seed{cfg.seed}", tags
+
+
+def _write_curve(history: list[dict[str, float]], folder: Path, title: str, x_label: str,
+                 optimum: float | None) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = sorted({k for row in history for k in row if k != "step"})
+    csv_path = folder / "learning_curve.csv"
+    with csv_path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["step", *keys])
+        writer.writeheader()
+        writer.writerows(history)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for key in keys:
+        points = [(row["step"], row[key]) for row in history if key in row]
+        if points:
+            ax.plot(*zip(*points, strict=True), label=key, marker="." if len(points) < 50 else None)
+    if optimum is not None:
+        ax.axhline(optimum, linestyle="--", color="gray", label="optimal return")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel("return")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    png_path = folder / "learning_curve.png"
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+    return [csv_path, png_path]
+
+
+def _raise_keyboard_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+def run(cfg: DictConfig) -> dict[str, float]:
+    """Validate, build, train and track one run; returns the final evaluation metrics."""
+    validate(cfg)
+    torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    np.random.seed(cfg.seed)
+    env = instantiate(cfg.env)
+    validate_spaces(cfg, env)
+    eval_env = instantiate(cfg.env)
+    features = instantiate(
+        cfg.features, observation_space=env.observation_space, action_space=env.action_space
+    )
+    optimizer = instantiate(cfg.optimizer)
+    agent = instantiate(cfg.algorithm, env=env, features=features, optimizer=optimizer,
+                        seed=cfg.seed)
+    evaluator = Evaluator(eval_env, cfg.eval.episodes, cfg.eval.max_steps,
+                          seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes)
+    run_name, tags = describe(cfg)
+    params = flatten(OmegaConf.to_container(cfg, resolve=True))
+    with TrackedRun(cfg.experiment_name, run_name, tags=tags, params=params) as tracked:
+        monitor = RunMonitor(evaluator, tracked.log_metric, per_epoch=agent.per_epoch,
+                             every_epochs=cfg.eval.every_epochs, progress=cfg.progress,
+                             description=run_name).watch(agent)
+        if evaluator.optimal_return is not None:
+            tracked.log_metric("eval/optimal_return", evaluator.optimal_return, 0)
+        try:
+            agent.learn(cfg.total_timesteps, callback=monitor)
+        finally:
+            monitor.close()
+            with tempfile.TemporaryDirectory() as folder:
+                config_path = Path(folder) / "config.yaml"
+                config_path.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+                tracked.log_artifact(config_path)
+                if monitor.history:
+                    x_label = "epoch" if agent.per_epoch else "env steps"
+                    for path in _write_curve(monitor.history, Path(folder), run_name, x_label,
+                                             evaluator.optimal_return):
+                        tracked.log_artifact(path)
+        final = dict(monitor.history[-1]) if monitor.history else {}
+        final.pop("step", None)
+        tracked.set_tags({"run_id": tracked.run_id})
+    return final
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="train")
+def main(cfg: DictConfig) -> float | None:
+    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+    try:
+        final = run(cfg)
+    except (ConfigError, NumericalError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2 if isinstance(error, ConfigError) else 1)
+    print(" ".join(f"{k}={v:.4f}" for k, v in final.items()))
+    return final.get("eval/exact_return", final.get("eval/return"))
+
+
+def cli() -> None:
+    try:
+        check_group_choices(sys.argv[1:])
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2)
+    main()
+
+
+if __name__ == "__main__":
+    cli()

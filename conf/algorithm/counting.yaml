@@ -1,0 +1,9 @@
+# Counting (thesis Algorithm 5, §3.1)
+_target_: adapt.algorithms.counting.Counting
+batch_size: 4000
+epochs: 62
+gamma: 0.99
+temperature: 1.0
+pseudo_count: 0.0       # 0: Algorithm 5's estimator; 1: the thesis code
+perfect_model: false    # true: optimise on the env's true model (§4.1)
+offline: false

@@ -1,0 +1,390 @@
+"""Tests of the thesis environments (adapt.envs)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import warnings
+from collections import deque
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.envs.toy_text.frozen_lake import MAPS, generate_random_map
+from gymnasium.utils.env_checker import check_env
+
+from adapt.envs import DeepSeaEnv, RiverSwimEnv, TemperatureControlEnv, frozenlake_map
+
+ENV_IDS = ["adapt/DeepSea-v0", "adapt/RiverSwim-v0", "adapt/TemperatureControl-v0"]
+# warnings check_env is expected to give: wrapped env, and the (specified) infinite Box bounds
+ALLOWED_WARNINGS = ("different from the unwrapped version", "infinity")
+
+
+def rollout(env: gymnasium.Env, actions, seed: int):
+    obs, _ = env.reset(seed=seed)
+    trace = [np.asarray(obs).tolist()]
+    for a in actions:
+        obs, r, term, trunc, _ = env.step(a)
+        trace.append((np.asarray(obs).tolist(), r, term, trunc))
+        if term or trunc:
+            break
+    return trace
+
+
+def deepsea_return(env: DeepSeaEnv, rights: list[bool]) -> tuple[float, int, bool]:
+    """Play 'right' / 'left' moves; return (return, steps, terminated)."""
+    s, _ = env.reset(seed=0)
+    n, ret = env.size, 0.0
+    for t, right in enumerate(rights):
+        row, col = divmod(s, n)
+        assert row == t
+        a = int(env.action_mapping[row, col]) if right else 1 - int(env.action_mapping[row, col])
+        s, r, term, trunc, _ = env.step(a)
+        ret += r
+        assert not trunc
+        if term:
+            return ret, t + 1, True
+    return ret, len(rights), False
+
+
+# ---------------------------------------------------------------- API / registration
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("wrapped", [False, True])
+def test_check_env(env_id: str, wrapped: bool) -> None:
+    env = gymnasium.make(env_id)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env if wrapped else env.unwrapped)
+    unexpected = [
+        str(w.message) for w in caught if not any(k in str(w.message) for k in ALLOWED_WARNINGS)
+    ]
+    assert unexpected == []
+
+
+def test_registration() -> None:
+    assert gymnasium.spec("adapt/DeepSea-v0").max_episode_steps is None
+    assert gymnasium.spec("adapt/RiverSwim-v0").max_episode_steps == 20
+    assert gymnasium.spec("adapt/TemperatureControl-v0").max_episode_steps == 100
+    assert isinstance(gymnasium.make("adapt/DeepSea-v0").unwrapped, DeepSeaEnv)
+    assert isinstance(gymnasium.make("adapt/RiverSwim-v0").unwrapped, RiverSwimEnv)
+    env = gymnasium.make("adapt/TemperatureControl-v0")
+    assert isinstance(env.unwrapped, TemperatureControlEnv)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_determinism_given_seed(env_id: str) -> None:
+    actions = np.random.default_rng(1).integers(0, 2, size=200).tolist()
+    env = gymnasium.make(env_id)
+    a, b = rollout(env, actions, seed=3), rollout(gymnasium.make(env_id), actions, seed=3)
+    assert a == b
+    # different seeds give different episodes for the stochastic envs
+    if env_id != "adapt/DeepSea-v0":
+        assert rollout(env, actions, seed=4) != a
+
+
+# ---------------------------------------------------------------- tabular models
+
+
+def tabular_envs() -> list[gymnasium.Env]:
+    return [
+        DeepSeaEnv(size=5),
+        DeepSeaEnv(size=1),
+        DeepSeaEnv(size=4, randomize_actions=False),
+        RiverSwimEnv(),
+        RiverSwimEnv(n_states=2, p_right_success=0.3, p_right_stay=0.7, p_right_back=0.0),
+    ]
+
+
+@pytest.mark.parametrize("env", tabular_envs(), ids=lambda e: repr(e))
+def test_tabular_model_is_well_formed(env) -> None:
+    n_s, n_a = env.observation_space.n, env.action_space.n
+    assert sorted(env.P) == list(range(n_s))
+    assert env.initial_state_distrib.shape == (n_s,)
+    assert env.initial_state_distrib.sum() == pytest.approx(1.0, abs=1e-12)
+    for s in range(n_s):
+        assert sorted(env.P[s]) == list(range(n_a))
+        for a in range(n_a):
+            rows = env.P[s][a]
+            assert sum(p for p, *_ in rows) == pytest.approx(1.0, abs=1e-12)
+            next_states = [s2 for _, s2, _, _ in rows]
+            assert len(next_states) == len(set(next_states))  # merged duplicates
+            for p, s2, r, term in rows:
+                assert p > 0 and 0 <= s2 < n_s
+                assert isinstance(r, float) and isinstance(term, bool)
+
+
+@pytest.mark.parametrize("env", tabular_envs(), ids=lambda e: repr(e))
+def test_step_follows_table(env) -> None:
+    """Every sampled transition is an entry of P (with that entry's reward/terminated)."""
+    rng = np.random.default_rng(0)
+    s, _ = env.reset(seed=0)
+    assert env.initial_state_distrib[s] > 0
+    for _ in range(500):
+        a = int(rng.integers(env.action_space.n))
+        s2, r, term, trunc, _ = env.step(a)
+        assert (s2, r, term) in {(x[1], x[2], x[3]) for x in env.P[s][a]}
+        assert not trunc
+        s = s2
+        if term:
+            s, _ = env.reset()
+
+
+def test_riverswim_empirical_transitions() -> None:
+    env = RiverSwimEnv()
+    env.reset(seed=123)
+    n = 20000
+    counts = {1: 0, 2: 0, 3: 0}
+    for _ in range(n):
+        env.s = 2
+        s2, r, term, trunc, _ = env.step(1)
+        counts[s2] += 1
+        assert r == 0.0 and not term and not trunc
+    for s2, p in [(3, 0.35), (2, 0.6), (1, 0.05)]:
+        se = math.sqrt(p * (1 - p) / n)
+        assert abs(counts[s2] / n - p) < 5 * se, (s2, counts[s2] / n, p)
+
+
+def test_riverswim_model() -> None:
+    env = RiverSwimEnv()
+    P = env.P
+    assert env.initial_state_distrib.tolist() == [1.0, 0, 0, 0, 0, 0]
+    assert P[0][0] == [(1.0, 0, 0.005, False)]
+    assert P[3][0] == [(1.0, 2, 0.0, False)]
+    assert {s2: p for p, s2, _, _ in P[0][1]} == pytest.approx({1: 0.35, 0: 0.65})
+    assert {s2: p for p, s2, _, _ in P[2][1]} == pytest.approx({3: 0.35, 2: 0.6, 1: 0.05})
+    assert {s2: p for p, s2, _, _ in P[5][1]} == pytest.approx({5: 0.95, 4: 0.05})
+    assert all(r == 1.0 for _, _, r, _ in P[5][1])  # whatever the outcome
+    assert all(r == 0.0 for s in range(1, 6) for _, _, r, _ in P[s][0])
+    assert all(r == 0.0 for s in range(5) for _, _, r, _ in P[s][1])
+    assert not any(t for s in P for a in P[s] for *_, t in P[s][a])
+
+
+def test_riverswim_truncates_at_20() -> None:
+    env = gymnasium.make("adapt/RiverSwim-v0")
+    env.reset(seed=0)
+    for t in range(1, 21):
+        _, _, term, trunc, _ = env.step(1)
+        assert not term and trunc == (t == 20)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"n_states": 1},
+        {"p_right_success": 0.5},
+        {"p_right_success": -0.05, "p_right_stay": 1.0, "p_right_back": 0.05},
+        {"p_right_success": float("nan")},
+    ],
+)
+def test_riverswim_validation(kwargs) -> None:
+    with pytest.raises(ValueError):
+        RiverSwimEnv(**kwargs)
+
+
+# ---------------------------------------------------------------- Deep Sea
+
+
+@pytest.mark.parametrize("size", [1, 2, 5, 10])
+@pytest.mark.parametrize("randomize", [True, False])
+def test_deepsea_all_right_is_optimal(size: int, randomize: bool) -> None:
+    env = DeepSeaEnv(size=size, randomize_actions=randomize, mapping_seed=7)
+    ret, steps, term = deepsea_return(env, [True] * (size + 5))
+    assert term and steps == size
+    assert ret == pytest.approx(0.99, abs=1e-12)
+    assert env.s == (size - 1) * size + size - 1
+
+
+@pytest.mark.parametrize("size", [1, 2, 3, 6])
+def test_deepsea_every_other_sequence_is_worse(size: int) -> None:
+    env = DeepSeaEnv(size=size)
+    for rights in itertools.product([True, False], repeat=size):
+        ret, steps, term = deepsea_return(env, list(rights))
+        assert term and steps == size
+        if not all(rights):
+            assert ret < 0.99 - 1e-9
+            assert ret <= 0.0
+
+
+def test_deepsea_rewards_and_final_observation() -> None:
+    env = DeepSeaEnv(size=4, randomize_actions=False)
+    assert env.initial_state_distrib.tolist() == [1.0] + [0.0] * 15
+    s, _ = env.reset(seed=0)
+    assert s == 0
+    s, r, term, _, _ = env.step(0)  # left at the wall: clipped, free
+    assert (s, r, term) == (4, 0.0, False)
+    s, r, term, _, _ = env.step(1)  # right: costs move_cost / N
+    assert (s, r, term) == (9, -0.01 / 4, False)
+    s, r, term, _, _ = env.step(1)
+    assert (s, r, term) == (14, -0.01 / 4, False)
+    s, r, term, _, _ = env.step(1)  # ends in the bottom row, column 3, no bonus (was at col 2)
+    assert (s, r, term) == (15, -0.01 / 4, True)
+
+
+def test_deepsea_mapping() -> None:
+    size = 8
+    maps = [DeepSeaEnv(size=size, mapping_seed=k).action_mapping for k in range(3)]
+    expected = np.random.default_rng(1).integers(0, 2, size=(size, size))
+    np.testing.assert_array_equal(maps[1], expected)
+    assert not np.array_equal(maps[0], maps[1]) and not np.array_equal(maps[1], maps[2])
+    assert 0 < maps[0].mean() < 1
+    np.testing.assert_array_equal(DeepSeaEnv(size=size, mapping_seed=0).action_mapping, maps[0])
+
+    env = gymnasium.make("adapt/DeepSea-v0", size=size, mapping_seed=0)
+    mapping = env.unwrapped.action_mapping.copy()
+    np.testing.assert_array_equal(mapping, maps[0])
+    for seed in [None, 0, 1, 2]:
+        env.reset(seed=seed)
+        while True:
+            _, _, term, _, _ = env.step(env.action_space.sample())
+            if term:
+                break
+        np.testing.assert_array_equal(env.unwrapped.action_mapping, mapping)
+
+    fixed = DeepSeaEnv(size=size, randomize_actions=False)
+    assert (fixed.action_mapping == 1).all()
+    for s in range(size * size):
+        row, col = divmod(s, size)
+        s_right = fixed.P[s][1][0][1]
+        s_left = fixed.P[s][0][0][1]
+        assert s_right % size == min(col + 1, size - 1)
+        assert s_left % size == max(col - 1, 0)
+
+
+def test_deepsea_validation() -> None:
+    with pytest.raises(ValueError):
+        DeepSeaEnv(size=0)
+
+
+# ---------------------------------------------------------------- Temperature Control
+
+
+def test_temperature_dynamics_and_rewards() -> None:
+    env = TemperatureControlEnv()
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (1,) and obs.dtype == np.float32 and 15.0 <= obs[0] <= 30.0
+    env.temperature = 21.5
+    obs, r, term, trunc, _ = env.step(1)
+    assert obs[0] == pytest.approx(21.75) and (r, term, trunc) == (-1.0, False, False)
+    obs, r, term, _, _ = env.step(1)
+    assert obs[0] == pytest.approx(22.0) and (r, term) == (0.0, True)  # band edge included
+    env.temperature = 22.5
+    _, r, term, _, _ = env.step(0)
+    assert (r, term) == (0.0, True)  # a start inside the band still steps, checked after
+    env.temperature = 22.1
+    obs, r, term, _, _ = env.step(0)
+    assert obs[0] == pytest.approx(21.85) and (r, term) == (-1.0, False)  # left the band
+    env.temperature = 24.0
+    _, r, term, _, _ = env.step(1)
+    assert (r, term) == (-1.0, False)
+
+
+def test_temperature_start_uniform() -> None:
+    env = TemperatureControlEnv()
+    starts = np.array([env.reset(seed=k)[0][0] for k in range(2000)])
+    assert starts.min() >= 15.0 and starts.max() <= 30.0
+    assert abs(starts.mean() - 22.5) < 5 * 15 / math.sqrt(12 * 2000)
+
+
+def test_temperature_truncates_at_100() -> None:
+    env = gymnasium.make("adapt/TemperatureControl-v0")
+    env.reset(seed=0)
+    env.unwrapped.temperature = 15.0
+    for t in range(1, 101):
+        _, r, term, trunc, _ = env.step(0)  # away from the band
+        assert r == -1.0 and not term and trunc == (t == 100)
+
+
+def optimal_action(temperature: float, target: float) -> int:
+    # toward the target: outside the band this is toward the band, inside it keeps the
+    # temperature inside (tolerance >= step_size / 2), so it is optimal for the defaults
+    return 1 if temperature < target else 0
+
+
+def test_temperature_optimal_return_exact() -> None:
+    env = TemperatureControlEnv()
+    # by hand: from below k = ceil((22 - T) / 0.25) is uniform on 1..28 (same above),
+    # return -(k - 1), inside the band the return is 0
+    assert env.optimal_return() == pytest.approx(2 * (7 / 15) * -13.5, abs=1e-12)
+    assert env.optimal_return() == pytest.approx(-12.6, abs=1e-12)
+    assert env.optimal_return(10) > env.optimal_return()  # truncation caps the losses
+    # one step: only starts within step_size of the band (or in it, 1.5 of 15) reach it
+    assert env.optimal_return(1) == pytest.approx(-13.5 / 15, abs=1e-12)
+
+
+def test_temperature_optimal_return_vs_monte_carlo() -> None:
+    env = gymnasium.make("adapt/TemperatureControl-v0")
+    env.reset(seed=2024)
+    returns = []
+    for _ in range(4000):
+        obs, _ = env.reset()
+        ret, done = 0.0, False
+        while not done:
+            obs, r, term, trunc, _ = env.step(optimal_action(float(obs[0]), 22.5))
+            ret += r
+            done = term or trunc
+        returns.append(ret)
+    returns = np.array(returns)
+    se = returns.std(ddof=1) / math.sqrt(len(returns))
+    assert abs(returns.mean() - env.unwrapped.optimal_return()) < 4 * se
+
+
+def bfs_steps(env: TemperatureControlEnv, start: float, limit: int) -> float:
+    """Fewest steps to the band from `start`, by breadth-first search over action sequences."""
+    lo, hi = env.target - env.tolerance, env.target + env.tolerance
+    frontier, seen = deque([(0, 0)]), {0}
+    while frontier:
+        j, depth = frontier.popleft()
+        if depth >= limit:
+            continue
+        for dj in (-1, 1):
+            x = start + (j + dj) * env.step_size
+            if lo <= x <= hi:
+                return depth + 1
+            if j + dj not in seen:
+                seen.add(j + dj)
+                frontier.append((j + dj, depth + 1))
+    return math.inf
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{}, {"tolerance": 0.1}, {"tolerance": 0.1, "step_size": 0.3}, {"low": 22.0, "high": 23.0}],
+)
+def test_temperature_optimal_return_vs_search(kwargs) -> None:
+    """steps_to_band vs. breadth-first search, and optimal_return vs. a midpoint rule on a grid
+    fine enough (cells of 0.0125) that every breakpoint is a cell edge, hence exact."""
+    env = TemperatureControlEnv(**kwargs)
+    max_steps = 30
+    n = round((env.high - env.low) / 0.0125)
+    starts = env.low + (np.arange(n) + 0.5) * (env.high - env.low) / n
+    vals = []
+    for x in starts.tolist():
+        k = min(bfs_steps(env, x, max_steps), max_steps + 1)
+        assert min(env.steps_to_band(x), max_steps + 1) == k
+        vals.append(-(k - 1) if k <= max_steps else -max_steps)
+    assert env.optimal_return(max_steps) == pytest.approx(np.mean(vals), abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{"low": 30.0, "high": 15.0}, {"step_size": 0.0}, {"tolerance": -1.0}]
+)
+def test_temperature_validation(kwargs) -> None:
+    with pytest.raises(ValueError):
+        TemperatureControlEnv(**kwargs)
+
+
+# ---------------------------------------------------------------- FrozenLake maps
+
+
+def test_frozenlake_map() -> None:
+    assert frozenlake_map(4) == MAPS["4x4"] == ["SFFF", "FHFH", "FFFH", "HFFG"]
+    assert frozenlake_map(8) == MAPS["8x8"]
+    m = frozenlake_map(6)
+    assert m == generate_random_map(size=6, p=0.8, seed=0) == frozenlake_map(6)
+    assert len(m) == 6 and all(len(row) == 6 for row in m) and m[0][0] == "S" and m[-1][-1] == "G"
+    frozenlake_map(4).append("XXXX")
+    assert frozenlake_map(4) == MAPS["4x4"] and len(MAPS["4x4"]) == 4
+    with pytest.raises(ValueError):
+        frozenlake_map(1)

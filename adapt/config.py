@@ -66,6 +66,7 @@ BOOLEAN = Rule(lambda v: isinstance(v, bool), "true or false")
 #: Rules by dotted key; a key absent from the composed config is not checked.
 SCHEMA: dict[str, Rule] = {
     "seed": integer(0),
+    "experiment_name": Rule(lambda v: isinstance(v, str) and bool(v), "a non-empty string"),
     "n": integer(1, optional=True),
     "total_timesteps": integer(1),
     "threads": integer(1),
@@ -128,7 +129,7 @@ def validate_spaces(cfg: DictConfig, env: gym.Env) -> None:
         env.observation_space, gym.spaces.Discrete
     ):
         raise ConfigError(
-            f"features={cfg.features._target_.rsplit('.', 1)[-1]}: needs a Discrete observation "
+            f"features={cfg.features._target_.split('.')[-2]}: needs a Discrete observation "
             f"space, {env.spec.id if env.spec else 'env'} has {env.observation_space}; use "
             "features=rff"
         )

@@ -1,0 +1,132 @@
+"""The single-run path: bad input, tracking, determinism, failures and interrupts."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+from mlflow.tracking import MlflowClient
+
+from adapt import train
+from adapt.algorithms.base import NumericalError
+from adapt.config import ConfigError
+from adapt.features.onehot import TabularRidgeFit
+from adapt.tracking import PROJECT_ROOT
+from tests.helpers import compose_train
+
+BAD_INPUTS = [
+    (["n=0"], "n=0: must be an integer >= 1"),
+    (["n=-3"], "n=-3: must be an integer >= 1"),
+    (["algorithm.gamma=1.5"], "algorithm.gamma=1.5: must be a number in [0, 1)"),
+    (["algorithm.batch_size=0"], "algorithm.batch_size=0: must be an integer >= 1"),
+    (["algorithm.epochs=-1"], "algorithm.epochs=-1: must be an integer >= 1"),
+    (["optimizer.lr=0"], "optimizer.lr=0: must be a number in (0, inf)"),
+    (["env=temperature", "features=rff", "features.num_features=0"],
+     "features.num_features=0: must be an integer >= 1"),
+    (["env=temperature", "features=rff", "features.kernel=foo"],
+     "features.kernel=foo: must be one of gaussian, laplace, cauchy"),
+    (["seed=abc"], "seed=abc: must be an integer >= 0"),
+    (["env=temperature"], "features=onehot: needs a Discrete observation space"),
+    (["env=taxi", "n=5"], "n=5: env Taxi-v4 has no size parameter"),
+    (["algorithm.objective=other"], "algorithm.objective=other: must be one of consistent, printed"),
+]
+
+
+def runs(tracking_uri: str, experiment: str) -> list:
+    client = MlflowClient(tracking_uri)
+    found = client.get_experiment_by_name(experiment)
+    return [] if found is None else client.search_runs([found.experiment_id])
+
+
+@pytest.mark.parametrize(("overrides", "message"), BAD_INPUTS)
+def test_bad_input_is_refused_before_any_run(overrides, message, tracking_uri) -> None:
+    cfg = compose_train(*overrides, "experiment_name=bad-input")
+    with pytest.raises(ConfigError) as error:
+        train.run(cfg)
+    assert str(error.value).startswith(message)
+    assert "\n" not in str(error.value)
+    assert runs(tracking_uri, "bad-input") == []
+
+
+def test_cli_reports_bad_input_in_one_line(tracking_uri) -> None:
+    cases = {
+        "env=nosuchenv": "error: env=nosuchenv: unknown env; choose one of cliffwalking, deepsea",
+        "seed=abc": "error: seed=abc: must be an integer >= 0",
+        "n=0": "error: n=0: must be an integer >= 1",
+    }
+    env = {**os.environ, "MLFLOW_TRACKING_URI": tracking_uri}
+    procs = {
+        arg: subprocess.Popen(
+            [sys.executable, "-m", "adapt.train", arg, "experiment_name=bad-cli"],
+            cwd=PROJECT_ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )
+        for arg in cases
+    }
+    for arg, proc in procs.items():
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 2, (arg, out, err)
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert len(lines) == 1 and lines[0].startswith(cases[arg]), (arg, err)
+    assert runs(tracking_uri, "bad-cli") == []
+
+
+SMALL_DEEPSEA = ["env=deepsea", "n=4", "total_timesteps=2000", "algorithm.batch_size=500",
+                 "algorithm.epochs=5"]
+
+
+def test_run_is_tracked_and_deterministic(tracking_uri) -> None:
+    cfg = compose_train(*SMALL_DEEPSEA, "experiment_name=determinism")
+    first, second = train.run(cfg), train.run(cfg)
+    assert first == second
+    found = runs(tracking_uri, "determinism")
+    assert len(found) == 2
+    client = MlflowClient(tracking_uri)
+    histories = [
+        [m.value for m in client.get_metric_history(r.info.run_id, "train/objective")]
+        for r in found
+    ]
+    assert histories[0] == histories[1] and len(histories[0]) == 4 * 5
+    run = found[0]
+    assert run.info.status == "FINISHED"
+    assert run.data.tags["objective"] == "consistent"
+    assert run.data.params["algorithm.batch_size"] == "500"
+    assert {"eval/return", "eval/exact_return", "eval/optimal_return", "train/objective",
+            "time/steps_per_second"} <= set(run.data.metrics)
+    assert run.data.metrics["eval/optimal_return"] == pytest.approx(0.99)
+    artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
+    assert {"config.yaml", "learning_curve.csv", "learning_curve.png"} <= artifacts
+
+
+def test_numerical_failure_ends_the_run_failed(tracking_uri, monkeypatch) -> None:
+    monkeypatch.setattr(TabularRidgeFit, "consistent",
+                        lambda self, policy: policy.theta.sum() * torch.nan)
+    cfg = compose_train(*SMALL_DEEPSEA, "experiment_name=numerical-failure")
+    with pytest.raises(NumericalError, match="objective is nan"):
+        train.run(cfg)
+    (run,) = runs(tracking_uri, "numerical-failure")
+    assert run.info.status == "FAILED"
+    assert "objective is nan" in run.data.tags["error"]
+
+
+def test_interrupt_ends_the_run_killed_and_keeps_its_metrics(tracking_uri, monkeypatch) -> None:
+    calls = {"n": 0}
+    original = TabularRidgeFit.consistent
+
+    def interrupt_on_second_batch(self, policy):
+        calls["n"] += 1
+        if calls["n"] > 5:
+            raise KeyboardInterrupt
+        return original(self, policy)
+
+    monkeypatch.setattr(TabularRidgeFit, "consistent", interrupt_on_second_batch)
+    cfg = compose_train(*SMALL_DEEPSEA, "experiment_name=interrupt")
+    with pytest.raises(KeyboardInterrupt):
+        train.run(cfg)
+    (run,) = runs(tracking_uri, "interrupt")
+    assert run.info.status == "KILLED"
+    history = MlflowClient(tracking_uri).get_metric_history(run.info.run_id, "train/objective")
+    assert len(history) == 5
+    assert "eval/exact_return" in run.data.metrics

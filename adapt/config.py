@@ -43,8 +43,9 @@ def integer(minimum: int, optional: bool = False) -> Rule:
     return Rule(lambda v: (optional and v is None) or (_is_int(v) and v >= minimum), text)
 
 
-def number(low: float, high: float = math.inf, low_open: bool = False,
-           high_open: bool = True) -> Rule:
+def number(
+    low: float, high: float = math.inf, low_open: bool = False, high_open: bool = True
+) -> Rule:
     def check(v: Any) -> bool:
         if not _is_number(v):
             return False
@@ -115,9 +116,7 @@ def validate(cfg: DictConfig) -> None:
             f"features.num_features={features.num_features}: must be even with features.sine=true"
         )
     if cfg.get("n") is not None and "${n}" not in OmegaConf.to_yaml(cfg.env, resolve=False):
-        raise ConfigError(
-            f"n={cfg.n}: env {cfg.env.get('id', '?')} has no size parameter; drop n"
-        )
+        raise ConfigError(f"n={cfg.n}: env {cfg.env.get('id', '?')} has no size parameter; drop n")
 
 
 def validate_spaces(cfg: DictConfig, env: gym.Env) -> None:

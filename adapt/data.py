@@ -11,7 +11,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Transitions:
-    """A set of transitions as parallel arrays; ``episode_start`` flags the first step of an episode."""
+    """Transitions as parallel arrays; ``episode_start`` flags the first step of an episode."""
 
     obs: np.ndarray
     actions: np.ndarray

@@ -18,7 +18,7 @@ from adapt.tabular import TabularModel, optimal_return, policy_return
 
 
 def evaluation_horizon(env: gym.Env, max_steps: int) -> int:
-    """The steps an evaluation episode may last: the env's own time limit, capped at ``max_steps``."""
+    """Steps an evaluation episode may last: the env's own time limit, capped at ``max_steps``."""
     limit = env.spec.max_episode_steps if env.spec is not None else None
     return min(limit, max_steps) if limit else max_steps
 
@@ -35,7 +35,9 @@ class Evaluator:
             self.model: TabularModel | None = TabularModel.from_env(env)
         except TypeError:
             self.model = None
-        self.optimal_return = None if self.model is None else optimal_return(self.model, self.horizon)
+        self.optimal_return = (
+            None if self.model is None else optimal_return(self.model, self.horizon)
+        )
         if self.optimal_return is None and hasattr(env.unwrapped, "optimal_return"):
             self.optimal_return = float(env.unwrapped.optimal_return(self.horizon))
 
@@ -69,8 +71,15 @@ class RunMonitor(TrainingCallback):
     return every ``every_epochs`` epochs and the exact return every epoch.
     """
 
-    def __init__(self, evaluator: Evaluator, log, per_epoch: bool, every_epochs: int = 10,
-                 progress: bool = True, description: str = "") -> None:
+    def __init__(
+        self,
+        evaluator: Evaluator,
+        log,
+        per_epoch: bool,
+        every_epochs: int = 10,
+        progress: bool = True,
+        description: str = "",
+    ) -> None:
         self.evaluator = evaluator
         self.log = log
         self.per_epoch = per_epoch
@@ -79,8 +88,12 @@ class RunMonitor(TrainingCallback):
         self.started = time.perf_counter()
         self.env_steps = 0
         self.history: list[dict[str, float]] = []
-        self.bar = tqdm(desc=description, disable=not progress, unit="epoch" if per_epoch else "step",
-                        dynamic_ncols=True)
+        self.bar = tqdm(
+            desc=description,
+            disable=not progress,
+            unit="epoch" if per_epoch else "step",
+            dynamic_ncols=True,
+        )
 
     def on_objective(self, value: float) -> None:
         self.log("train/objective", value, self.epoch)

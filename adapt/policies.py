@@ -29,7 +29,7 @@ class SoftmaxPolicy(torch.nn.Module):
 
 
 class SquaremaxPolicy(torch.nn.Module):
-    """Tabular π(a|s) = θ²_{s,a} / Σ_b θ²_{s,b} (REINFORCE baseline, Appendix A); θ = 1 is uniform."""
+    """Tabular π(a|s) = θ²_{s,a} / Σ_b θ²_{s,b} (REINFORCE, Appendix A); θ = 1 is uniform."""
 
     def __init__(self, n_states: int, n_actions: int) -> None:
         super().__init__()

@@ -187,7 +187,7 @@ def finite_horizon_values(
 
 
 def optimal_return(model: TabularModel, horizon: int) -> float:
-    """Optimal expected undiscounted return within ``horizon`` steps from the initial distribution."""
+    """Optimal expected undiscounted return within ``horizon`` steps from the initial states."""
     return float(model.initial @ finite_horizon_values(model, horizon))
 
 

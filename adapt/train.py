@@ -57,8 +57,9 @@ def describe(cfg: DictConfig) -> tuple[str, dict[str, str]]:
     return f"{algorithm_label}/{env_label}/seed{cfg.seed}", tags
 
 
-def _write_curve(history: list[dict[str, float]], folder: Path, title: str, x_label: str,
-                 optimum: float | None) -> list[Path]:
+def _write_curve(
+    history: list[dict[str, float]], folder: Path, title: str, x_label: str, optimum: float | None
+) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -105,16 +106,26 @@ def run(cfg: DictConfig) -> dict[str, float]:
         cfg.features, observation_space=env.observation_space, action_space=env.action_space
     )
     optimizer = instantiate(cfg.optimizer)
-    agent = instantiate(cfg.algorithm, env=env, features=features, optimizer=optimizer,
-                        seed=cfg.seed)
-    evaluator = Evaluator(eval_env, cfg.eval.episodes, cfg.eval.max_steps,
-                          seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes)
+    agent = instantiate(
+        cfg.algorithm, env=env, features=features, optimizer=optimizer, seed=cfg.seed
+    )
+    evaluator = Evaluator(
+        eval_env,
+        cfg.eval.episodes,
+        cfg.eval.max_steps,
+        seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes,
+    )
     run_name, tags = describe(cfg)
     params = flatten(OmegaConf.to_container(cfg, resolve=True))
     with TrackedRun(cfg.experiment_name, run_name, tags=tags, params=params) as tracked:
-        monitor = RunMonitor(evaluator, tracked.log_metric, per_epoch=agent.per_epoch,
-                             every_epochs=cfg.eval.every_epochs, progress=cfg.progress,
-                             description=run_name).watch(agent)
+        monitor = RunMonitor(
+            evaluator,
+            tracked.log_metric,
+            per_epoch=agent.per_epoch,
+            every_epochs=cfg.eval.every_epochs,
+            progress=cfg.progress,
+            description=run_name,
+        ).watch(agent)
         if evaluator.optimal_return is not None:
             tracked.log_metric("eval/optimal_return", evaluator.optimal_return, 0)
         try:
@@ -127,8 +138,9 @@ def run(cfg: DictConfig) -> dict[str, float]:
                 tracked.log_artifact(config_path)
                 if monitor.history:
                     x_label = "epoch" if agent.per_epoch else "env steps"
-                    for path in _write_curve(monitor.history, Path(folder), run_name, x_label,
-                                             evaluator.optimal_return):
+                    for path in _write_curve(
+                        monitor.history, Path(folder), run_name, x_label, evaluator.optimal_return
+                    ):
                         tracked.log_artifact(path)
         final = dict(monitor.history[-1]) if monitor.history else {}
         final.pop("step", None)

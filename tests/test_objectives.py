@@ -39,28 +39,38 @@ def random_policy(features, seed: int, scale: float = 1.0) -> SoftmaxPolicy:
     policy = SoftmaxPolicy(features, temperature=0.7)
     with torch.no_grad():
         generator = torch.Generator().manual_seed(seed)
-        policy.theta.copy_(scale * torch.randn(features.dim, generator=generator, dtype=torch.float64))
+        policy.theta.copy_(
+            scale * torch.randn(features.dim, generator=generator, dtype=torch.float64)
+        )
     return policy
 
 
 def literal_statistics(features, policy, data: Transitions, ridge: float):
     """X, Y, R, C_λ, D, E, W exactly as written in thesis §3.2.1 (one row per transition)."""
     k = features.dim
-    x = torch.stack([features.encode(np.array([s]), np.array([a]))[0]
-                     for s, a in zip(data.obs, data.actions, strict=True)])
+    x = torch.stack(
+        [
+            features.encode(np.array([s]), np.array([a]))[0]
+            for s, a in zip(data.obs, data.actions, strict=True)
+        ]
+    )
     rows = []
     for s_next, done in zip(data.next_obs, data.terminated, strict=True):
         probs = policy.probs(np.array([s_next]))[0]
-        mu = sum(probs[b] * features.encode(np.array([s_next]), np.array([b]))[0]
-                 for b in range(features.n_actions))
+        mu = sum(
+            probs[b] * features.encode(np.array([s_next]), np.array([b]))[0]
+            for b in range(features.n_actions)
+        )
         rows.append(torch.zeros(k, dtype=torch.float64) if done else mu)
     y = torch.stack(rows)
     r = torch.as_tensor(data.rewards)
     c = x.T @ x + ridge * torch.eye(k, dtype=torch.float64)
     starts = data.start_obs
     w = sum(
-        sum(policy.probs(np.array([s0]))[0][b] * features.encode(np.array([s0]), np.array([b]))[0]
-            for b in range(features.n_actions))
+        sum(
+            policy.probs(np.array([s0]))[0][b] * features.encode(np.array([s0]), np.array([b]))[0]
+            for b in range(features.n_actions)
+        )
         for s0 in starts
     ) / len(starts)
     return c, x.T @ y, x.T @ r, w
@@ -98,8 +108,12 @@ def test_onehot_fast_path_equals_formula(kind: str, seed: int) -> None:
         return literal(*literal_statistics(features, p, data, ridge), GAMMA)
 
     fast = getattr(features.fit_ridge(data, ridge, GAMMA), kind)
-    dense = getattr(OneHotFeatures(features_space(n_states), features_space(n_actions), dense=True)
-                    .fit_ridge(data, ridge, GAMMA), kind)
+    dense = getattr(
+        OneHotFeatures(features_space(n_states), features_space(n_actions), dense=True).fit_ridge(
+            data, ridge, GAMMA
+        ),
+        kind,
+    )
     j_formula, g_formula = value_and_grad(formula, policy)
     for path in (fast, dense):
         j, g = value_and_grad(path, policy)
@@ -152,8 +166,9 @@ def test_counting_objective_matches_formula() -> None:
             n_sas = np.zeros((n_states, n_actions, n_states))
             n_sa = np.zeros((n_states, n_actions))
             r_sum = np.zeros((n_states, n_actions))
-            for s, a, r, s2, done in zip(data.obs, data.actions, data.rewards, data.next_obs,
-                                         data.terminated, strict=True):
+            for s, a, r, s2, done in zip(
+                data.obs, data.actions, data.rewards, data.next_obs, data.terminated, strict=True
+            ):
                 n_sa[s, a] += 1
                 r_sum[s, a] += r
                 if not done:
@@ -170,8 +185,9 @@ def test_counting_objective_matches_formula() -> None:
             return torch.as_tensor(v) @ inverse @ r_pi
 
         j_formula, g_formula = value_and_grad(formula, policy)
-        j, g = value_and_grad(lambda p, model=model: objectives.tabular_return(
-            model, p.table(), GAMMA), policy)
+        j, g = value_and_grad(
+            lambda p, model=model: objectives.tabular_return(model, p.table(), GAMMA), policy
+        )
         assert abs(j - j_formula) < 1e-9
         assert torch.allclose(g, g_formula, atol=1e-9, rtol=0)
 
@@ -182,7 +198,8 @@ def test_consistent_equals_counting_as_ridge_vanishes() -> None:
     data = random_transitions(n_states, n_actions, 150, 11)
     policy = random_policy(features, 11)
     counting = objectives.tabular_return(
-        TabularModel.from_counts(features.counts(data)), policy.table(), GAMMA)
+        TabularModel.from_counts(features.counts(data)), policy.table(), GAMMA
+    )
     gaps = []
     for ridge in (1e-2, 1e-4, 1e-6, 1e-8):
         fit = features.fit_ridge(data, ridge, GAMMA)
@@ -212,35 +229,49 @@ def test_printed_objective_on_deep_sea_sees_only_the_first_reward() -> None:
         starts.append(start)
         start = term or trunc
         obs = env.reset()[0] if start else next_obs
-    data = Transitions(np.array(obs_list), np.array(actions), np.array(rewards),
-                       np.array(next_list), np.array(terminated), np.array(starts))
+    data = Transitions(
+        np.array(obs_list),
+        np.array(actions),
+        np.array(rewards),
+        np.array(next_list),
+        np.array(terminated),
+        np.array(starts),
+    )
     fit = features.fit_ridge(data, 0.01, 0.99)
     policy = random_policy(features, 1)
     first_reward = float((policy.table()[0] * torch.as_tensor(fit.model.reward[0])).sum())
     assert abs(float(fit.printed(policy)) - first_reward) < 1e-12
     with torch.no_grad():  # change the policy everywhere but the start: printed J stays put
-        policy.theta[features.n_actions:] += torch.randn(features.dim - features.n_actions,
-                                                         dtype=torch.float64)
+        policy.theta[features.n_actions :] += torch.randn(
+            features.dim - features.n_actions, dtype=torch.float64
+        )
     assert abs(float(fit.printed(policy)) - first_reward) < 1e-12
     consistent_before = float(fit.consistent(policy))
     with torch.no_grad():
-        policy.theta[features.n_actions::2] += 3.0  # shift the odd action's logits only
+        policy.theta[features.n_actions :: 2] += 3.0  # shift the odd action's logits only
     assert abs(float(fit.consistent(policy)) - consistent_before) > 1e-6
 
 
 def test_discounted_return_two_state_closed_form() -> None:
     """Two states swapping deterministically, rewards 1 and 0: V(0) = 1/(1 − γ²)."""
     p_pi = torch.tensor([[0.0, 1.0], [1.0, 0.0]], dtype=torch.float64)
-    value = objectives.discounted_return(torch.tensor([1.0, 0.0], dtype=torch.float64), p_pi,
-                                         torch.tensor([1.0, 0.0], dtype=torch.float64), 0.9)
+    value = objectives.discounted_return(
+        torch.tensor([1.0, 0.0], dtype=torch.float64),
+        p_pi,
+        torch.tensor([1.0, 0.0], dtype=torch.float64),
+        0.9,
+    )
     assert abs(float(value) - 1 / (1 - 0.81)) < 1e-12
 
 
-@pytest.mark.parametrize(("env_id", "kwargs", "expected"), [
-    ("adapt/DeepSea-v0", {"size": 10}, 0.99),
-    ("adapt/DeepSea-v0", {"size": 30, "randomize_actions": False}, 0.99),
-    ("CliffWalking-v1", {}, -13.0),
-])
+@pytest.mark.parametrize(
+    ("env_id", "kwargs", "expected"),
+    [
+        ("adapt/DeepSea-v0", {"size": 10}, 0.99),
+        ("adapt/DeepSea-v0", {"size": 30, "randomize_actions": False}, 0.99),
+        ("CliffWalking-v1", {}, -13.0),
+    ],
+)
 def test_dynamic_programming_optimum(env_id: str, kwargs: dict, expected: float) -> None:
     model = TabularModel.from_env(gym.make(env_id, **kwargs))
     assert abs(optimal_return(model, 500) - expected) < 1e-9

@@ -24,14 +24,21 @@ BAD_INPUTS = [
     (["algorithm.batch_size=0"], "algorithm.batch_size=0: must be an integer >= 1"),
     (["algorithm.epochs=-1"], "algorithm.epochs=-1: must be an integer >= 1"),
     (["optimizer.lr=0"], "optimizer.lr=0: must be a number in (0, inf)"),
-    (["env=temperature", "features=rff", "features.num_features=0"],
-     "features.num_features=0: must be an integer >= 1"),
-    (["env=temperature", "features=rff", "features.kernel=foo"],
-     "features.kernel=foo: must be one of gaussian, laplace, cauchy"),
+    (
+        ["env=temperature", "features=rff", "features.num_features=0"],
+        "features.num_features=0: must be an integer >= 1",
+    ),
+    (
+        ["env=temperature", "features=rff", "features.kernel=foo"],
+        "features.kernel=foo: must be one of gaussian, laplace, cauchy",
+    ),
     (["seed=abc"], "seed=abc: must be an integer >= 0"),
     (["env=temperature"], "features=onehot: needs a Discrete observation space"),
     (["env=taxi", "n=5"], "n=5: env Taxi-v4 has no size parameter"),
-    (["algorithm.objective=other"], "algorithm.objective=other: must be one of consistent, printed"),
+    (
+        ["algorithm.objective=other"],
+        "algorithm.objective=other: must be one of consistent, printed",
+    ),
 ]
 
 
@@ -61,7 +68,11 @@ def test_cli_reports_bad_input_in_one_line(tracking_uri) -> None:
     procs = {
         arg: subprocess.Popen(
             [sys.executable, "-m", "adapt.train", arg, "experiment_name=bad-cli"],
-            cwd=PROJECT_ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            cwd=PROJECT_ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
         )
         for arg in cases
     }
@@ -73,8 +84,13 @@ def test_cli_reports_bad_input_in_one_line(tracking_uri) -> None:
     assert runs(tracking_uri, "bad-cli") == []
 
 
-SMALL_DEEPSEA = ["env=deepsea", "n=4", "total_timesteps=2000", "algorithm.batch_size=500",
-                 "algorithm.epochs=5"]
+SMALL_DEEPSEA = [
+    "env=deepsea",
+    "n=4",
+    "total_timesteps=2000",
+    "algorithm.batch_size=500",
+    "algorithm.epochs=5",
+]
 
 
 def test_run_is_tracked_and_deterministic(tracking_uri) -> None:
@@ -93,16 +109,22 @@ def test_run_is_tracked_and_deterministic(tracking_uri) -> None:
     assert run.info.status == "FINISHED"
     assert run.data.tags["objective"] == "consistent"
     assert run.data.params["algorithm.batch_size"] == "500"
-    assert {"eval/return", "eval/exact_return", "eval/optimal_return", "train/objective",
-            "time/steps_per_second"} <= set(run.data.metrics)
+    assert {
+        "eval/return",
+        "eval/exact_return",
+        "eval/optimal_return",
+        "train/objective",
+        "time/steps_per_second",
+    } <= set(run.data.metrics)
     assert run.data.metrics["eval/optimal_return"] == pytest.approx(0.99)
     artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
     assert {"config.yaml", "learning_curve.csv", "learning_curve.png"} <= artifacts
 
 
 def test_numerical_failure_ends_the_run_failed(tracking_uri, monkeypatch) -> None:
-    monkeypatch.setattr(TabularRidgeFit, "consistent",
-                        lambda self, policy: policy.theta.sum() * torch.nan)
+    monkeypatch.setattr(
+        TabularRidgeFit, "consistent", lambda self, policy: policy.theta.sum() * torch.nan
+    )
     cfg = compose_train(*SMALL_DEEPSEA, "experiment_name=numerical-failure")
     with pytest.raises(NumericalError, match="objective is nan"):
         train.run(cfg)

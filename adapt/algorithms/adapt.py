@@ -1,4 +1,4 @@
-"""ADAPT: Alternating Dynamics Approximation and Policy opTimization (thesis §3.2.1, Algorithm 6)."""
+"""ADAPT: Alternating Dynamics Approximation and Policy opTimization (§3.2.1, Algorithm 6)."""
 
 from __future__ import annotations
 

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from hydra.utils import get_class
+from omegaconf import DictConfig, ListConfig, OmegaConf
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
@@ -87,6 +88,12 @@ class StableBaselinesAgent(Agent):
             raise ValueError(f"eval_every must be >= 1, got {eval_every}")
         if isinstance(algorithm_class, str):
             algorithm_class = get_class(algorithm_class)
+        hyperparameters = {  # nested Hydra configs (e.g. policy_kwargs) as plain containers
+            key: OmegaConf.to_container(value, resolve=True)
+            if isinstance(value, DictConfig | ListConfig)
+            else value
+            for key, value in hyperparameters.items()
+        }
         self.eval_every = eval_every
         self.model: BaseAlgorithm = algorithm_class(
             policy, Monitor(env), seed=seed, device="cpu", verbose=0, **hyperparameters

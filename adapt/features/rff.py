@@ -64,7 +64,9 @@ class RandomFourierFeatures(Features):
         n_freq = num_features // 2 if sine else num_features
         rng = np.random.default_rng(seed)
         input_dim = self.obs_dim + self.n_actions
-        self.omega = torch.as_tensor(sample_frequencies(kernel, (input_dim, n_freq), bandwidth, rng))
+        self.omega = torch.as_tensor(
+            sample_frequencies(kernel, (input_dim, n_freq), bandwidth, rng)
+        )
         self.phase = torch.as_tensor(rng.uniform(0.0, 2.0 * np.pi, n_freq))
         self.scale = np.sqrt(2.0 / num_features)
 

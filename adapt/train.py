@@ -40,6 +40,8 @@ def describe(cfg: DictConfig) -> tuple[str, dict[str, str]]:
         env_label = str(cfg.env.id)
     if cfg.get("n") is not None:
         env_label += f"-n{cfg.n}"
+    if cfg.algorithm.get("perfect_model"):
+        algorithm_label += "-truemodel"
     if cfg.algorithm.get("offline"):
         algorithm_label += "-offline"
     tags = {

@@ -152,3 +152,28 @@ def test_interrupt_ends_the_run_killed_and_keeps_its_metrics(tracking_uri, monke
     history = MlflowClient(tracking_uri).get_metric_history(run.info.run_id, "train/objective")
     assert len(history) == 5
     assert "eval/exact_return" in run.data.metrics
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["algorithm=reinforce", "eval.every=500"],
+        ["algorithm=ppo", "eval.every=500", "+algorithm.n_steps=256"],
+        ["algorithm=a2c", "eval.every=500"],
+        ["algorithm=counting", "algorithm.batch_size=500", "algorithm.epochs=3"],
+        ["algorithm=adapt", "algorithm.batch_size=500", "algorithm.epochs=3",
+         "algorithm.objective=printed"],
+    ],
+    ids=["reinforce", "ppo", "a2c", "counting", "adapt-printed"],
+)
+def test_every_algorithm_runs_through_the_cli_config(overrides, tracking_uri) -> None:
+    name = f"cli-{overrides[0].split('=')[1]}"
+    cfg = compose_train("env=frozenlake", "total_timesteps=1000", f"experiment_name={name}",
+                        *overrides)
+    final = train.run(cfg)
+    assert set(final) == {"eval/return", "eval/exact_return"}
+    (run,) = runs(tracking_uri, name)
+    assert run.info.status == "FINISHED"
+    assert run.data.tags["algorithm"] in run.info.run_name
+    history = MlflowClient(tracking_uri).get_metric_history(run.info.run_id, "eval/exact_return")
+    assert [m.step for m in history][-1] == 1000

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
-
 from adapt import train
 from tests.helpers import compose_train
 
@@ -59,18 +57,14 @@ def test_adapt_exploitation_only_improves_on_frozenlake() -> None:
     assert final["eval/exact_return"] >= 0.5 * 0.7442
 
 
-@pytest.mark.slow
-def test_adapt_rff_learns_temperature_control() -> None:
-    """Online ADAPT with Gaussian cosine-sine RFF (A.10 settings); optimum −12.6, random ≈ −80."""
-    cfg = compose_train(
-        "env=temperature",
-        "features=rff",
-        "algorithm=adapt",
-        "total_timesteps=12000",
-        "algorithm.batch_size=4000",
-        "algorithm.epochs=45",
-        "optimizer.lr=0.01",
-        "experiment_name=learning",
-    )
+def test_adapt_rff_learns_temperature_control_from_a_fixed_dataset() -> None:
+    """Exploitation-only ADAPT, Gaussian cos-sin RFF (A.8: 10,000 steps, 100 epochs, lr 0.01).
+
+    Optimum −12.6 (exact); the uniform initial policy scores about −78.
+    """
+    cfg = compose_train("env=temperature", "features=rff", "algorithm=adapt",
+                        "algorithm.offline=true", "total_timesteps=10000", "algorithm.epochs=100",
+                        "optimizer.lr=0.01", "eval.episodes=50", "eval.every_epochs=100",
+                        "experiment_name=learning")
     final = train.run(cfg)
-    assert final["eval/return"] >= -30
+    assert final["eval/return"] >= -20

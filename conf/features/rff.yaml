@@ -3,5 +3,5 @@ _target_: adapt.features.rff.RandomFourierFeatures
 num_features: 30
 kernel: gaussian   # gaussian | laplace | cauchy (distribution of the frequencies, thesis labels)
 sine: true         # cosine-sine ("gaussian2") or cosine-only ("gaussian1")
-bandwidth: 1.0
+bandwidth: 2.0        # length scale; see README (scan on Temperature Control)
 seed: 0

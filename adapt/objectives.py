@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import torch
 
+from adapt.sparse import sparse_solve
 from adapt.tabular import TabularModel
 
 Tensor = torch.Tensor
@@ -33,12 +34,16 @@ def ridge_statistics(
     return x.T @ x + ridge * eye, x.T @ y, x.T @ rewards
 
 
-def printed_objective(c: Tensor, d: Tensor, e: Tensor, w: Tensor, gamma: float) -> Tensor:
+def printed_objective(
+    c: Tensor, d: Tensor, e: Tensor, w: Tensor, gamma: float, reward_weights: Tensor | None = None
+) -> Tensor:
     """The thesis' printed ADAPT objective J = (C_λ⁻¹E)ᵀ(C_λ − γD)⁻¹C_λW (Algorithm 6, line 7).
 
     It follows from M̂ = C_λ⁻¹D, the transpose of the ridge fit of M̂φ(x,a) ≈ y.
+    ``reward_weights`` may pass C_λ⁻¹E when it is already known.
     """
-    reward_weights = torch.linalg.solve(c, e)
+    if reward_weights is None:
+        reward_weights = torch.linalg.solve(c, e)
     return reward_weights @ torch.linalg.solve(c - gamma * d, c @ w)
 
 
@@ -51,11 +56,14 @@ def consistent_objective(c: Tensor, d: Tensor, e: Tensor, w: Tensor, gamma: floa
     return e @ torch.linalg.solve(c - gamma * d.T, w)
 
 
+#: Below this many states the dense LU solve is faster than the sparse one.
+SPARSE_MIN_STATES = 100
+
+
 def policy_transition(model: TabularModel, pi: Tensor) -> Tensor:
     """P_π(s, s') = Σ_a π(a|s) P(s'|s, a), dense (|S|, |S|), built from the sparse model."""
     n_states = model.n_states
-    sa = torch.as_tensor(model.sa)
-    weights = torch.as_tensor(model.prob, dtype=pi.dtype) * pi.reshape(-1)[sa]
+    weights = torch.as_tensor(model.prob, dtype=pi.dtype) * pi.reshape(-1)[model.sa_tensor]
     p_pi = torch.zeros(n_states, n_states, dtype=pi.dtype)
     p_pi = p_pi.index_put(
         (torch.as_tensor(model.state_of), torch.as_tensor(model.next_state)),
@@ -68,7 +76,29 @@ def policy_transition(model: TabularModel, pi: Tensor) -> Tensor:
     return p_pi
 
 
-def tabular_return(model: TabularModel, pi: Tensor, gamma: float) -> Tensor:
+def solve_policy_system(
+    model: TabularModel, pi: Tensor, gamma: float, b: Tensor, sparse: bool | None = None
+) -> Tensor:
+    """x = (I − γP_π)⁻¹b, sparse (SuperLU + adjoint) or dense (``None``: by problem size).
+
+    The sparse path keeps one nonzero per stored transition; a model with pseudo-count mass
+    (dense P̂) always takes the dense path.
+    """
+    if sparse is None:
+        sparse = model.uniform is None and model.n_states >= SPARSE_MIN_STATES
+    if not sparse:
+        eye = torch.eye(model.n_states, dtype=pi.dtype)
+        return torch.linalg.solve(eye - gamma * policy_transition(model, pi), b)
+    if model.uniform is not None:
+        raise ValueError("the sparse solve takes a model without pseudo-count mass")
+    weights = torch.as_tensor(model.prob, dtype=pi.dtype) * pi.reshape(-1)[model.sa_tensor]
+    values = torch.cat([-gamma * weights, torch.ones(model.n_states, dtype=pi.dtype)])
+    return sparse_solve(values, b, *model.system_pattern)
+
+
+def tabular_return(
+    model: TabularModel, pi: Tensor, gamma: float, sparse: bool | None = None
+) -> Tensor:
     """Counting objective v̂ᵀ(I − γP̂_π)⁻¹R̂_π on a tabular model and policy table π (|S|, |A|).
 
     With ``model = TabularModel.from_counts(counts, ridge=λ)`` this is also ADAPT's
@@ -77,21 +107,25 @@ def tabular_return(model: TabularModel, pi: Tensor, gamma: float) -> Tensor:
     """
     reward = torch.as_tensor(model.reward, dtype=pi.dtype)
     initial = torch.as_tensor(model.initial, dtype=pi.dtype)
-    return discounted_return(initial, policy_transition(model, pi), (pi * reward).sum(dim=1), gamma)
+    values = solve_policy_system(model, pi, gamma, (pi * reward).sum(dim=1), sparse)
+    return initial @ values
 
 
 def printed_reward_flow(model: TabularModel) -> Tensor:
     """g(s') = Σ_{s,a} ŵ(s,a) P̃(s'|s,a): the θ-independent part of the printed one-hot objective."""
     flow = torch.zeros(model.n_states, dtype=torch.float64)
     reward = torch.as_tensor(model.reward.reshape(-1))
-    sa = torch.as_tensor(model.sa)
     return flow.index_add(
-        0, torch.as_tensor(model.next_state), reward[sa] * torch.as_tensor(model.prob)
+        0, torch.as_tensor(model.next_state), reward[model.sa_tensor] * torch.as_tensor(model.prob)
     )
 
 
 def tabular_printed_objective(
-    model: TabularModel, pi: Tensor, gamma: float, reward_flow: Tensor | None = None
+    model: TabularModel,
+    pi: Tensor,
+    gamma: float,
+    reward_flow: Tensor | None = None,
+    sparse: bool | None = None,
 ) -> Tensor:
     """The printed objective with one-hot features, reduced to one |S|×|S| solve.
 
@@ -107,7 +141,5 @@ def tabular_printed_objective(
     reward = torch.as_tensor(model.reward, dtype=pi.dtype)
     initial = torch.as_tensor(model.initial, dtype=pi.dtype)
     start_weights = initial[:, None] * pi
-    p_pi = policy_transition(model, pi)
-    eye = torch.eye(model.n_states, dtype=pi.dtype)
-    z = torch.linalg.solve(eye - gamma * p_pi, (start_weights * pi).sum(dim=1))
+    z = solve_policy_system(model, pi, gamma, (start_weights * pi).sum(dim=1), sparse)
     return (reward * start_weights).sum() + gamma * reward_flow.to(pi.dtype) @ z

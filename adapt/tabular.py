@@ -11,10 +11,12 @@ an absorbing state of zero reward).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import gymnasium as gym
 import numpy as np
 import scipy.sparse as sp
+import torch
 
 
 @dataclass(frozen=True)
@@ -41,10 +43,23 @@ class TabularModel:
     initial: np.ndarray
     uniform: np.ndarray | None = None
 
-    @property
+    @cached_property
     def state_of(self) -> np.ndarray:
         """The state ``s`` of each stored transition."""
         return self.sa // self.n_actions
+
+    @cached_property
+    def sa_tensor(self) -> torch.Tensor:
+        return torch.as_tensor(self.sa)
+
+    @cached_property
+    def system_pattern(self) -> tuple[np.ndarray, np.ndarray]:
+        """COO rows and columns of I − γP_π: one entry per stored transition, then the diagonal."""
+        diagonal = np.arange(self.n_states)
+        return (
+            np.concatenate([self.state_of, diagonal]),
+            np.concatenate([self.next_state, diagonal]),
+        )
 
     def transition_matrix(self) -> sp.csr_matrix:
         """Continuation matrix of shape (|S||A|, |S|), including pseudo-count mass."""
@@ -137,6 +152,31 @@ class TransitionCounts:
     n_sa: np.ndarray
     reward_sum: np.ndarray
     start_counts: np.ndarray
+
+    @classmethod
+    def empty(cls, n_states: int, n_actions: int) -> TransitionCounts:
+        size = n_states * n_actions
+        none = np.zeros(0, dtype=np.int64)
+        return cls(n_states, n_actions, none, none, np.zeros(0), np.zeros(size), np.zeros(size),
+                   np.zeros(n_states))
+
+    def merge(self, other: TransitionCounts) -> TransitionCounts:
+        """The counts of both sets of transitions: O(distinct transitions + new data)."""
+        keys = np.concatenate([self.sa * self.n_states + self.next_state,
+                               other.sa * other.n_states + other.next_state])
+        unique, inverse = np.unique(keys, return_inverse=True)
+        count = np.bincount(inverse, weights=np.concatenate([self.count, other.count]),
+                            minlength=len(unique))
+        return TransitionCounts(
+            n_states=self.n_states,
+            n_actions=self.n_actions,
+            sa=unique // self.n_states,
+            next_state=unique % self.n_states,
+            count=count,
+            n_sa=self.n_sa + other.n_sa,
+            reward_sum=self.reward_sum + other.reward_sum,
+            start_counts=self.start_counts + other.start_counts,
+        )
 
     @classmethod
     def from_transitions(

@@ -45,6 +45,12 @@ def random_policy(features, seed: int, scale: float = 1.0) -> SoftmaxPolicy:
     return policy
 
 
+def fitted(features, data: Transitions, ridge: float, gamma: float):
+    dataset = features.dataset(None)
+    dataset.add(data)
+    return features.fit_ridge(dataset, ridge, gamma)
+
+
 def literal_statistics(features, policy, data: Transitions, ridge: float):
     """X, Y, R, C_λ, D, E, W exactly as written in thesis §3.2.1 (one row per transition)."""
     k = features.dim
@@ -107,13 +113,11 @@ def test_onehot_fast_path_equals_formula(kind: str, seed: int) -> None:
     def formula(p):
         return literal(*literal_statistics(features, p, data, ridge), GAMMA)
 
-    fast = getattr(features.fit_ridge(data, ridge, GAMMA), kind)
-    dense = getattr(
-        OneHotFeatures(features_space(n_states), features_space(n_actions), dense=True).fit_ridge(
-            data, ridge, GAMMA
-        ),
-        kind,
+    fast = getattr(fitted(features, data, ridge, GAMMA), kind)
+    dense_features = OneHotFeatures(
+        features_space(n_states), features_space(n_actions), dense=True
     )
+    dense = getattr(fitted(dense_features, data, ridge, GAMMA), kind)
     j_formula, g_formula = value_and_grad(formula, policy)
     for path in (fast, dense):
         j, g = value_and_grad(path, policy)
@@ -147,7 +151,7 @@ def test_rff_path_equals_formula(kind: str) -> None:
         return literal(*literal_statistics(features, p, data, 0.05), GAMMA)
 
     j_formula, g_formula = value_and_grad(formula, policy)
-    j, g = value_and_grad(getattr(features.fit_ridge(data, 0.05, GAMMA), kind), policy)
+    j, g = value_and_grad(getattr(fitted(features, data, 0.05, GAMMA), kind), policy)
     assert abs(j - j_formula) < 1e-9
     assert torch.allclose(g, g_formula, atol=1e-9, rtol=0)
 
@@ -202,7 +206,7 @@ def test_consistent_equals_counting_as_ridge_vanishes() -> None:
     )
     gaps = []
     for ridge in (1e-2, 1e-4, 1e-6, 1e-8):
-        fit = features.fit_ridge(data, ridge, GAMMA)
+        fit = fitted(features, data, ridge, GAMMA)
         gaps.append(abs(float(fit.consistent(policy).detach() - counting.detach())))
         printed_gap = abs(float(fit.printed(policy).detach() - counting.detach()))
     assert gaps[-1] < 1e-6
@@ -237,7 +241,7 @@ def test_printed_objective_on_deep_sea_sees_only_the_first_reward() -> None:
         np.array(terminated),
         np.array(starts),
     )
-    fit = features.fit_ridge(data, 0.01, 0.99)
+    fit = fitted(features, data, 0.01, 0.99)
     policy = random_policy(features, 1)
     first_reward = float((policy.table()[0] * torch.as_tensor(fit.model.reward[0])).sum())
     assert abs(float(fit.printed(policy)) - first_reward) < 1e-12
@@ -281,3 +285,41 @@ def test_frozenlake_optimum_is_below_one_and_grows_with_horizon() -> None:
     model = TabularModel.from_env(gym.make("FrozenLake-v1"))
     short, long = optimal_return(model, 100), optimal_return(model, 2000)
     assert 0.7 < short < long < 0.83  # 0.8235... is the known infinite-horizon optimum
+
+
+def random_sparse_model(n_states: int, n_actions: int, seed: int) -> TabularModel:
+    """A random MDP with 1–3 successors per (s, a) and some termination mass."""
+    rng = np.random.default_rng(seed)
+    sa, nxt, prob = [], [], []
+    for index in range(n_states * n_actions):
+        successors = rng.choice(n_states, size=rng.integers(1, 4), replace=False)
+        weights = rng.dirichlet(np.ones(len(successors))) * rng.uniform(0.7, 1.0)
+        sa += [index] * len(successors)
+        nxt += list(successors)
+        prob += list(weights)
+    initial = rng.dirichlet(np.ones(n_states))
+    return TabularModel(n_states, n_actions, np.array(sa), np.array(nxt), np.array(prob),
+                        rng.normal(size=(n_states, n_actions)), initial)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("objective", [objectives.tabular_return,
+                                       objectives.tabular_printed_objective])
+def test_sparse_adjoint_gradient_equals_dense(seed: int, objective) -> None:
+    n_states, n_actions = 150, 4
+    model = random_sparse_model(n_states, n_actions, seed)
+    features = OneHotFeatures(gym.spaces.Discrete(n_states), gym.spaces.Discrete(n_actions))
+    policy = random_policy(features, seed, scale=2.0)
+    results = [value_and_grad(lambda p, s=s: objective(model, p.table(), 0.95, sparse=s), policy)
+               for s in (True, False)]
+    (j_sparse, g_sparse), (j_dense, g_dense) = results
+    assert abs(j_sparse - j_dense) < 1e-9
+    assert torch.allclose(g_sparse, g_dense, atol=1e-9, rtol=0)
+    assert g_dense.abs().max() > 1e-3
+
+
+def test_sparse_solve_reports_a_singular_system() -> None:
+    model = TabularModel(2, 1, np.array([0, 1]), np.array([0, 1]), np.array([1.0, 1.0]),
+                         np.ones((2, 1)), np.array([1.0, 0.0]))
+    with pytest.raises(torch.linalg.LinAlgError):
+        objectives.tabular_return(model, torch.ones(2, 1, dtype=torch.float64), 1.0, sparse=True)

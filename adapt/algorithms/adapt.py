@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import Literal
 
 from adapt.algorithms.base import ModelBasedPolicyGradient, Objective
-from adapt.data import Transitions
 
 OBJECTIVES = ("consistent", "printed")
 
@@ -34,6 +33,6 @@ class ADAPT(ModelBasedPolicyGradient):
         self.objective = objective
         self.ridge = ridge
 
-    def fit(self, data: Transitions) -> Objective:
-        fitted = self.features.fit_ridge(data, self.ridge, self.gamma)
+    def fit(self, dataset) -> Objective:
+        fitted = self.features.fit_ridge(dataset, self.ridge, self.gamma)
         return getattr(fitted, self.objective)

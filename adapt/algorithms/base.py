@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from adapt.data import RolloutCollector, Transitions
+from adapt.data import make_collector
 from adapt.features.base import Features
 from adapt.policies import SoftmaxPolicy
 
@@ -89,6 +89,8 @@ class ModelBasedPolicyGradient(Agent):
     Online: batches of ``batch_size`` env steps, ``epochs`` ascent steps after each.
     Exploitation-only (``offline=True``, thesis §4.1): one dataset of ``total_timesteps``
     steps collected by the initial (uniform) policy, then ``epochs`` ascent steps on it.
+    Data come from ``n_envs`` episodes stepped together over the env's transition table
+    where it has one (``n_envs=1``: the env's own ``step``, one transition at a time).
     """
 
     def __init__(
@@ -103,6 +105,7 @@ class ModelBasedPolicyGradient(Agent):
         offline: bool = False,
         seed: int = 0,
         buffer_size: int | None = None,
+        n_envs: int = 16,
     ) -> None:
         self.env = env
         self.features = features
@@ -114,13 +117,13 @@ class ModelBasedPolicyGradient(Agent):
         self.buffer_size = buffer_size
         self.policy = SoftmaxPolicy(features, temperature)
         self.optimizer = optimizer(self.policy.parameters())
-        self.collector = RolloutCollector(env, seed)
-        self.data: Transitions | None = None
+        self.collector = make_collector(env, seed, n_envs)
+        self.dataset = features.dataset(buffer_size)
         self.num_timesteps = 0
 
     @abstractmethod
-    def fit(self, data: Transitions) -> Objective:
-        """The model of this batch, as the objective J(π) to ascend."""
+    def fit(self, dataset) -> Objective:
+        """The model of the data so far (``features.dataset``), as the objective J(π) to ascend."""
 
     def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
         with torch.no_grad():
@@ -133,8 +136,7 @@ class ModelBasedPolicyGradient(Agent):
         return self.action_probabilities
 
     def _collect(self, n_steps: int) -> None:
-        batch = self.collector.collect(n_steps, self._sampler())
-        self.data = batch if self.data is None else self.data.concat(batch).tail(self.buffer_size)
+        self.dataset.add(self.collector.collect(n_steps, self._sampler()))
         self.num_timesteps += n_steps
 
     def _ascend(self, objective: Objective) -> float:
@@ -147,7 +149,7 @@ class ModelBasedPolicyGradient(Agent):
         if self.offline:
             self._collect(total_timesteps)
             callback.on_episodes(0, self.collector.pop_episode_returns())
-            objective = self.fit(self.data)
+            objective = self.fit(self.dataset)
             callback.on_checkpoint(0)
             for epoch in range(1, self.epochs + 1):
                 callback.on_objective(self._ascend(objective))
@@ -157,7 +159,7 @@ class ModelBasedPolicyGradient(Agent):
         while self.num_timesteps < total_timesteps:
             self._collect(min(self.batch_size, total_timesteps - self.num_timesteps))
             callback.on_episodes(self.num_timesteps, self.collector.pop_episode_returns())
-            objective = self.fit(self.data)
+            objective = self.fit(self.dataset)
             for _ in range(self.epochs):
                 callback.on_objective(self._ascend(objective))
             callback.on_checkpoint(self.num_timesteps, final=self.num_timesteps >= total_timesteps)

@@ -6,7 +6,6 @@ from functools import partial
 
 from adapt import objectives
 from adapt.algorithms.base import ModelBasedPolicyGradient, Objective
-from adapt.data import Transitions
 from adapt.tabular import TabularModel
 
 
@@ -27,9 +26,9 @@ class Counting(ModelBasedPolicyGradient):
         self.pseudo_count = pseudo_count
         self.true_model = TabularModel.from_env(self.env) if perfect_model else None
 
-    def fit(self, data: Transitions) -> Objective:
+    def fit(self, dataset) -> Objective:
         model = self.true_model or TabularModel.from_counts(
-            self.features.counts(data), pseudo_count=self.pseudo_count
+            dataset.counts(), pseudo_count=self.pseudo_count
         )
         tabular_return = partial(objectives.tabular_return, model, gamma=self.gamma)
         return lambda policy: tabular_return(policy.table())

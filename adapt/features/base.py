@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from adapt import objectives
-from adapt.data import Transitions
+from adapt.data import TransitionBuffer, Transitions
 
 if TYPE_CHECKING:
     from adapt.policies import SoftmaxPolicy
@@ -40,9 +40,13 @@ class Features(ABC):
         """μ_π(x) = Σ_b π(b|x) φ(x, b): shape (m, K)."""
         return torch.einsum("ma,mak->mk", probs, self.encode_all(obs))
 
-    def fit_ridge(self, data: Transitions, ridge: float, gamma: float) -> RidgeFit:
-        """ADAPT's model fitted on ``data``: objectives as functions of the policy."""
-        return DenseRidgeFit(self, data, ridge, gamma)
+    def dataset(self, capacity: int | None) -> TransitionBuffer:
+        """What the agent keeps of its data: here the most recent ``capacity`` transitions."""
+        return TransitionBuffer(capacity)
+
+    def fit_ridge(self, dataset: TransitionBuffer, ridge: float, gamma: float) -> RidgeFit:
+        """ADAPT's model fitted on ``dataset``: objectives as functions of the policy."""
+        return DenseRidgeFit(self, dataset.transitions(), ridge, gamma)
 
 
 class RidgeFit(ABC):
@@ -70,6 +74,7 @@ class DenseRidgeFit(RidgeFit):
         self.e = x.T @ rewards
         self.live = torch.as_tensor(~data.terminated, dtype=x.dtype)[:, None]
         self.start_obs = data.start_obs
+        self._reward_weights: Tensor | None = None
 
     def _d_and_w(self, policy: SoftmaxPolicy) -> tuple[Tensor, Tensor]:
         next_obs = self.data.next_obs
@@ -79,7 +84,10 @@ class DenseRidgeFit(RidgeFit):
 
     def printed(self, policy: SoftmaxPolicy) -> Tensor:
         d, w = self._d_and_w(policy)
-        return objectives.printed_objective(self.c, d, self.e, w, self.gamma)
+        if self._reward_weights is None:  # C_λ⁻¹E does not change within a batch
+            self._reward_weights = torch.linalg.solve(self.c, self.e)
+        return objectives.printed_objective(self.c, d, self.e, w, self.gamma,
+                                            self._reward_weights)
 
     def consistent(self, policy: SoftmaxPolicy) -> Tensor:
         d, w = self._d_and_w(policy)

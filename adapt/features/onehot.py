@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from adapt import objectives
-from adapt.data import Transitions
+from adapt.data import TransitionBuffer, Transitions
 from adapt.features.base import DenseRidgeFit, Features, RidgeFit
 from adapt.tabular import TabularModel, TransitionCounts
 
@@ -79,10 +79,50 @@ class OneHotFeatures(Features):
             data.episode_start,
         )
 
-    def fit_ridge(self, data: Transitions, ridge: float, gamma: float) -> RidgeFit:
+    def dataset(self, capacity: int | None) -> TabularDataset:
+        return TabularDataset(self, capacity, keep_transitions=self.dense)
+
+    def fit_ridge(self, dataset: TabularDataset, ridge: float, gamma: float) -> RidgeFit:
         if self.dense:
-            return DenseRidgeFit(self, data, ridge, gamma)
-        return TabularRidgeFit(self.counts(data), ridge, gamma)
+            return DenseRidgeFit(self, dataset.transitions(), ridge, gamma)
+        return TabularRidgeFit(dataset.counts(), ridge, gamma)
+
+
+class TabularDataset:
+    """Tabular data kept as counts: constant memory however many steps are collected.
+
+    With a ``capacity`` (a sliding window of the most recent transitions) the window is kept
+    and counted afresh after each batch; without one, counts are merged incrementally and
+    transitions are kept only when ``keep_transitions`` (the dense path needs them).
+    """
+
+    def __init__(
+        self, features: OneHotFeatures, capacity: int | None, keep_transitions: bool = False
+    ) -> None:
+        self.features = features
+        self.window = TransitionBuffer(capacity) if capacity or keep_transitions else None
+        self._counts: TransitionCounts | None = TransitionCounts.empty(
+            features.n_states, features.n_actions
+        )
+        self.capacity = capacity
+
+    def add(self, batch: Transitions) -> None:
+        if self.window is not None:
+            self.window.add(batch)
+        if self.capacity is None:
+            self._counts = self._counts.merge(self.features.counts(batch))
+        else:
+            self._counts = None
+
+    def counts(self) -> TransitionCounts:
+        if self._counts is None:
+            self._counts = self.features.counts(self.window.transitions())
+        return self._counts
+
+    def transitions(self) -> Transitions:
+        if self.window is None:
+            raise ValueError("this dataset keeps counts only")
+        return self.window.transitions()
 
 
 class TabularRidgeFit(RidgeFit):

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from adapt.data import TransitionBuffer
 from adapt.features.base import Features
 
 Tensor = torch.Tensor
@@ -45,6 +46,8 @@ class RandomFourierFeatures(Features):
         sine: the cosine-sine variant (thesis "gaussian2") instead of cosine-only ("gaussian1").
         bandwidth: kernel length scale, in the units of the observation.
         seed: seed of the frequencies and phases, independent of the run seed.
+        max_transitions: the most transitions ADAPT keeps for its K×K fit when
+            ``algorithm.buffer_size`` is null (memory stays bounded).
     """
 
     def __init__(
@@ -56,6 +59,7 @@ class RandomFourierFeatures(Features):
         sine: bool = True,
         bandwidth: float = 1.0,
         seed: int = 0,
+        max_transitions: int = 100_000,
     ) -> None:
         self.n_actions = int(action_space.n)
         self.obs_dim = int(np.prod(observation_space.shape)) if observation_space.shape else 1
@@ -69,6 +73,10 @@ class RandomFourierFeatures(Features):
         )
         self.phase = torch.as_tensor(rng.uniform(0.0, 2.0 * np.pi, n_freq))
         self.scale = np.sqrt(2.0 / num_features)
+        self.max_transitions = max_transitions
+
+    def dataset(self, capacity: int | None) -> TransitionBuffer:
+        return TransitionBuffer(capacity if capacity is not None else self.max_transitions)
 
     def encode_all(self, obs: np.ndarray) -> Tensor:
         x = torch.as_tensor(np.asarray(obs, dtype=np.float64).reshape(-1, self.obs_dim))

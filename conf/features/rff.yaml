@@ -5,3 +5,4 @@ kernel: gaussian   # gaussian | laplace | cauchy (distribution of the frequencie
 sine: true         # cosine-sine ("gaussian2") or cosine-only ("gaussian1")
 bandwidth: 2.0        # length scale; see README (scan on Temperature Control)
 seed: 0
+max_transitions: 100000   # bound of the data kept when algorithm.buffer_size is null

@@ -105,7 +105,7 @@ class ModelBasedPolicyGradient(Agent):
         offline: bool = False,
         seed: int = 0,
         buffer_size: int | None = None,
-        n_envs: int = 16,
+        n_envs: int = 64,
     ) -> None:
         self.env = env
         self.features = features

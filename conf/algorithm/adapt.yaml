@@ -7,5 +7,5 @@ gamma: 0.99
 temperature: 1.0
 ridge: 0.01
 buffer_size: null       # null: all data (Algorithm 6); 10000: the thesis code
-offline: false
-n_envs: 16              # episodes stepped together over the env table (1: env.step one by one)          # true: exploitation-only (§4.1), one dataset of total_timesteps steps
+offline: false          # true: exploitation-only (§4.1), one dataset of total_timesteps steps
+n_envs: 64              # episodes stepped together over the env table (1: env.step one by one)

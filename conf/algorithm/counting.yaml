@@ -7,4 +7,4 @@ temperature: 1.0
 pseudo_count: 0.0       # 0: Algorithm 5's estimator; 1: the thesis code
 perfect_model: false    # true: optimise on the env's true model (§4.1)
 offline: false
-n_envs: 16              # episodes stepped together over the env table (1: env.step one by one)
+n_envs: 64              # episodes stepped together over the env table (1: env.step one by one)

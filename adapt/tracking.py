@@ -148,3 +148,71 @@ class TrackedRun:
             self.set_tags({"error": f"{exc_type.__name__}: {exc}"[:5000]})
         finally:
             self.end(RunStatus.to_string(status))
+
+
+# --- Queries for the DVC pipeline (pipelines/): runs by experiment, metric histories, tags ---
+
+
+def experiment_runs(experiment: str, mlflow_client: MlflowClient | None = None) -> list[dict]:
+    """Every (non-deleted) run of experiment ``experiment``, oldest first, as plain dicts.
+
+    Keys: ``run_id``, ``run_name``, ``status`` (FINISHED, FAILED, KILLED, RUNNING),
+    ``start_time``/``end_time`` (ms), ``params``, ``tags`` and ``metrics`` (latest values).
+    An experiment that does not exist has no runs.
+    """
+    from mlflow.entities import ViewType
+
+    mlflow_client = mlflow_client or client()
+    found = mlflow_client.get_experiment_by_name(experiment)
+    if found is None:
+        return []
+    runs, token = [], None
+    while True:
+        page = mlflow_client.search_runs(
+            [found.experiment_id],
+            run_view_type=ViewType.ACTIVE_ONLY,
+            max_results=1000,
+            order_by=["attributes.start_time ASC"],
+            page_token=token,
+        )
+        runs.extend(page)
+        token = page.token
+        if not token:
+            break
+    return [
+        {
+            "run_id": run.info.run_id,
+            "run_name": run.info.run_name,
+            "status": run.info.status,
+            "start_time": run.info.start_time,
+            "end_time": run.info.end_time,
+            "params": dict(run.data.params),
+            "tags": dict(run.data.tags),
+            "metrics": dict(run.data.metrics),
+        }
+        for run in runs
+    ]
+
+
+def metric_histories(
+    run_id: str, keys: list[str] | tuple[str, ...], mlflow_client: MlflowClient | None = None
+) -> dict[str, list[tuple[int, float]]]:
+    """``{key: [(step, value), ...]}`` sorted by step (the last value logged at a step wins)."""
+    mlflow_client = mlflow_client or client()
+    histories = {}
+    for key in keys:
+        by_step: dict[int, tuple[int, float]] = {}
+        for metric in mlflow_client.get_metric_history(run_id, key):
+            previous = by_step.get(metric.step)
+            if previous is None or metric.timestamp >= previous[0]:
+                by_step[metric.step] = (metric.timestamp, metric.value)
+        histories[key] = [(step, value) for step, (_, value) in sorted(by_step.items())]
+    return histories
+
+
+def set_run_tags(
+    run_id: str, tags: Mapping[str, Any], mlflow_client: MlflowClient | None = None
+) -> None:
+    """Add (or overwrite) tags of an existing run, whatever its status."""
+    mlflow_client = mlflow_client or client()
+    mlflow_client.log_batch(run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
-from gymnasium import Env, spaces
-from gymnasium.envs.toy_text.utils import categorical_sample
+from gymnasium import spaces
+
+from adapt.envs.tabular import TabularEnv
 
 
-class DeepSeaEnv(Env):
+class DeepSeaEnv(TabularEnv):
     """
     An N x N grid in which the agent descends one row per step and must go right at every step
     to find the only positive reward.
@@ -68,8 +67,6 @@ class DeepSeaEnv(Env):
     * v0: Initial version
     """
 
-    metadata = {"render_modes": []}
-
     def __init__(
         self,
         size: int = 10,
@@ -112,17 +109,3 @@ class DeepSeaEnv(Env):
         self.observation_space = spaces.Discrete(n_states)
         self.action_space = spaces.Discrete(2)
         self.s = 0
-
-    def step(self, a: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        transitions = self.P[self.s][int(a)]
-        i = categorical_sample([t[0] for t in transitions], self.np_random)
-        p, s, r, t = transitions[i]
-        self.s = s
-        return int(s), r, t, False, {"prob": p}
-
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[int, dict[str, Any]]:
-        super().reset(seed=seed)
-        self.s = int(categorical_sample(self.initial_state_distrib, self.np_random))
-        return self.s, {"prob": 1.0}

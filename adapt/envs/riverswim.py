@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
-from gymnasium import Env, spaces
-from gymnasium.envs.toy_text.utils import categorical_sample
+from gymnasium import spaces
+
+from adapt.envs.tabular import TabularEnv
 
 LEFT = 0
 RIGHT = 1
 
 
-class RiverSwimEnv(Env):
+class RiverSwimEnv(TabularEnv):
     """
     A chain of states along a river: swimming left (with the current) is safe and yields a small
     reward at the left bank, swimming right (against the current) is unreliable but leads to a
@@ -63,8 +62,6 @@ class RiverSwimEnv(Env):
     * v0: Initial version
     """
 
-    metadata = {"render_modes": []}
-
     def __init__(
         self,
         n_states: int = 6,
@@ -104,18 +101,3 @@ class RiverSwimEnv(Env):
         self.observation_space = spaces.Discrete(n)
         self.action_space = spaces.Discrete(2)
         self.s = 0
-
-    def step(self, a: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        transitions = self.P[self.s][int(a)]
-        i = categorical_sample([t[0] for t in transitions], self.np_random)
-        p, s, r, t = transitions[i]
-        self.s = s
-        # truncation is handled by the `TimeLimit` wrapper added by `gymnasium.make`
-        return int(s), r, t, False, {"prob": p}
-
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[int, dict[str, Any]]:
-        super().reset(seed=seed)
-        self.s = int(categorical_sample(self.initial_state_distrib, self.np_random))
-        return self.s, {"prob": 1.0}

@@ -94,7 +94,27 @@ SCHEMA: dict[str, Rule] = {
     "features.bandwidth": number(0.0, low_open=True),
     "features.seed": integer(0),
     "features.dense": BOOLEAN,
+    "sweep.seeds": integer(1),
 }
+
+
+#: Rules of the Optuna sweeper's own options (``hydra.sweeper.<key>``, adapt/sweep.py).
+SWEEPER_SCHEMA: dict[str, Rule] = {
+    "n_trials": integer(1),
+    "n_jobs": integer(1, optional=True),
+    "direction": one_of(("maximize", "minimize")),
+    "max_failure_rate": number(0.0, 1.0, high_open=False),
+    "heartbeat_interval": integer(1),
+    "grace_period": integer(1, optional=True),
+}
+
+
+def validate_sweeper(sweeper: DictConfig) -> None:
+    """Check ``hydra.sweeper`` against :data:`SWEEPER_SCHEMA` (one-line :class:`ConfigError`)."""
+    for key, rule in SWEEPER_SCHEMA.items():
+        value = sweeper.get(key)
+        if key in sweeper and not rule.check(value):
+            raise ConfigError(f"hydra.sweeper.{key}={value}: must be {rule.allowed}")
 
 
 def _missing() -> object:

@@ -29,9 +29,14 @@ def _choices() -> dict[str, str]:
     return {k: v for k, v in HydraConfig.get().runtime.choices.items() if v is not None}
 
 
-def describe(cfg: DictConfig) -> tuple[str, dict[str, str]]:
-    """Run name (``adapt-consistent/deepsea-n10/seed0``) and tags from the composed config."""
-    choices = _choices()
+def describe(
+    cfg: DictConfig, choices: dict[str, str] | None = None
+) -> tuple[str, dict[str, str]]:
+    """Run name (``adapt-consistent/deepsea-n10/seed0``) and tags from the composed config.
+
+    ``choices`` are the config-group choices (default: those of the running Hydra job).
+    """
+    choices = _choices() if choices is None else choices
     algorithm = choices.get("algorithm", cfg.algorithm._target_.rsplit(".", 1)[-1].lower())
     objective = cfg.algorithm.get("objective")
     algorithm_label = f"{algorithm}-{objective}" if objective else algorithm
@@ -97,6 +102,17 @@ def _raise_keyboard_interrupt(signum: int, frame: Any) -> None:
 
 def run(cfg: DictConfig) -> dict[str, float]:
     """Validate, build, train and track one run; returns the final evaluation metrics."""
+    return run_tracked(cfg)[0]
+
+
+def run_tracked(
+    cfg: DictConfig, parent_run_id: str | None = None, tags: dict[str, str] | None = None
+) -> tuple[dict[str, float], list[dict[str, float]], str]:
+    """:func:`run`, optionally as a child of ``parent_run_id`` (sweeps) with extra ``tags``.
+
+    Returns the final evaluation metrics, the evaluation history (one row per checkpoint,
+    with its ``step``) and the MLflow run id.
+    """
     validate(cfg)
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
@@ -117,9 +133,12 @@ def run(cfg: DictConfig) -> dict[str, float]:
         cfg.eval.max_steps,
         seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes,
     )
-    run_name, tags = describe(cfg)
+    run_name, run_tags = describe(cfg)
+    run_tags.update(tags or {})
     params = flatten(OmegaConf.to_container(cfg, resolve=True))
-    with TrackedRun(cfg.experiment_name, run_name, tags=tags, params=params) as tracked:
+    with TrackedRun(
+        cfg.experiment_name, run_name, tags=run_tags, params=params, parent_run_id=parent_run_id
+    ) as tracked:
         monitor = RunMonitor(
             evaluator,
             tracked.log_metric,
@@ -147,12 +166,16 @@ def run(cfg: DictConfig) -> dict[str, float]:
         final = dict(monitor.history[-1]) if monitor.history else {}
         final.pop("step", None)
         tracked.set_tags({"run_id": tracked.run_id})
-    return final
+    return final, monitor.history, tracked.run_id
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 def main(cfg: DictConfig) -> float | None:
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+    if OmegaConf.select(cfg, "sweep.trial") is not None:
+        from adapt.sweep import run_trial
+
+        return run_trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
     try:
         final = run(cfg)
     except (ConfigError, NumericalError) as error:

@@ -1,0 +1,18 @@
+# @package _global_
+# Figure 4.24: ADAPT (N=9) (lr=0.01) -- Deep Sea, thesis §4.2.1; 10,000 episodes
+# (10,000·N steps). python -m adapt.train --multirun experiment=fig4_24 [n=...] [algorithm.objective=printed]
+defaults:
+  - _sweep
+  - override /env: deepsea
+  - override /algorithm: adapt
+  - override /features: onehot
+  - override /optimizer: adam
+
+experiment_name: fig4_24
+n: 9
+optimizer:
+  lr: 0.01
+sweep:
+  panels:
+    Counting: [experiment=fig4_20]
+    ADAPT: [experiment=fig4_24]

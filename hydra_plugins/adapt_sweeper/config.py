@@ -1,0 +1,47 @@
+"""Structured config of ``hydra/sweeper=adapt_optuna``, registered in Hydra's ConfigStore.
+
+It extends the Optuna sweeper's own config (``hydra/sweeper=optuna``) with the options of the
+resumable sweep; the samplers are the plugin's (``hydra/sweeper/sampler=tpe|random|...``).
+No ``from __future__ import annotations``: OmegaConf reads these annotations at run time.
+"""
+
+from dataclasses import dataclass
+
+from hydra.core.config_store import ConfigStore
+from hydra_plugins.hydra_optuna_sweeper.config import OptunaSweeperConf
+
+
+@dataclass
+class AdaptOptunaSweeperConf(OptunaSweeperConf):
+    _target_: str = "hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper"
+
+    # the thesis maximises the average reward
+    direction: str = "maximize"
+
+    # SQLAlchemy URL; null: $ADAPT_SWEEP_STORAGE or sqlite:///<project root>/optuna.db
+    storage: str | None = None
+
+    # null: <experiment_name>/<algorithm>-<objective>/<env>-n<N> of the composed trial config
+    study_name: str | None = None
+
+    # trials that must end COMPLETE in the study; a re-run only runs the missing ones
+    n_trials: int = 20
+
+    # trials asked and launched together; null: hydra.launcher.n_jobs if set, else 1
+    n_jobs: int | None = None
+
+    # stop the sweep when more than this fraction of one batch fails (1.0: never stop)
+    max_failure_rate: float = 1.0
+
+    # seconds between heartbeats of running trials; a RUNNING trial without a heartbeat for
+    # grace_period seconds (null: 3 x heartbeat_interval) belongs to a dead sweep: FAIL
+    heartbeat_interval: int = 10
+    grace_period: int | None = None
+
+
+ConfigStore.instance().store(
+    group="hydra/sweeper",
+    name="adapt_optuna",
+    node=AdaptOptunaSweeperConf,
+    provider="adapt",
+)

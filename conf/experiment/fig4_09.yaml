@@ -1,7 +1,7 @@
 # @package _global_
 # Figure 4.9: Counting (left) and ADAPT (right) on FrozenLake 4x4 (slippery), 1,000 steps of
-# data, lr 0.01 (thesis §4.2). ADAPT: python -m adapt.train --multirun experiment=fig4_9
-# Counting: python -m adapt.train --multirun experiment=fig4_9 algorithm=counting
+# data, lr 0.01 (thesis §4.2). ADAPT: python -m adapt.train --multirun experiment=fig4_09
+# Counting: python -m adapt.train --multirun experiment=fig4_09 algorithm=counting
 defaults:
   - _sweep
   - override /env: frozenlake
@@ -9,7 +9,7 @@ defaults:
   - override /features: onehot
   - override /optimizer: adam
 
-experiment_name: fig4_9
+experiment_name: fig4_09
 n: 4
 total_timesteps: 1000
 optimizer:

@@ -87,6 +87,7 @@ class RunMonitor(TrainingCallback):
         self.epoch = 0
         self.started = time.perf_counter()
         self.env_steps = 0
+        self.train_return: float | None = None
         self.history: list[dict[str, float]] = []
         self.bar = tqdm(
             desc=description,
@@ -101,13 +102,16 @@ class RunMonitor(TrainingCallback):
 
     def on_episodes(self, step: int, returns: list[float]) -> None:
         if returns:
-            self.log("train/episode_return", float(np.mean(returns)), step)
+            self.train_return = float(np.mean(returns))
+            self.log("train/episode_return", self.train_return, step)
 
     def on_checkpoint(self, step: int, final: bool = False) -> None:
         sampled = not self.per_epoch or final or step % self.every_epochs == 0
         metrics = self.evaluator(self._agent, sampled=sampled)
         for key, value in metrics.items():
             self.log(key, value, step)
+        if self.train_return is not None and not self.per_epoch:
+            metrics["train/episode_return"] = self.train_return  # for the curve; logged already
         self.history.append({"step": step, **metrics})
         if not self.per_epoch:
             elapsed = time.perf_counter() - self.started

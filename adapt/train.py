@@ -150,6 +150,7 @@ def run_tracked(
         if evaluator.optimal_return is not None:
             tracked.log_metric("eval/optimal_return", evaluator.optimal_return, 0)
         try:
+            monitor.on_checkpoint(0)  # the initial policy, the first point of every curve
             agent.learn(cfg.total_timesteps, callback=monitor)
         finally:
             monitor.close()
@@ -163,8 +164,8 @@ def run_tracked(
                         monitor.history, Path(folder), run_name, x_label, evaluator.optimal_return
                     ):
                         tracked.log_artifact(path)
-        final = dict(monitor.history[-1]) if monitor.history else {}
-        final.pop("step", None)
+        last = monitor.history[-1] if monitor.history else {}
+        final = {k: v for k, v in last.items() if k.startswith("eval/")}
         tracked.set_tags({"run_id": tracked.run_id})
     return final, monitor.history, tracked.run_id
 

@@ -150,7 +150,6 @@ class ModelBasedPolicyGradient(Agent):
             self._collect(total_timesteps)
             callback.on_episodes(0, self.collector.pop_episode_returns())
             objective = self.fit(self.dataset)
-            callback.on_checkpoint(0)
             for epoch in range(1, self.epochs + 1):
                 callback.on_objective(self._ascend(objective))
                 callback.on_checkpoint(epoch, final=epoch == self.epochs)

@@ -17,6 +17,8 @@ import gymnasium as gym
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
+import adapt.envs  # noqa: F401  (registers the adapt/ ids checked by env.id)
+
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 
@@ -68,6 +70,8 @@ BOOLEAN = Rule(lambda v: isinstance(v, bool), "true or false")
 SCHEMA: dict[str, Rule] = {
     "seed": integer(0),
     "experiment_name": Rule(lambda v: isinstance(v, str) and bool(v), "a non-empty string"),
+    "env.id": Rule(lambda v: isinstance(v, str) and v in gym.registry,
+                   "a registered gymnasium env id (see gymnasium.pprint_registry())"),
     "n": integer(1, optional=True),
     "total_timesteps": integer(1),
     "threads": integer(1),
@@ -87,6 +91,7 @@ SCHEMA: dict[str, Rule] = {
     "algorithm.offline": BOOLEAN,
     "algorithm.perfect_model": BOOLEAN,
     "algorithm.eval_every": integer(1),
+    "algorithm.n_envs": integer(1),
     "optimizer.lr": number(0.0, low_open=True),
     "features.num_features": integer(1),
     "features.kernel": one_of(("gaussian", "laplace", "cauchy")),
@@ -95,6 +100,7 @@ SCHEMA: dict[str, Rule] = {
     "features.seed": integer(0),
     "features.dense": BOOLEAN,
     "sweep.seeds": integer(1),
+    "features.max_transitions": integer(1),
 }
 
 
@@ -127,6 +133,10 @@ def validate(cfg: DictConfig) -> None:
         absent = _missing()
         value = OmegaConf.select(cfg, key, default=absent, throw_on_missing=False)
         if value is absent:
+            parent, _, leaf = key.rpartition(".")
+            node = OmegaConf.select(cfg, parent) if parent else cfg
+            if isinstance(node, DictConfig) and leaf in node and OmegaConf.is_missing(node, leaf):
+                raise ConfigError(f"{key}=???: must be set to {rule.allowed}")
             continue
         if not rule.check(value):
             raise ConfigError(f"{key}={value}: must be {rule.allowed}")

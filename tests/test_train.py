@@ -35,6 +35,8 @@ BAD_INPUTS = [
     (["seed=abc"], "seed=abc: must be an integer >= 0"),
     (["env=temperature"], "features=onehot: needs a Discrete observation space"),
     (["env=taxi", "n=5"], "n=5: env Taxi-v4 has no size parameter"),
+    (["env=gym"], "env.id=???: must be set to a registered gymnasium env id"),
+    (["env=gym", "env.id=Nope-v0"], "env.id=Nope-v0: must be a registered gymnasium env id"),
     (
         ["algorithm.objective=other"],
         "algorithm.objective=other: must be one of consistent, printed",

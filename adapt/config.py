@@ -135,7 +135,7 @@ def validate(cfg: DictConfig) -> None:
         if value is absent:
             parent, _, leaf = key.rpartition(".")
             node = OmegaConf.select(cfg, parent) if parent else cfg
-            if isinstance(node, DictConfig) and leaf in node and OmegaConf.is_missing(node, leaf):
+            if isinstance(node, DictConfig) and OmegaConf.is_missing(node, leaf):
                 raise ConfigError(f"{key}=???: must be set to {rule.allowed}")
             continue
         if not rule.check(value):

@@ -167,12 +167,15 @@ def validate_spaces(cfg: DictConfig, env: gym.Env) -> None:
 def check_group_choices(argv: Sequence[str]) -> None:
     """Reject ``group=option`` overrides naming no file in ``conf/<group>/``, in one line.
 
-    Hydra itself reports a missing option over several lines; sweep syntax is left to Hydra.
+    Hydra itself reports a missing option over several lines; sweep syntax and Hydra's own
+    groups (``hydra/launcher=joblib``, from its plugins) are left to Hydra.
     """
     for arg in argv:
         key, sep, value = arg.partition("=")
         key = key.lstrip("+~")
         group_dir = CONF_DIR / key
+        if key.startswith("hydra/"):
+            continue
         if not sep or not group_dir.is_dir() or any(c in value for c in ",()[]*"):
             continue
         if value in ("", "null"):

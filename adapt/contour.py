@@ -88,8 +88,10 @@ def panels_for(compose: Compose, overrides: Sequence[str]) -> tuple[list[Panel],
         probe = compose([o for o in base if _key(o) == "experiment"] + extra)
         groups = OmegaConf.select(probe, "hydra.runtime.choices", default={}) or {}
         kept = [
-            o for o in base
-            if _key(o).startswith("hydra.") or _key(o) in groups
+            o
+            for o in base
+            if _key(o).startswith("hydra.")
+            or _key(o) in groups
             or OmegaConf.select(probe, _key(o), default=absent) is not absent
         ]
         panel_overrides = [*kept, *extra]
@@ -122,15 +124,28 @@ def _draw_panel(fig, ax, panel: Panel) -> int:  # noqa: ANN001
         study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
     except KeyError:
         study = None
-    complete = [] if study is None else study.get_trials(
-        deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)
+    complete = (
+        []
+        if study is None
+        else study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     )
     usable = [t for t in complete if all(p in t.params for p in PARAMS)]
     if len(usable) < 3:
-        text = (f"study {panel.study_name}: not run yet" if study is None
-                else f"study {panel.study_name}: {len(usable)} complete trials (need 3)")
-        ax.text(0.5, 0.5, f"{text}\n\n{panel.command}", ha="center", va="center",
-                fontsize=8, wrap=True, transform=ax.transAxes)
+        text = (
+            f"study {panel.study_name}: not run yet"
+            if study is None
+            else f"study {panel.study_name}: {len(usable)} complete trials (need 3)"
+        )
+        ax.text(
+            0.5,
+            0.5,
+            f"{text}\n\n{panel.command}",
+            ha="center",
+            va="center",
+            fontsize=8,
+            wrap=True,
+            transform=ax.transAxes,
+        )
         ax.set_xticks([])
         ax.set_yticks([])
         return len(usable)
@@ -141,8 +156,9 @@ def _draw_panel(fig, ax, panel: Panel) -> int:  # noqa: ANN001
     with warnings.catch_warnings(), _drawing_into(fig, ax):
         warnings.simplefilter("ignore")
         optuna.logging.set_verbosity(optuna.logging.ERROR)
-        plot_contour(study, params=list(PARAMS),
-                     target_name=f"mean final {kind} ({panel.seeds} seeds)")
+        plot_contour(
+            study, params=list(PARAMS), target_name=f"mean final {kind} ({panel.seeds} seeds)"
+        )
     for colorbar in set(fig.axes) - before:
         colorbar.yaxis.set_major_formatter(FormatStrFormatter("%.3f"))
     ax.tick_params(axis="both", labelleft=True, labelbottom=True)  # undo label_outer()

@@ -33,9 +33,11 @@ import os
 import signal
 import socket
 import sys
+import tempfile
 import threading
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
@@ -64,8 +66,15 @@ CONFIG_ATTR = "adapt:config"
 SPACE_ATTR = "adapt:search_space"
 PARENT_ATTR = "adapt:mlflow_parent"
 #: root keys that do not change a trial's result, left out of the study's recorded config
-NEUTRAL_KEYS = ("progress", "threads", "sweep.trial", "sweep.study", "sweep.parent_run_id",
-                "sweep.swept", "sweep.panels")
+NEUTRAL_KEYS = (
+    "progress",
+    "threads",
+    "sweep.trial",
+    "sweep.study",
+    "sweep.parent_run_id",
+    "sweep.swept",
+    "sweep.panels",
+)
 CREATED_ATTR = "adapt:created"
 #: how long a sweep that did not create a study waits for its creator's parent run
 PARENT_WAIT_SECONDS = 30.0
@@ -137,6 +146,19 @@ def without_hydra(cfg: DictConfig) -> DictConfig:
     with open_dict(body):
         body.pop("hydra", None)
     return body
+
+
+@contextmanager
+def sqlite_lock(url: str) -> Iterator[None]:
+    """Serialise first use of a SQLite store by processes started together (schema creation)."""
+    if not url.startswith("sqlite:///"):
+        yield
+        return
+    from filelock import FileLock
+
+    digest = hashlib.sha1(url.encode()).hexdigest()[:16]
+    with FileLock(str(Path(tempfile.gettempdir()) / f"adapt-{digest}.lock"), timeout=300):
+        yield
 
 
 def _open_storage(
@@ -237,8 +259,9 @@ class NoRepeatSampler(BaseSampler):
             sampler = self.base if draw < self.max_draws // 2 else fallback
             reseed(sampler, self._redraw_seed(trial, draw))
             value = sampler.sample_independent(study, trial, param_name, param_distribution)
-        log.warning("trial %d repeats %s: the search space looks exhausted", trial.number,
-                    key(value))
+        log.warning(
+            "trial %d repeats %s: the search space looks exhausted", trial.number, key(value)
+        )
         return value
 
     def after_trial(self, study, trial, state, values) -> None:  # noqa: ANN001
@@ -362,9 +385,7 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
             return launcher_jobs if launcher_jobs > 0 else max(1, os.cpu_count() or 1)
         return 1
 
-    def _check(
-        self, job_cfg: DictConfig, distributions: Mapping[str, BaseDistribution]
-    ) -> None:
+    def _check(self, job_cfg: DictConfig, distributions: Mapping[str, BaseDistribution]) -> None:
         """One-line errors for bad sweep input, before any storage or compute is touched."""
         sweeper = self.config.hydra.sweeper
         validate_sweeper(sweeper)
@@ -466,8 +487,9 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
             if value is not None and math.isfinite(value):
                 storage.set_trial_user_attr(trial._trial_id, "recovered", trial_run.info.run_id)
                 study.tell(trial.number, value)
-                log.info("trial %d finished before %s: COMPLETE (%.4f)", trial.number, reason,
-                         value)
+                log.info(
+                    "trial %d finished before %s: COMPLETE (%.4f)", trial.number, reason, value
+                )
                 return "COMPLETE"
             storage.set_trial_user_attr(trial._trial_id, "fail_reason", reason)
             study.tell(trial.number, state=TrialState.FAIL)
@@ -551,8 +573,14 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
             mlflow_client.set_tag(parent_run_id, "best.params", json.dumps(best.params))
             OmegaConf.save(
                 OmegaConf.create(
-                    {"name": "optuna", "study": study.study_name, "best_params": best.params,
-                     "best_value": best.value, "complete": len(complete), "failed": len(failed)}
+                    {
+                        "name": "optuna",
+                        "study": study.study_name,
+                        "best_params": best.params,
+                        "best_value": best.value,
+                        "complete": len(complete),
+                        "failed": len(failed),
+                    }
                 ),
                 Path(str(self.config.hydra.sweep.dir)) / "optimization_results.yaml",
             )
@@ -576,11 +604,19 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
         try:
-            plan = self._plan(arguments)
+            name, job_cfg, distributions, fixed, space = self._plan(arguments)
+            with sqlite_lock(current_tracking_uri()):
+                ensure_experiment(self.experiment)  # before the workers race to create it
+            with sqlite_lock(self.storage_url):
+                study, created = self._open_study(name, self.storage_url, job_cfg, space)
         except ConfigError as error:
             print(f"error: {error}", file=sys.stderr)
             sys.exit(2)
-        self._run(*plan)
+        try:
+            self._run(study, created, job_cfg, distributions, fixed)
+        except SweepError as error:  # too many failures: the study keeps what was done
+            print(f"error: {error}", file=sys.stderr)
+            sys.exit(1)
 
     def _plan(self, arguments: list[str]) -> tuple:
         self._process_searchspace_config()
@@ -617,8 +653,11 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
         return len(ahead) < self.n_trials
 
     def _ask(
-        self, study: optuna.Study, distributions: Mapping[str, BaseDistribution],
-        fixed: Mapping[str, Any], n: int,
+        self,
+        study: optuna.Study,
+        distributions: Mapping[str, BaseDistribution],
+        fixed: Mapping[str, Any],
+        n: int,
     ) -> tuple[list[optuna.Trial], Sequence[Sequence[str]]]:
         """Up to ``n`` new trials with their parameters, each claimed and owned by this sweep."""
         asked = []
@@ -653,13 +692,17 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
         ]
 
     def _run(
-        self, name: str, job_cfg: DictConfig, distributions: dict[str, BaseDistribution],
-        fixed: dict[str, Any], space: dict[str, str],
+        self,
+        study: optuna.Study,
+        created: bool,
+        job_cfg: DictConfig,
+        distributions: dict[str, BaseDistribution],
+        fixed: dict[str, Any],
     ) -> None:
-        ensure_experiment(self.experiment)  # before the workers race to create it
-        study, created = self._open_study(name, self.storage_url, job_cfg, space)
-        log.info("Study %s in %s (%s)", name, redact(self.storage_url),
-                 "new" if created else "resumed")
+        name = study.study_name
+        log.info(
+            "Study %s in %s (%s)", name, redact(self.storage_url), "new" if created else "resumed"
+        )
         self.owner = _owner()
         self.heartbeat = Heartbeat(self.rdb, self.heartbeat_interval)
         self._settle_stale(study)
@@ -676,8 +719,13 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
                 missing = self.n_trials - complete - running
                 if budget is None:
                     budget = max(missing, 0)
-                    log.info("%d/%d trials COMPLETE, %d running elsewhere: %d to run here",
-                             complete, self.n_trials, running, budget)
+                    log.info(
+                        "%d/%d trials COMPLETE, %d running elsewhere: %d to run here",
+                        complete,
+                        self.n_trials,
+                        running,
+                        budget,
+                    )
                 n = min(batch_size, missing, budget - launched)
                 if n <= 0:
                     break
@@ -692,8 +740,11 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
                     returns = self.launcher.launch(job_overrides, initial_job_idx=self.job_idx)
                 except BaseException:
                     for trial in asked:
-                        self._settle(study, study._storage.get_trial(trial._trial_id),
-                                     "the sweep was interrupted")
+                        self._settle(
+                            study,
+                            study._storage.get_trial(trial._trial_id),
+                            "the sweep was interrupted",
+                        )
                     raise
                 finally:
                     self.heartbeat.discard(t._trial_id for t in asked)
@@ -712,11 +763,18 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
             raise
         self.heartbeat.stop()
         complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
-        log.info("Study %s: %d/%d trials COMPLETE (%d failed in this run, %d repeats avoided)",
-                 name, complete, self.n_trials, failed_here, self.sampler.repeats_avoided)
+        log.info(
+            "Study %s: %d/%d trials COMPLETE (%d failed in this run, %d repeats avoided)",
+            name,
+            complete,
+            self.n_trials,
+            failed_here,
+            self.sampler.repeats_avoided,
+        )
         if complete < self.n_trials:
-            log.warning("%d trials missing: re-run the same command to run them",
-                        self.n_trials - complete)
+            log.warning(
+                "%d trials missing: re-run the same command to run them", self.n_trials - complete
+            )
         self._summarise(study, self.parent_run_id, "FINISHED")
 
     def _tell(self, study: optuna.Study, asked: Sequence[optuna.Trial], returns) -> int:
@@ -801,10 +859,12 @@ def run_trial(cfg: DictConfig) -> float:
         for i in range(seeds):
             seed_cfg = copy.deepcopy(cfg)
             seed_cfg.seed = int(cfg.seed) + i
-            seed_tags = {"sweep.role": "seed", "optuna.study": str(meta.study),
-                         "optuna.trial": str(meta.trial)}
-            final, history, _ = run_tracked(seed_cfg, parent_run_id=tracked.run_id,
-                                            tags=seed_tags)
+            seed_tags = {
+                "sweep.role": "seed",
+                "optuna.study": str(meta.study),
+                "optuna.trial": str(meta.trial),
+            }
+            final, history, _ = run_tracked(seed_cfg, parent_run_id=tracked.run_id, tags=seed_tags)
             metric = "eval/exact_return" if "eval/exact_return" in final else "eval/return"
             value = final.get(metric)
             if value is None or not math.isfinite(value):
@@ -820,6 +880,11 @@ def run_trial(cfg: DictConfig) -> float:
         tracked.log_metric("objective", objective, 0)
         tracked.log_metric("objective/std", float(np.std(finals)), 0)
         tracked.log_metric("objective/mean_over_training", float(np.mean(means)), 0)
-        tracked.set_tags({"objective_metric": metric, "torch_threads": str(torch.get_num_threads()),
-                          "worker_pid": str(os.getpid())})
+        tracked.set_tags(
+            {
+                "objective_metric": metric,
+                "torch_threads": str(torch.get_num_threads()),
+                "worker_pid": str(os.getpid()),
+            }
+        )
     return objective

@@ -1,0 +1,659 @@
+"""Sweeps (hydra/sweeper=adapt_optuna): presets, bad input, resume after kill -9, shared studies,
+failing trials, parallel workers, the MLflow server and the cluster launcher configs."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import os
+import runpy
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+import warnings
+from collections import Counter
+from pathlib import Path
+
+import optuna
+import pytest
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.errors import MissingConfigException
+from mlflow.tracking import MlflowClient
+from optuna.trial import TrialState
+
+from adapt import train
+from adapt.config import CONF_DIR
+from adapt.sweep import resolve_storage, study_name_for
+from adapt.tracking import PROJECT_ROOT
+
+optuna.logging.set_verbosity(optuna.logging.ERROR)
+
+CONTOUR_PRESETS = {  # figure: (env, algorithm, n, lr)
+    "fig4_09": ("frozenlake", "adapt", 4, 0.01),
+    "fig4_14": ("deepsea", "counting", 5, 0.01),
+    "fig4_15": ("deepsea", "adapt", 5, 0.01),
+    "fig4_16": ("deepsea", "counting", 6, 0.01),
+    "fig4_17": ("deepsea", "adapt", 6, 0.01),
+    "fig4_18": ("deepsea", "counting", 7, 0.01),
+    "fig4_19": ("deepsea", "counting", 8, 0.01),
+    "fig4_20": ("deepsea", "counting", 9, 0.01),
+    "fig4_21": ("deepsea", "counting", 10, 0.0015),
+    "fig4_22": ("deepsea", "adapt", 7, 0.01),
+    "fig4_23": ("deepsea", "adapt", 8, 0.01),
+    "fig4_24": ("deepsea", "adapt", 9, 0.01),
+    "fig4_25": ("deepsea", "adapt", 10, 0.0015),
+    "fig4_29": ("deepsea", "adapt", 11, 0.0012),
+    "fig4_30": ("deepsea", "adapt", 12, 0.001),
+    "fig4_39": ("temperature", "adapt", None, 0.01),
+}
+
+#: a tiny Deep Sea sweep: ~1 s per seed
+TINY = [
+    "experiment=fig4_15",
+    "n=3",
+    "total_timesteps=3000",
+    "algorithm.batch_size=int(interval(100,1000))",
+    "algorithm.epochs=int(interval(1,10))",
+]
+#: ~2-4 s per seed, so that a kill lands inside a trial
+SLOWER = [
+    "experiment=fig4_15",
+    "n=4",
+    "total_timesteps=20000",
+    "algorithm.batch_size=int(interval(300,1000))",
+    "algorithm.epochs=int(interval(20,40))",
+]
+
+
+def composed(*overrides: str):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose("train", overrides=list(overrides), return_hydra_config=True)
+
+
+class Sweep:
+    """One sweep set-up in a temporary folder: its own study storage and MLflow store."""
+
+    def __init__(self, folder: Path, tracking_uri: str) -> None:
+        self.folder = folder
+        self.experiment = f"sweep-{folder.name}"  # unique in the session's MLflow store
+        self.storage = f"sqlite:///{folder / 'optuna.db'}"
+        self.tracking_uri = tracking_uri
+        self.env = {
+            **os.environ,
+            "MLFLOW_TRACKING_URI": self.tracking_uri,
+            "ADAPT_SWEEP_STORAGE": self.storage,
+            "MLFLOW_DISABLE_TELEMETRY": "true",
+        }
+
+    def command(
+        self, *overrides: str, n_trials: int, seeds: int = 1, workers: int = 0
+    ) -> list[str]:
+        """The sweep command; ``n_trials`` and ``seeds`` unless the overrides set them."""
+        given = {o.split("=", 1)[0] for o in overrides}
+        defaults = {"hydra.sweeper.n_trials": n_trials, "sweep.seeds": seeds}
+        extra = [f"{k}={v}" for k, v in defaults.items() if k not in given]
+        launcher = ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={workers}"] if workers else []
+        return [
+            sys.executable,
+            "-m",
+            "adapt.train",
+            "--multirun",
+            *overrides,
+            f"experiment_name={self.experiment}",
+            *extra,
+            f"hydra.sweep.dir={self.folder / 'multirun'}",
+            "hydra.sweeper.heartbeat_interval=2",
+            *launcher,
+        ]
+
+    def run(self, *overrides: str, timeout: float = 240, **kwargs) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            self.command(*overrides, **kwargs),
+            cwd=PROJECT_ROOT,
+            env=self.env,
+            text=True,
+            capture_output=True,
+            timeout=timeout,
+        )
+
+    def start(self, *overrides: str, log: str = "sweep.log", **kwargs) -> subprocess.Popen:
+        handle = (self.folder / log).open("w")
+        return subprocess.Popen(
+            self.command(*overrides, **kwargs),
+            cwd=PROJECT_ROOT,
+            env=self.env,
+            stdout=handle,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+
+    def study(self, env: str = "deepsea-n3") -> optuna.Study:
+        name = f"{self.experiment}/adapt-consistent/{env}"
+        return optuna.load_study(study_name=name, storage=self.storage)
+
+    def runs(self) -> list:
+        client = MlflowClient(self.tracking_uri)
+        found = client.get_experiment_by_name(self.experiment)
+        return [] if found is None else client.search_runs([found.experiment_id], max_results=5000)
+
+
+def by_role(runs: list, role: str) -> list:
+    return [r for r in runs if r.data.tags.get("sweep.role") == role]
+
+
+def params_of(trials) -> list[tuple]:
+    return [tuple(sorted(t.params.items())) for t in trials]
+
+
+def check_tracking(sweep: Sweep, study: optuna.Study, seeds: int) -> None:
+    """One parent; one FINISHED trial run per COMPLETE trial, with its objective and seed runs."""
+    runs = sweep.runs()
+    (parent,) = by_role(runs, "parent")
+    trial_runs = [r for r in by_role(runs, "trial") if r.info.status == "FINISHED"]
+    complete = {t.number: t for t in study.get_trials(states=(TrialState.COMPLETE,))}
+    assert sorted(int(r.data.tags["optuna.trial"]) for r in trial_runs) == sorted(complete)
+    seed_runs = by_role(runs, "seed")
+    for run in by_role(runs, "trial"):
+        assert run.data.tags["mlflow.parentRunId"] == parent.info.run_id
+    for run in trial_runs:
+        trial = complete[int(run.data.tags["optuna.trial"])]
+        assert run.data.metrics["objective"] == pytest.approx(trial.value)
+        assert run.data.params["algorithm.batch_size"] == str(trial.params["algorithm.batch_size"])
+        children = [s for s in seed_runs if s.data.tags["mlflow.parentRunId"] == run.info.run_id]
+        assert len(children) == seeds and {s.info.status for s in children} == {"FINISHED"}
+        finals = [run.data.metrics[f"seed{i}/final"] for i in range(seeds)]
+        assert trial.value == pytest.approx(sum(finals) / seeds)
+        assert "objective/mean_over_training" in run.data.metrics
+    assert parent.data.metrics["trials/complete"] == len(complete)
+
+
+# --------------------------------------------------------------------------- presets
+
+
+@pytest.mark.parametrize("preset", sorted(CONTOUR_PRESETS))
+def test_every_contour_preset_composes_with_wide_ranges(preset: str) -> None:
+    env, algorithm, n, lr = CONTOUR_PRESETS[preset]
+    cfg = composed(f"experiment={preset}")
+    assert cfg.hydra.runtime.choices.env == env
+    assert cfg.hydra.runtime.choices.algorithm == algorithm
+    assert cfg.get("n") == n and cfg.optimizer.lr == lr
+    assert cfg.experiment_name == preset and cfg.sweep.seeds == 3
+    assert cfg.hydra.sweeper._target_.endswith("AdaptOptunaSweeper")
+    params = cfg.hydra.sweeper.params
+    assert set(params) == {"algorithm.batch_size", "algorithm.epochs"}
+    batch_high, epochs_high = (
+        int(params[key].split(",")[1].rstrip(") "))
+        for key in ("algorithm.batch_size", "algorithm.epochs")
+    )
+    budget = cfg.total_timesteps
+    assert batch_high >= min(5000, budget) and epochs_high >= 80
+    if env == "deepsea":
+        assert budget == 10_000 * n  # 10,000 episodes of N steps
+        again = composed(f"experiment={preset}", "n=7")
+        assert again.n == 7 and again.total_timesteps == 70_000
+    if algorithm == "adapt":
+        consistent = study_name_for(cfg)
+        printed = study_name_for(composed(f"experiment={preset}", "algorithm.objective=printed"))
+        assert "consistent" in consistent and "printed" in printed and consistent != printed
+
+
+def test_presets_match_the_thesis_budgets() -> None:
+    frozen = composed("experiment=fig4_09")
+    assert frozen.total_timesteps == 1000 and frozen.env.is_slippery
+    assert list(frozen.sweep.panels) == ["Counting", "ADAPT"]
+    temperature = composed("experiment=fig4_39")
+    assert temperature.features.num_features == 30 and temperature.features.sine
+    assert temperature.features.kernel == "gaussian" and temperature.total_timesteps == 20000
+    counting = composed("experiment=fig4_09", "algorithm=counting")
+    assert counting.hydra.runtime.choices.algorithm == "counting"
+    assert study_name_for(counting) == "fig4_09/counting/frozenlake-n4"
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["hydra.sweeper.n_trials=0"], "error: hydra.sweeper.n_trials=0: must be an integer >= 1"),
+        (
+            ["algorithm.batch_size=int(interval(0,100))"],
+            "error: hydra.sweeper.params.algorithm.batch_size=int(interval(0, 100)): "
+            "algorithm.batch_size=0: must be an integer >= 1",
+        ),
+        (
+            ["algorithm.batchsize=int(interval(1,100))"],
+            "error: hydra.sweeper.params.algorithm.batchsize: algorithm.batchsize is not a key",
+        ),
+        (["sweep.seeds=0"], "error: sweep.seeds=0: must be an integer >= 1"),
+        (["hydra.sweeper.storage=nonsense"], "error: hydra.sweeper.storage=nonsense: not a"),
+        (["hydra.sweeper.direction=up"], "error: hydra.sweeper.direction=up: must be one of"),
+    ],
+    ids=["n_trials", "bound", "unknown-key", "seeds", "storage", "direction"],
+)
+def test_bad_sweep_input_is_one_line_before_any_trial(
+    overrides, message, monkeypatch, capsys, tmp_path, tracking_uri
+) -> None:
+    sweep = Sweep(tmp_path, tracking_uri)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stop:
+        in_process_sweep(monkeypatch, sweep, *TINY, *overrides, n_trials=2)
+    assert stop.value.code == 2
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith(message), lines
+    assert not (tmp_path / "optuna.db").exists() and sweep.runs() == []
+
+
+@pytest.mark.slow
+def test_a_study_refuses_a_changed_config(tmp_path, tracking_uri) -> None:
+    sweep = Sweep(tmp_path, tracking_uri)
+    assert sweep.run(*TINY, n_trials=1).returncode == 0
+    proc = sweep.run(*[o.replace("3000", "4000") for o in TINY], n_trials=2)
+    assert proc.returncode == 2
+    assert "was run with total_timesteps=3000 (now 4000)" in proc.stderr
+    assert len(sweep.study().trials) == 1
+
+
+# --------------------------------------------------------------------------- in-process sweep
+
+
+def in_process_sweep(monkeypatch, sweep: Sweep, *overrides: str, **kwargs) -> None:
+    """``python -m adapt.train --multirun ...`` in this process (basic launcher: trials run here,
+    so monkeypatches reach them)."""
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", sweep.tracking_uri)
+    monkeypatch.setenv("ADAPT_SWEEP_STORAGE", sweep.storage)
+    monkeypatch.setattr(sys, "argv", ["adapt.train", *sweep.command(*overrides, **kwargs)[3:]])
+    GlobalHydra.instance().clear()
+    try:  # as __main__, so that hydra.main finds conf/ next to the file
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # adapt.train already imported
+            runpy.run_module("adapt.train", run_name="__main__")
+    finally:
+        GlobalHydra.instance().clear()
+
+
+@pytest.mark.slow
+def test_sweep_tracks_every_trial_and_draws_the_contour(
+    monkeypatch, tmp_path, tracking_uri
+) -> None:
+    sweep = Sweep(tmp_path, tracking_uri)
+    in_process_sweep(monkeypatch, sweep, *TINY, n_trials=4, seeds=2)
+    study = sweep.study()
+    complete = study.get_trials(states=(TrialState.COMPLETE,))
+    assert len(complete) == 4 and len(study.trials) == 4
+    assert len(set(params_of(complete))) == 4
+    check_tracking(sweep, study, seeds=2)
+    (parent,) = by_role(sweep.runs(), "parent")
+    assert parent.info.status == "FINISHED"
+    assert parent.data.tags["optuna.study"] == study.study_name
+    best = study.best_trial
+    assert parent.data.metrics["best/value"] == pytest.approx(best.value)
+    assert parent.data.metrics["best/algorithm.epochs"] == best.params["algorithm.epochs"]
+    artifacts = [
+        a.path for a in MlflowClient(sweep.tracking_uri).list_artifacts(parent.info.run_id)
+    ]
+    assert artifacts == [f"{sweep.experiment}__adapt-consistent__deepsea-n3.png"]
+    # the seed runs are complete single runs
+    (seed_run, *_) = by_role(sweep.runs(), "seed")
+    seed_artifacts = {
+        a.path for a in MlflowClient(sweep.tracking_uri).list_artifacts(seed_run.info.run_id)
+    }
+    assert {"config.yaml", "learning_curve.csv", "learning_curve.png"} <= seed_artifacts
+    assert {"eval/exact_return", "train/objective"} <= set(seed_run.data.metrics)
+    # a second run of the same command runs nothing: the study is complete
+    in_process_sweep(monkeypatch, sweep, *TINY, n_trials=4, seeds=2)
+    assert len(sweep.study().trials) == 4 and len(by_role(sweep.runs(), "trial")) == 4
+    # more trials continue the same study under the same parent run
+    in_process_sweep(monkeypatch, sweep, *TINY, n_trials=5, seeds=2)
+    study = sweep.study()
+    assert len(study.get_trials(states=(TrialState.COMPLETE,))) == 5
+    assert len(set(params_of(study.trials))) == 5
+    check_tracking(sweep, study, seeds=2)
+
+
+@pytest.mark.slow
+def test_contour_command_redraws_from_storage_only(monkeypatch, tmp_path, tracking_uri) -> None:
+    sweep = Sweep(tmp_path, tracking_uri)
+    in_process_sweep(monkeypatch, sweep, *TINY, n_trials=4)
+    runs_before = len(sweep.runs())
+    out = tmp_path / "contours"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "adapt.contour",
+            "experiment=fig4_15",
+            "n=3",
+            "total_timesteps=3000",
+            "sweep.seeds=1",
+            f"experiment_name={sweep.experiment}",
+            "--out",
+            str(out),
+        ],
+        cwd=PROJECT_ROOT,
+        env=sweep.env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    png = out / f"{sweep.experiment}__adapt-consistent__deepsea-n3.png"
+    assert png.is_file() and png.stat().st_size > 20_000
+    assert str(png) in proc.stdout and "logged to MLflow run" in proc.stdout
+    assert len(sweep.runs()) == runs_before  # nothing was run
+    assert len(sweep.study().trials) == 4
+    from matplotlib.image import imread
+
+    height, width = imread(png).shape[:2]
+    assert width > 1.8 * height  # Counting (not run: a note) beside ADAPT
+    bad = subprocess.run(
+        [sys.executable, "-m", "adapt.contour", "experiment=nosuch"],
+        cwd=PROJECT_ROOT,
+        env=sweep.env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert bad.returncode == 2 and bad.stderr.startswith("error: experiment=nosuch: unknown")
+
+
+def test_failing_trials_are_recorded_and_the_sweep_goes_on(
+    monkeypatch, tmp_path, tracking_uri
+) -> None:
+    from adapt.features.onehot import TabularRidgeFit
+
+    real_run, real_objective = train.run_tracked, TabularRidgeFit.consistent
+
+    def flaky(cfg, **kwargs):
+        if cfg.sweep.trial == 1:  # a genuine NaN objective inside training
+            nan = lambda self, policy: real_objective(self, policy) * math.nan  # noqa: E731
+            with pytest.MonkeyPatch.context() as patch:
+                patch.setattr(TabularRidgeFit, "consistent", nan)
+                return real_run(cfg, **kwargs)
+        if cfg.sweep.trial == 2:
+            raise RuntimeError("boom in trial 2")
+        return real_run(cfg, **kwargs)
+
+    monkeypatch.setattr(train, "run_tracked", flaky)
+    sweep = Sweep(tmp_path, tracking_uri)
+    in_process_sweep(monkeypatch, sweep, *TINY, n_trials=4)
+    study = sweep.study()
+    states = {t.number: t.state for t in study.trials}
+    assert states == {
+        0: TrialState.COMPLETE,
+        1: TrialState.FAIL,
+        2: TrialState.FAIL,
+        3: TrialState.COMPLETE,
+    }
+    assert "NumericalError: objective is nan" in study.trials[1].user_attrs["error"]
+    assert study.trials[2].user_attrs["error"] == "RuntimeError: boom in trial 2"
+    trial_runs = {int(r.data.tags["optuna.trial"]): r for r in by_role(sweep.runs(), "trial")}
+    assert (
+        trial_runs[1].info.status == "FAILED"
+        and "objective is nan" in trial_runs[1].data.tags["error"]
+    )
+    assert trial_runs[2].info.status == "FAILED" and "boom" in trial_runs[2].data.tags["error"]
+    assert {trial_runs[n].info.status for n in (0, 3)} == {"FINISHED"}
+    # re-running fills the two missing trials
+    monkeypatch.setattr(train, "run_tracked", real_run)
+    in_process_sweep(monkeypatch, sweep, *TINY, n_trials=4)
+    assert len(sweep.study().get_trials(states=(TrialState.COMPLETE,))) == 4
+
+
+@pytest.mark.slow
+def test_a_fixed_sampler_seed_proposes_new_points_after_resume(
+    monkeypatch, tmp_path, tracking_uri
+) -> None:
+    one, two = Sweep(tmp_path / "one", tracking_uri), Sweep(tmp_path / "two", tracking_uri)
+    for sweep in (one, two):
+        sweep.folder.mkdir()
+    in_process_sweep(monkeypatch, one, *TINY, n_trials=4)
+    for n_trials in (2, 4):  # the same study in two steps
+        in_process_sweep(monkeypatch, two, *TINY, n_trials=n_trials)
+    straight, resumed = params_of(one.study().trials), params_of(two.study().trials)
+    assert straight == resumed  # trial k always gets the same seeded proposal
+    assert len(set(resumed)) == 4
+
+
+# --------------------------------------------------------------------------- kill, share, parallel
+
+
+def wait_for(predicate, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.3)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def group_alive(pgid: int) -> bool:
+    out = subprocess.run(["ps", "-o", "pid=", "-g", str(pgid)], capture_output=True, text=True)
+    return bool(out.stdout.strip())
+
+
+@pytest.mark.slow
+def test_resume_after_kill_9_of_the_sweep_and_its_workers(tmp_path, tracking_uri) -> None:
+    sweep = Sweep(tmp_path, tracking_uri)
+    name = "deepsea-n4"
+    proc = sweep.start(*SLOWER, n_trials=6, workers=2)
+
+    def killable() -> bool:
+        assert proc.poll() is None, (tmp_path / "sweep.log").read_text()[-3000:]
+        if not (tmp_path / "optuna.db").exists():
+            return False
+        try:
+            trials = sweep.study(name).trials
+        except KeyError:
+            return False
+        done = sum(t.state == TrialState.COMPLETE for t in trials)
+        running = [r for r in by_role(sweep.runs(), "trial") if r.info.status == "RUNNING"]
+        return done >= 2 and len(running) >= 1
+
+    wait_for(killable, 150, "two COMPLETE trials and one running")
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    wait_for(lambda: not group_alive(proc.pid), 30, "the workers to die")
+    before = sweep.study(name).trials
+    killed = [t.number for t in before if t.state == TrialState.RUNNING]
+    assert killed and sum(t.state == TrialState.COMPLETE for t in before) >= 2
+
+    again = sweep.run(*SLOWER, n_trials=6, workers=2, timeout=200)
+    assert again.returncode == 0, again.stderr[-3000:]
+    study = sweep.study(name)
+    complete = study.get_trials(states=(TrialState.COMPLETE,))
+    assert len(complete) == 6
+    assert len(set(params_of(complete))) == 6  # no repeated parameter set
+    assert not study.get_trials(states=(TrialState.RUNNING,))
+    trial_runs = {int(r.data.tags["optuna.trial"]): r for r in by_role(sweep.runs(), "trial")}
+    for number in killed:
+        trial = study.trials[number]
+        if trial.state == TrialState.FAIL:  # killed mid-run
+            assert "is gone" in trial.user_attrs["fail_reason"]
+            assert trial_runs[number].info.status == "KILLED"
+        else:  # it had finished in its worker; the kill only stopped the report
+            assert trial.state == TrialState.COMPLETE and "recovered" in trial.user_attrs
+    assert any(study.trials[n].state == TrialState.FAIL for n in killed)
+    assert len(by_role(sweep.runs(), "parent")) == 1
+    check_tracking(sweep, study, seeds=1)
+
+
+@pytest.mark.slow
+def test_two_processes_share_one_study(tmp_path, tracking_uri) -> None:
+    sweep = Sweep(tmp_path, tracking_uri)
+    procs = [sweep.start(*TINY, n_trials=6, log=f"sweep{i}.log") for i in range(2)]
+    for proc in procs:
+        assert proc.wait(timeout=200) == 0, (tmp_path / "sweep0.log").read_text()[-3000:]
+    study = sweep.study()
+    complete = study.get_trials(states=(TrialState.COMPLETE,))
+    assert len(complete) == 6
+    assert len(set(params_of(complete))) == 6
+    others = [t for t in study.trials if t.state != TrialState.COMPLETE]
+    assert all("skipped" in t.user_attrs and not t.params for t in others)  # unrun claims only
+    owners = Counter(t.system_attrs["adapt:owner"]["pid"] for t in complete)
+    assert len(owners) == 2  # both processes ran trials
+    check_tracking(sweep, study, seeds=1)
+
+
+def run_four_workers(sweep: Sweep) -> None:
+    proc = sweep.run(*TINY, n_trials=8, workers=4, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    study = sweep.study()
+    assert len(study.get_trials(states=(TrialState.COMPLETE,))) == 8
+    check_tracking(sweep, study, seeds=1)
+    trial_runs = by_role(sweep.runs(), "trial")
+    assert {r.data.tags["torch_threads"] for r in trial_runs} == {"1"}
+    assert len({r.data.tags["worker_pid"] for r in trial_runs}) > 1
+
+
+@pytest.mark.slow
+def test_four_parallel_workers_lose_no_run_on_the_sqlite_store(tmp_path, tracking_uri) -> None:
+    run_four_workers(Sweep(tmp_path, tracking_uri))
+
+
+# --------------------------------------------------------------------------- MLflow server
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def mlflow_server(tmp_path_factory):
+    """A real ``mlflow server`` (SQLite backend, artifact folder) on a free port."""
+    folder = tmp_path_factory.mktemp("mlflow-server")
+    port = free_port()
+    mlflow = Path(sys.executable).with_name("mlflow")
+    log = (folder / "server.log").open("w")
+    proc = subprocess.Popen(
+        [
+            str(mlflow),
+            "server",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--backend-store-uri",
+            f"sqlite:///{folder / 'mlflow.db'}",
+            "--artifacts-destination",
+            str(folder / "artifacts"),
+            "--workers",
+            "2",
+        ],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+        env={**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"},
+    )
+    uri = f"http://127.0.0.1:{port}"
+
+    def healthy() -> bool:
+        try:
+            with urllib.request.urlopen(f"{uri}/health", timeout=2) as response:
+                return response.status == 200
+        except OSError:
+            assert proc.poll() is None, (folder / "server.log").read_text()[-2000:]
+            return False
+
+    try:
+        wait_for(healthy, 90, "mlflow server /health")
+        yield uri, folder
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=20)
+
+
+@pytest.mark.slow
+def test_mlflow_server_round_trip(mlflow_server, tmp_path) -> None:
+    uri, folder = mlflow_server
+    env = {**os.environ, "MLFLOW_TRACKING_URI": uri, "MLFLOW_DISABLE_TELEMETRY": "true"}
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "adapt.train",
+            "env=deepsea",
+            "n=3",
+            "total_timesteps=2000",
+            "algorithm.batch_size=500",
+            "algorithm.epochs=3",
+            "experiment_name=server-round-trip",
+            "progress=false",
+        ],
+        cwd=PROJECT_ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    client = MlflowClient(uri)
+    (run,) = client.search_runs([client.get_experiment_by_name("server-round-trip").experiment_id])
+    assert run.info.status == "FINISHED" and run.data.metrics[
+        "eval/optimal_return"
+    ] == pytest.approx(0.99)
+    history = client.get_metric_history(run.info.run_id, "eval/exact_return")
+    assert [m.step for m in history] == [500, 1000, 1500, 2000]
+    local = client.download_artifacts(run.info.run_id, "config.yaml", str(tmp_path))
+    assert "total_timesteps: 2000" in Path(local).read_text()
+    stored = list((folder / "artifacts").rglob("learning_curve.png"))
+    assert stored, "artifacts go through the server into its artifact folder"
+
+
+@pytest.mark.slow
+def test_four_parallel_workers_lose_no_run_on_the_server(mlflow_server, tmp_path) -> None:
+    uri, folder = mlflow_server
+    sweep = Sweep(tmp_path, tracking_uri=uri)
+    run_four_workers(sweep)
+    (parent,) = by_role(sweep.runs(), "parent")
+    artifacts = [a.path for a in MlflowClient(uri).list_artifacts(parent.info.run_id)]
+    assert artifacts == [f"{sweep.experiment}__adapt-consistent__deepsea-n3.png"]
+
+
+# --------------------------------------------------------------------------- cluster launchers
+
+
+def test_slurm_launcher_configs_compose() -> None:
+    from hydra.utils import get_class
+
+    for launcher in ("submitit_slurm", "slurm"):
+        cfg = composed(
+            "experiment=fig4_15", f"hydra/launcher={launcher}", "hydra.sweeper.n_jobs=16"
+        )
+        target = cfg.hydra.launcher._target_
+        assert target == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
+        assert get_class(target).__name__ == "SlurmLauncher"
+        assert cfg.hydra.sweeper.n_jobs == 16
+    preset = composed("experiment=fig4_15", "hydra/launcher=slurm").hydra.launcher
+    assert preset.cpus_per_task == 1 and preset.timeout_min >= 60
+    assert "MLFLOW_DISABLE_TELEMETRY=true" in " ".join(preset.setup)
+
+
+def test_ray_launcher_preset_composes_only_with_the_plugin() -> None:
+    """hydra-ray-launcher 1.2.2 needs cloudpickle<3, joblib 1.6 needs >=3: not installable with
+    the pinned stack (README). Its preset must compose once it is, and say so until then."""
+    if importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is None:
+        with pytest.raises(MissingConfigException, match="hydra/launcher/ray"):
+            composed("experiment=fig4_15", "hydra/launcher=ray_cluster")
+        return
+    cfg = composed("experiment=fig4_15", "hydra/launcher=ray_cluster")
+    assert cfg.hydra.launcher._target_.endswith("RayLauncher")
+    assert cfg.hydra.launcher.ray.init.address
+
+
+def test_storage_urls_become_absolute(tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert resolve_storage("sqlite:///rel.db") == f"sqlite:///{tmp_path / 'rel.db'}"
+    assert resolve_storage("postgresql://u:secret@db/optuna").startswith("postgresql://")
+    monkeypatch.setenv("ADAPT_SWEEP_STORAGE", f"sqlite:///{tmp_path / 'env.db'}")
+    assert resolve_storage(None) == f"sqlite:///{tmp_path / 'env.db'}"

@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := 1
 
-.PHONY: run test test-fast lint mlflow-ui clean-venv
+.PHONY: run test test-fast lint mlflow-ui mlflow-server clean-venv
 
 $(BIN)/activate: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,10 +23,19 @@ test-fast: $(BIN)/activate
 	$(BIN)/python -m pytest -q -m "not slow"
 
 lint: $(BIN)/activate
-	$(BIN)/ruff check adapt tests
+	$(BIN)/ruff check adapt tests hydra_plugins
 
 mlflow-ui: $(BIN)/activate
 	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(CURDIR)/mlflow.db --host 127.0.0.1 --port 5000
+
+# a real tracking server (SQLite backend + artifact folder under mlflow-server/); then
+#   export MLFLOW_TRACKING_URI=http://127.0.0.1:$(MLFLOW_PORT)
+MLFLOW_PORT ?= 5000
+mlflow-server: $(BIN)/activate
+	mkdir -p $(CURDIR)/mlflow-server/artifacts
+	$(BIN)/mlflow server --host 127.0.0.1 --port $(MLFLOW_PORT) \
+		--backend-store-uri sqlite:///$(CURDIR)/mlflow-server/mlflow.db \
+		--artifacts-destination $(CURDIR)/mlflow-server/artifacts
 
 clean-venv:
 	rm -rf $(VENV)

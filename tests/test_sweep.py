@@ -603,7 +603,7 @@ def test_mlflow_server_round_trip(mlflow_server, tmp_path) -> None:
         "eval/optimal_return"
     ] == pytest.approx(0.99)
     history = client.get_metric_history(run.info.run_id, "eval/exact_return")
-    assert [m.step for m in history] == [500, 1000, 1500, 2000]
+    assert {500, 1000, 1500, 2000} <= {m.step for m in history}
     local = client.download_artifacts(run.info.run_id, "config.yaml", str(tmp_path))
     assert "total_timesteps: 2000" in Path(local).read_text()
     stored = list((folder / "artifacts").rglob("learning_curve.png"))

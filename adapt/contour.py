@@ -162,7 +162,11 @@ def _draw_panel(fig, ax, panel: Panel) -> int:  # noqa: ANN001
     for colorbar in set(fig.axes) - before:
         colorbar.yaxis.set_major_formatter(FormatStrFormatter("%.3f"))
     ax.tick_params(axis="both", labelleft=True, labelbottom=True)  # undo label_outer()
-    ax.set_title(f"{panel.title}\n{len(usable)} trials", fontsize=10)
+    values = [t.value for t in usable]
+    spread = f"objective {min(values):.3f} … {max(values):.3f}"
+    if max(values) - min(values) < 1e-9:
+        spread = f"every trial's objective is {values[0]:.3f}"
+    ax.set_title(f"{panel.title}\n{len(usable)} trials, {spread}", fontsize=10)
     ax.set_xlabel(AXIS_LABELS[PARAMS[0]])
     ax.set_ylabel(AXIS_LABELS[PARAMS[1]])
     x, y = (usable[-1].distributions[p] for p in PARAMS)

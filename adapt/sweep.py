@@ -617,6 +617,12 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
         except SweepError as error:  # too many failures: the study keeps what was done
             print(f"error: {error}", file=sys.stderr)
             sys.exit(1)
+        except KeyboardInterrupt:
+            print(
+                "interrupted: completed trials are stored; re-run the same command to continue",
+                file=sys.stderr,
+            )
+            sys.exit(130)
 
     def _plan(self, arguments: list[str]) -> tuple:
         self._process_searchspace_config()
@@ -660,7 +666,8 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
         n: int,
     ) -> tuple[list[optuna.Trial], Sequence[Sequence[str]]]:
         """Up to ``n`` new trials with their parameters, each claimed and owned by this sweep."""
-        asked = []
+        asked: list[optuna.Trial] = []
+        overrides: list[Sequence[str]] = []
         for _ in range(n):
             if self.base_seed is not None:
                 upcoming = len(study.get_trials(deepcopy=False))
@@ -675,8 +682,9 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
                 break
             if self.base_seed is not None:
                 reseed(self.sampler.base, _derived_seed(self.base_seed, trial.number))
+            # suggest now, before the next ask re-seeds the sampler
+            overrides.append(self._configure_trials([trial], distributions, fixed)[0])
             asked.append(trial)
-        overrides = self._configure_trials(asked, distributions, fixed) if asked else []
         return asked, overrides
 
     def _trial_overrides(

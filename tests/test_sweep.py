@@ -408,14 +408,15 @@ def test_failing_trials_are_recorded_and_the_sweep_goes_on(
 def test_a_fixed_sampler_seed_proposes_new_points_after_resume(
     monkeypatch, tmp_path, tracking_uri
 ) -> None:
-    one, two = Sweep(tmp_path / "one", tracking_uri), Sweep(tmp_path / "two", tracking_uri)
-    for sweep in (one, two):
+    one, two, batched = (Sweep(tmp_path / k, tracking_uri) for k in ("one", "two", "batched"))
+    for sweep in (one, two, batched):
         sweep.folder.mkdir()
     in_process_sweep(monkeypatch, one, *TINY, n_trials=4)
     for n_trials in (2, 4):  # the same study in two steps
         in_process_sweep(monkeypatch, two, *TINY, n_trials=n_trials)
+    in_process_sweep(monkeypatch, batched, *TINY, "hydra.sweeper.n_jobs=2", n_trials=4)
     straight, resumed = params_of(one.study().trials), params_of(two.study().trials)
-    assert straight == resumed  # trial k always gets the same seeded proposal
+    assert straight == resumed == params_of(batched.study().trials)  # trial k: its own seed
     assert len(set(resumed)) == 4
 
 
@@ -469,16 +470,52 @@ def test_resume_after_kill_9_of_the_sweep_and_its_workers(tmp_path, tracking_uri
     assert len(complete) == 6
     assert len(set(params_of(complete))) == 6  # no repeated parameter set
     assert not study.get_trials(states=(TrialState.RUNNING,))
-    trial_runs = {int(r.data.tags["optuna.trial"]): r for r in by_role(sweep.runs(), "trial")}
+    runs = sweep.runs()
+    assert {r.info.status for r in runs} <= {"FINISHED", "KILLED"}  # none left RUNNING
+    killed_runs = {
+        int(r.data.tags["optuna.trial"])
+        for r in by_role(runs, "trial")
+        if r.info.status == "KILLED"
+    }
+    assert killed_runs, "the kill landed inside a trial's MLflow run"
     for number in killed:
         trial = study.trials[number]
-        if trial.state == TrialState.FAIL:  # killed mid-run
+        if trial.state == TrialState.FAIL:  # killed mid-run (or before its run started)
             assert "is gone" in trial.user_attrs["fail_reason"]
-            assert trial_runs[number].info.status == "KILLED"
         else:  # it had finished in its worker; the kill only stopped the report
             assert trial.state == TrialState.COMPLETE and "recovered" in trial.user_attrs
-    assert any(study.trials[n].state == TrialState.FAIL for n in killed)
+    assert killed_runs <= {n for n in killed if study.trials[n].state == TrialState.FAIL}
     assert len(by_role(sweep.runs(), "parent")) == 1
+    check_tracking(sweep, study, seeds=1)
+
+
+@pytest.mark.slow
+def test_ctrl_c_keeps_the_study_and_the_same_command_continues(tmp_path, tracking_uri) -> None:
+    sweep = Sweep(tmp_path, tracking_uri)
+    proc = sweep.start(*SLOWER, n_trials=4, workers=2)
+
+    def interruptible() -> bool:
+        assert proc.poll() is None, (tmp_path / "sweep.log").read_text()[-3000:]
+        trials = [r for r in by_role(sweep.runs(), "trial")]
+        done = sum(r.info.status == "FINISHED" for r in trials)
+        return done >= 1 and any(r.info.status == "RUNNING" for r in trials)
+
+    wait_for(interruptible, 150, "a finished and a running trial")
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the sweep and its workers
+    assert proc.wait(timeout=60) == 130
+    log = (tmp_path / "sweep.log").read_text()
+    assert "interrupted: completed trials are stored; re-run the same command" in log
+    wait_for(lambda: not group_alive(proc.pid), 30, "the workers to stop")
+    study = sweep.study("deepsea-n4")
+    assert not study.get_trials(states=(TrialState.RUNNING,))
+    stopped = study.get_trials(states=(TrialState.FAIL,))
+    assert stopped and all("interrupted" in t.user_attrs["fail_reason"] for t in stopped)
+    assert {r.info.status for r in sweep.runs()} <= {"FINISHED", "KILLED"}
+    again = sweep.run(*SLOWER, n_trials=4, workers=2, timeout=200)
+    assert again.returncode == 0, again.stderr[-3000:]
+    study = sweep.study("deepsea-n4")
+    complete = study.get_trials(states=(TrialState.COMPLETE,))
+    assert len(complete) == 4 and len(set(params_of(complete))) == 4
     check_tracking(sweep, study, seeds=1)
 
 

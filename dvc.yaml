@@ -1,0 +1,198 @@
+# `dvc repro`: run the experiments behind every thesis figure, export them to tidy tables, draw
+# the figures and write reports/claims.md. README, "Figures and claims (DVC)".
+#   run@<group>    python -m adapt.train --multirun experiment=<group> ... (pipelines/run.py), then
+#                  export the group's MLflow runs to results/<group>/ (curves.csv cached by DVC;
+#                  runs.csv and summary.csv committed). Resumable: finished runs are not re-run.
+#   plot@<figure>  figures/<figure>.png/.pdf from results/<group>/curves.csv only; also logged to
+#                  MLflow (experiment `figures`) with the ids of the runs drawn.
+#   report         reports/claims.md from every results/<group>/curves.csv.
+# The profile (smoke | full) and each group's sweeps are in params.yaml.
+stages:
+  run:
+    foreach:
+      - fig4_01
+      - fig4_02
+      - fig4_03
+      - fig4_04
+      - fig4_05
+      - fig4_06
+      - fig4_07
+      - fig4_08
+      - fig4_10
+      - fig4_11
+      - fig4_12
+      - fig4_27
+      - fig4_28
+      - fig4_31
+      - fig4_32
+      - fig4_34
+      - fig4_35
+      - fig4_37
+      - fig4_40
+    do:
+      cmd: sh pipelines/py -m pipelines.run ${item}
+      deps:
+        - adapt
+        - conf/train.yaml
+        - conf/algorithm
+        - conf/env
+        - conf/features
+        - conf/optimizer
+        - conf/experiment/${item}.yaml
+        - pipelines/py
+        - pipelines/spec.py
+        - pipelines/run.py
+        - pipelines/export.py
+        - pipelines/stats.py
+        - pyproject.toml
+      params:
+        - profile
+        - sweeps.${item}
+        - ${profile}.${item}
+      outs:
+        - results/${item}/curves.csv
+        - results/${item}/runs.csv:
+            cache: false
+        - results/${item}/summary.csv:
+            cache: false
+
+  plot:
+    foreach:   # figure: the run group it is drawn from
+      fig4_01: fig4_01
+      fig4_02: fig4_02
+      fig4_03: fig4_03
+      fig4_04: fig4_04
+      fig4_05: fig4_05
+      fig4_06: fig4_06
+      fig4_07: fig4_07
+      fig4_08: fig4_08
+      fig4_10: fig4_10
+      fig4_11: fig4_11
+      fig4_12: fig4_12
+      fig4_27: fig4_27
+      fig4_28: fig4_28
+      fig4_31: fig4_31
+      fig4_32: fig4_32
+      fig4_34: fig4_34
+      fig4_35: fig4_35
+      fig4_36: fig4_35
+      fig4_37: fig4_37
+      fig4_38: fig4_37
+      fig4_40: fig4_40
+    do:
+      cmd: sh pipelines/py -m pipelines.plot ${key}
+      deps:
+        - results/${item}/curves.csv
+        - pipelines/py
+        - pipelines/plot.py
+        - pipelines/export.py
+        - pipelines/stats.py
+      params:
+        - profile
+      outs:
+        - figures/${key}.png:
+            cache: false
+        - figures/${key}.pdf:
+            cache: false
+
+  # The Optuna contour figures (issue 3's sweeps: adapt/sweep.py, adapt/contour.py): the studies
+  # of the preset's panels (both ADAPT objectives), `python -m adapt.contour`, and the trials table.
+  # a, b: the presets of the figure's two panels (Counting, ADAPT; one preset for 4.9, 4.29, 4.30,
+  # 4.39); env selects the profile's overrides <profile>.contour_<env> in params.yaml.
+  contour:
+    foreach:
+      fig4_09: {a: fig4_09, b: fig4_09, env: frozenlake}
+      fig4_14: {a: fig4_14, b: fig4_15, env: deepsea}
+      fig4_15: {a: fig4_14, b: fig4_15, env: deepsea}
+      fig4_16: {a: fig4_16, b: fig4_17, env: deepsea}
+      fig4_17: {a: fig4_16, b: fig4_17, env: deepsea}
+      fig4_18: {a: fig4_18, b: fig4_22, env: deepsea}
+      fig4_19: {a: fig4_19, b: fig4_23, env: deepsea}
+      fig4_20: {a: fig4_20, b: fig4_24, env: deepsea}
+      fig4_21: {a: fig4_21, b: fig4_25, env: deepsea}
+      fig4_22: {a: fig4_18, b: fig4_22, env: deepsea}
+      fig4_23: {a: fig4_19, b: fig4_23, env: deepsea}
+      fig4_24: {a: fig4_20, b: fig4_24, env: deepsea}
+      fig4_25: {a: fig4_21, b: fig4_25, env: deepsea}
+      fig4_29: {a: fig4_29, b: fig4_29, env: deepsea}
+      fig4_30: {a: fig4_30, b: fig4_30, env: deepsea}
+      fig4_39: {a: fig4_39, b: fig4_39, env: temperature}
+    do:
+      cmd: sh pipelines/py -m pipelines.contour ${key}
+      deps:
+        - adapt
+        - hydra_plugins
+        - conf/train.yaml
+        - conf/algorithm
+        - conf/env
+        - conf/features
+        - conf/optimizer
+        - conf/experiment/_sweep.yaml
+        - conf/experiment/${item.a}.yaml
+        - conf/experiment/${item.b}.yaml
+        - pipelines/py
+        - pipelines/contour.py
+        - pipelines/run.py
+        - pipelines/spec.py
+        - pyproject.toml
+      params:
+        - profile
+        - ${profile}.contour_${item.env}
+      outs:
+        - figures/${key}.png:
+            cache: false
+        - figures/${key}.pdf:
+            cache: false
+        - results/${key}/trials.csv:
+            cache: false
+
+  report:
+    cmd: sh pipelines/py -m pipelines.report
+    deps:
+      - results/fig4_01/curves.csv
+      - results/fig4_02/curves.csv
+      - results/fig4_03/curves.csv
+      - results/fig4_04/curves.csv
+      - results/fig4_05/curves.csv
+      - results/fig4_06/curves.csv
+      - results/fig4_07/curves.csv
+      - results/fig4_08/curves.csv
+      - results/fig4_10/curves.csv
+      - results/fig4_11/curves.csv
+      - results/fig4_12/curves.csv
+      - results/fig4_27/curves.csv
+      - results/fig4_28/curves.csv
+      - results/fig4_31/curves.csv
+      - results/fig4_32/curves.csv
+      - results/fig4_34/curves.csv
+      - results/fig4_35/curves.csv
+      - results/fig4_37/curves.csv
+      - results/fig4_40/curves.csv
+      - results/fig4_09/trials.csv
+      - results/fig4_14/trials.csv
+      - results/fig4_15/trials.csv
+      - results/fig4_16/trials.csv
+      - results/fig4_17/trials.csv
+      - results/fig4_18/trials.csv
+      - results/fig4_19/trials.csv
+      - results/fig4_20/trials.csv
+      - results/fig4_21/trials.csv
+      - results/fig4_22/trials.csv
+      - results/fig4_23/trials.csv
+      - results/fig4_24/trials.csv
+      - results/fig4_25/trials.csv
+      - results/fig4_29/trials.csv
+      - results/fig4_30/trials.csv
+      - results/fig4_39/trials.csv
+      - pipelines/py
+      - pipelines/claims.py
+      - pipelines/report.py
+      - pipelines/export.py
+      - pipelines/stats.py
+    params:
+      - profile
+      - sweeps
+      - ${profile}
+    outs:
+      - reports/claims.md:
+          cache: false

@@ -1,0 +1,284 @@
+"""``python -m pipelines.contour <figure>``: a contour figure (4.9, 4.14–4.25, 4.29, 4.30, 4.39).
+
+The sweeps and the contour drawing are issue 3's (``adapt.sweep``, ``adapt.contour``); this stage
+runs them through their CLIs for the profile of ``params.yaml`` and collects the results:
+
+1. for every panel of the preset (``sweep.panels``: e.g. Counting N=5 and ADAPT N=5), and for the
+   ADAPT panels once per objective (consistent, then ``algorithm.objective=printed``), the
+   resumable Optuna sweep ``python -m adapt.train --multirun <panel overrides> <profile
+   overrides>`` (a finished study is not re-run; an interrupted one resumes);
+2. ``python -m adapt.contour`` for each objective, stacked into ``figures/<figure>.png``/``.pdf``
+   (top row: consistent J, bottom row: printed J);
+3. the trials of every study drawn into ``results/<figure>/trials.csv`` (one row per trial:
+   panel, objective, state, batch size, epochs, objective value, the env's optimal return).
+
+Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
+profiles never share a study, and a change of the code starts new studies (as the run stages re-run
+their runs). The figure is logged to MLflow (experiment ``figures``) with the study names.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+from pipelines.run import STATE, Command, code_fingerprint, run_commands
+from pipelines.spec import PROJECT_ROOT, load_params
+
+FIGURES = PROJECT_ROOT / "figures"
+RESULTS = PROJECT_ROOT / "results"
+#: figure → its preset (the panels come from the preset's sweep.panels)
+CONTOURS = {
+    "fig4_09": "Figure 4.9: Contour plots of the counting (LHS) and ADAPT (RHS) algorithms",
+    "fig4_14": "Figure 4.14: Counting (N=5) (lr=0.01)",
+    "fig4_15": "Figure 4.15: ADAPT (N=5) (lr=0.01)",
+    "fig4_16": "Figure 4.16: Counting (N=6) (lr=0.01)",
+    "fig4_17": "Figure 4.17: ADAPT (N=6) (lr=0.01)",
+    "fig4_18": "Figure 4.18: Counting (N=7) (lr=0.01)",
+    "fig4_19": "Figure 4.19: Counting (N=8) (lr=0.01)",
+    "fig4_20": "Figure 4.20: Counting (N=9) (lr=0.01)",
+    "fig4_21": "Figure 4.21: Counting (N=10) (lr=0.0015)",
+    "fig4_22": "Figure 4.22: ADAPT (N=7) (lr=0.01)",
+    "fig4_23": "Figure 4.23: ADAPT (N=8) (lr=0.01)",
+    "fig4_24": "Figure 4.24: ADAPT (N=9) (lr=0.01)",
+    "fig4_25": "Figure 4.25: ADAPT (N=10) (lr=0.0015)",
+    "fig4_29": "Figure 4.29: ADAPT (N=11) (lr=0.0012)",
+    "fig4_30": "Figure 4.30: ADAPT (N=12) (lr=0.001)",
+    "fig4_39": "Figure 4.39: Temperature Control Environment: Contour Plot",
+}
+PRINTED = "algorithm.objective=printed"
+
+
+def profile_overrides(figure: str, profile: str, params: dict) -> list[str]:
+    """``<profile>.contour_<env>`` of params.yaml, for the env of the figure's preset."""
+    env = {"fig4_09": "frozenlake", "fig4_39": "temperature"}.get(figure, "deepsea")
+    return str((params.get(profile) or {}).get(f"contour_{env}") or "").split()
+
+
+def storage(profile: str, fingerprint: str) -> str:
+    folder = STATE / "optuna"
+    folder.mkdir(parents=True, exist_ok=True)
+    return f"sqlite:///{folder / f'{profile}-{fingerprint}.db'}"
+
+
+def _panels(overrides: list[str]):
+    """adapt.contour's panels (label, study, the sweep command) for these overrides."""
+    from hydra import compose, initialize_config_dir
+
+    import adapt.config  # noqa: F401  (resolvers)
+    from adapt.contour import panels_for
+
+    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+        panels, _ = panels_for(
+            lambda o: compose("train", overrides=list(o), return_hydra_config=True), overrides
+        )
+    return panels
+
+
+def optimal_return(overrides: list[str]) -> float:
+    """The env's optimal return within the evaluation horizon (as the runs log it)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.utils import instantiate
+
+    import adapt.config  # noqa: F401
+    import adapt.envs  # noqa: F401
+    from adapt.evaluation import Evaluator
+
+    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=[o for o in overrides if not o.startswith("hydra.")])
+    evaluator = Evaluator(instantiate(cfg.env), cfg.eval.episodes, cfg.eval.max_steps, seed=0)
+    value = evaluator.optimal_return
+    return float("nan") if value is None else float(value)
+
+
+def complete_trials(panel) -> int:
+    """COMPLETE trials of the panel's study (0 if it does not exist yet)."""
+    import optuna
+
+    try:
+        study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+    except KeyError:
+        return 0
+    return len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
+
+
+def wanted_trials(overrides: list[str]) -> int:
+    """The sweep's ``hydra.sweeper.n_trials`` (the preset's unless overridden)."""
+    from hydra import compose, initialize_config_dir
+
+    import adapt.config  # noqa: F401
+
+    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=overrides, return_hydra_config=True)
+    return int(cfg.hydra.sweeper.n_trials)
+
+
+def trials_table(figure: str, studies: list[tuple[str, str, object]]) -> pd.DataFrame:
+    """One row per trial of each (panel label, objective, Panel) study."""
+    import optuna
+
+    rows = []
+    for label, objective, panel in studies:
+        try:
+            study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+        except KeyError:
+            continue
+        optimum = optimal_return(panel.command.split()[4:])
+        for trial in study.get_trials(deepcopy=False):
+            rows.append(
+                {
+                    "figure": figure,
+                    "panel": label,
+                    "objective": objective,
+                    "study": panel.study_name,
+                    "number": trial.number,
+                    "state": trial.state.name,
+                    "algorithm.batch_size": trial.params.get("algorithm.batch_size"),
+                    "algorithm.epochs": trial.params.get("algorithm.epochs"),
+                    "value": trial.value,
+                    "seeds": panel.seeds,
+                    "optimal_return": optimum,
+                }
+            )
+    return pd.DataFrame(
+        rows,
+        columns=[
+            "figure",
+            "panel",
+            "objective",
+            "study",
+            "number",
+            "state",
+            "algorithm.batch_size",
+            "algorithm.epochs",
+            "value",
+            "seeds",
+            "optimal_return",
+        ],
+    )
+
+
+def stack(pngs: list[tuple[str, Path]], title: str, note: str, out: Path) -> list[Path]:
+    """The contour PNGs of adapt.contour, one row each, as one figure (png and pdf)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.image as mpimg
+    import matplotlib.pyplot as plt
+
+    images = [(label, mpimg.imread(path)) for label, path in pngs]
+    width = max(image.shape[1] for _, image in images) / 130
+    heights = [image.shape[0] / 130 for _, image in images]
+    fig, axes = plt.subplots(
+        len(images),
+        1,
+        figsize=(width, sum(heights) + 0.9),
+        squeeze=False,
+        gridspec_kw={"height_ratios": heights},
+    )
+    for ax, (label, image) in zip(axes[:, 0], images, strict=True):
+        ax.imshow(image)
+        ax.set_axis_off()
+        ax.set_title(label, fontsize=11, loc="left")
+    fig.suptitle(title, fontsize=13)
+    if note:
+        fig.text(0.99, 0.005, note, fontsize=9, color="firebrick", ha="right", va="bottom")
+    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    png, pdf = out.with_suffix(".png"), out.with_suffix(".pdf")
+    fig.savefig(png, dpi=130, metadata={"Software": None})
+    fig.savefig(pdf, metadata={"Creator": None, "Producer": None, "CreationDate": None})
+    plt.close(fig)
+    return [png, pdf]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m pipelines.contour", description=__doc__.split("\n")[0]
+    )
+    parser.add_argument("figure", choices=sorted(CONTOURS))
+    parser.add_argument("--profile", choices=("smoke", "full"))
+    parser.add_argument("--jobs", type=int, default=None, help="sweeps run side by side")
+    parser.add_argument("--no-mlflow", action="store_true")
+    args = parser.parse_args(argv)
+    import os
+
+    from pipelines.plot import profile_note
+
+    params = load_params()
+    profile = args.profile or params["profile"]
+    jobs = args.jobs or int(os.environ.get("ADAPT_PIPELINE_JOBS", os.cpu_count() or 1))
+    fingerprint = code_fingerprint()
+    base = [
+        f"experiment={args.figure}",
+        *profile_overrides(args.figure, profile, params),
+        f"hydra.sweeper.storage={storage(profile, fingerprint)}",
+        "progress=false",
+    ]
+    variants = {"consistent J": base, "printed J": [*base, PRINTED]}
+    drawn = {objective: _panels(overrides) for objective, overrides in variants.items()}
+    studies, commands, seen = [], [], set()
+    for objective, panels in drawn.items():
+        for panel in panels:
+            adapt = "adapt-" in panel.study_name
+            if not adapt and objective == "printed J":
+                continue  # Counting's study is the same for both rows
+            studies.append((panel.title, objective if adapt else "-", panel))
+            if panel.study_name in seen:
+                continue
+            seen.add(panel.study_name)
+            arguments = panel.command.split()[4:]  # after "python -m adapt.train --multirun"
+            if complete_trials(panel) >= wanted_trials(arguments):
+                continue  # a finished study (e.g. the other figure of a pair ran it)
+            commands.append(Command(len(commands), arguments, []))
+    folder = STATE / args.figure / "contour"
+    log = lambda message: print(f"[{args.figure}] {message}", flush=True)  # noqa: E731
+    log(f"profile {profile}: {len(seen)} studies, {len(commands)} to run (code {fingerprint})")
+    codes = run_commands(commands, jobs, folder, log)
+    if any(codes):
+        log(f"{sum(1 for c in codes if c)} sweeps failed; see {folder}")
+        return 1
+    from adapt.contour import draw
+
+    with tempfile.TemporaryDirectory() as tmp:
+        pngs = []
+        for objective, panels in drawn.items():
+            path = draw(panels, Path(tmp) / f"{objective.split()[0]}.png")
+            label = f"ADAPT with the {objective}"
+            if len(panels) > 1:
+                label += " (left: Counting, the same study in both rows)"
+            pngs.append((label, path))
+        files = stack(pngs, CONTOURS[args.figure], profile_note(profile), FIGURES / args.figure)
+    table = trials_table(args.figure, studies)
+    (RESULTS / args.figure).mkdir(parents=True, exist_ok=True)
+    trials = RESULTS / args.figure / "trials.csv"
+    table.to_csv(trials, index=False, float_format="%.10g")
+    print(
+        f"[{args.figure}] wrote "
+        f"{', '.join(str(p.relative_to(PROJECT_ROOT)) for p in [*files, trials])}"
+    )
+    if not args.no_mlflow:
+        from adapt.tracking import TrackedRun
+
+        names = sorted({p.study_name for _, _, p in studies})
+        with TrackedRun(
+            "figures",
+            args.figure,
+            tags={
+                "figure": args.figure,
+                "source_studies": ",".join(names),
+                "source_storage": storage(profile, fingerprint),
+                "profile": profile,
+            },
+        ) as tracked:
+            for path in [*files, trials]:
+                tracked.log_artifact(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

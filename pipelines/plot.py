@@ -1,0 +1,507 @@
+"""``python -m pipelines.plot <figure>``: draw one thesis figure from its run group's table.
+
+Reads only ``results/<group>/curves.csv`` (never the algorithms) and writes
+``figures/<figure>.png`` and ``.pdf``; then logs both, with the list of runs drawn, as the
+artifacts of one MLflow run of experiment ``figures`` (tags ``figure``, ``source_experiment``,
+``source_runs``). Every curve is the mean over seeds of one condition with a pointwise 95%
+bootstrap band (``pipelines.stats.curve_band``); the legend gives the number of seeds (and,
+for Deep Sea, how many runs end near-optimal); the optimal return is a dashed grey line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import textwrap
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipelines.export import RESULTS, primary_metric, read_curves, runs_table
+from pipelines.stats import curve_band
+
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+FIGURES = PROJECT_ROOT / "figures"
+MAX_POINTS = 250
+
+LABELS = {
+    "adapt-printed": "ADAPT (printed J)",
+    "adapt-consistent": "ADAPT (consistent J)",
+    "counting": "Counting",
+    "counting-truemodel": "Counting (true model)",
+    "ppo": "PPO",
+    "a2c": "A2C",
+    "reinforce": "REINFORCE",
+}
+LABEL_COLOURS = {
+    "adapt-printed": "tab:orange",
+    "adapt-consistent": "tab:blue",
+    "counting": "tab:green",
+    "counting-truemodel": "darkgreen",
+    "ppo": "tab:red",
+    "a2c": "tab:purple",
+    "reinforce": "tab:brown",
+}
+ENV_NAMES = {
+    "FrozenLake-v1": "Frozen Lake",
+    "CliffWalking-v1": "Cliff Walking",
+    "Taxi-v4": "Taxi",
+    "adapt/DeepSea-v0": "Deep Sea",
+    "adapt/RiverSwim-v0": "River Swim",
+    "adapt/TemperatureControl-v0": "Temperature Control",
+}
+LINESTYLES = ("-", ":", "-.", (0, (1, 3)))
+
+
+def _number(text: str) -> str:
+    value = float(text)
+    return f"{int(value):,}" if value.is_integer() and abs(value) >= 1000 else f"{value:g}"
+
+
+def format_value(column: str, value) -> str:
+    """How a condition value reads in a legend or a panel title."""
+    value = "" if value is None else str(value)
+    if column == "label":
+        return LABELS.get(value, value)
+    if column == "env.id":
+        return ENV_NAMES.get(value, value)
+    if column == "optimizer._target_":
+        return value.rsplit(".", 1)[-1]
+    if column == "optimizer.lr":
+        return f"lr = {_number(value)}"
+    if column == "total_timesteps":
+        return f"{_number(value)} steps"
+    if column == "env.randomize_actions":
+        return "randomised action mapping" if value == "True" else "fixed mapping (thesis code)"
+    if column == "features.sine":
+        return "cos-sin" if value == "True" else "cos"
+    if column == "objective":
+        return f"{value} J"
+    return f"{column}={value}"
+
+
+def kernel_name(row: pd.Series) -> str:
+    """The thesis' names of the RFF variants: gaussian1 (cosine), gaussian2 (cosine-sine)…"""
+    return f"{row['features.kernel']}{2 if row['features.sine'] == 'True' else 1}"
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """How one figure is drawn from its group's curves table."""
+
+    group: str
+    title: str
+    panels: tuple[str, ...] = ()
+    curves: tuple[str, ...] = ("label",)
+    metric: str = "primary"  # primary | train/objective | eval/return
+    xlabel: str = "Timesteps"
+    ylabel: str = "Average reward"
+    per_episode: bool = False  # x in episodes (step / n): Deep Sea
+    success: bool = False  # legend: runs ending near-optimal
+    optimum: bool = True
+    curve_name: Callable[[pd.Series], str] | None = None
+
+
+def _offline(group: str, title: str, **kw) -> FigureSpec:
+    return FigureSpec(group, title, xlabel="Epochs", **kw)
+
+
+FIGURE_SPECS: dict[str, FigureSpec] = {
+    "fig4_01": _offline(
+        "fig4_01",
+        "Figure 4.1: ADAPT: SGD versus Adam (exploitation-only)",
+        panels=("env.id",),
+        curves=("label", "optimizer._target_"),
+    ),
+    "fig4_02": _offline(
+        "fig4_02",
+        "Figure 4.2: Counting Algorithm: SGD versus Adam (exploitation-only)",
+        panels=("env.id",),
+        curves=("label", "optimizer._target_"),
+    ),
+    "fig4_03": _offline(
+        "fig4_03", "Figure 4.3: Frozen Lake sample efficiency", panels=("total_timesteps",)
+    ),
+    "fig4_04": _offline(
+        "fig4_04", "Figure 4.4: Cliff Walking sample efficiency", panels=("total_timesteps",)
+    ),
+    "fig4_05": _offline(
+        "fig4_05", "Figure 4.5: Taxi sample efficiency", panels=("total_timesteps",)
+    ),
+    "fig4_06": _offline(
+        "fig4_06",
+        "Figure 4.6: Frozen Lake (learning rates)",
+        panels=("label",),
+        curves=("optimizer.lr",),
+    ),
+    "fig4_07": _offline(
+        "fig4_07",
+        "Figure 4.7: Cliff Walking (learning rates)",
+        panels=("label",),
+        curves=("optimizer.lr",),
+    ),
+    "fig4_08": _offline(
+        "fig4_08", "Figure 4.8: Taxi (learning rates)", panels=("label",), curves=("optimizer.lr",)
+    ),
+    "fig4_10": FigureSpec("fig4_10", "Figure 4.10: Frozen Lake Comparison"),
+    "fig4_11": FigureSpec("fig4_11", "Figure 4.11: Cliff Walking Comparison"),
+    "fig4_12": FigureSpec("fig4_12", "Figure 4.12: Taxi sample efficiency"),
+    "fig4_27": FigureSpec(
+        "fig4_27",
+        "Figure 4.27: Average Reward Comparison (N=9)",
+        panels=("env.randomize_actions",),
+        xlabel="Episodes",
+        per_episode=True,
+        success=True,
+    ),
+    "fig4_28": FigureSpec(
+        "fig4_28",
+        "Figure 4.28: Average Reward Comparison (N=10)",
+        panels=("env.randomize_actions",),
+        xlabel="Episodes",
+        per_episode=True,
+        success=True,
+    ),
+    "fig4_31": FigureSpec(
+        "fig4_31",
+        "Figure 4.31: Average Performance Comparison (N=11)",
+        panels=("env.randomize_actions",),
+        xlabel="Episodes",
+        per_episode=True,
+        success=True,
+    ),
+    "fig4_32": FigureSpec(
+        "fig4_32",
+        "Figure 4.32: Average Performance Comparison (N=12)",
+        panels=("env.randomize_actions",),
+        xlabel="Episodes",
+        per_episode=True,
+        success=True,
+    ),
+    "fig4_34": FigureSpec("fig4_34", "Figure 4.34: River Swim", success=True),
+    "fig4_35": _offline(
+        "fig4_35",
+        "Figure 4.35: Average J versus number of epochs (lr=0.01)",
+        panels=("label",),
+        curves=("features.kernel", "features.sine"),
+        curve_name=kernel_name,
+        metric="train/objective",
+        ylabel="Average J",
+        optimum=False,
+    ),
+    "fig4_36": _offline(
+        "fig4_35",
+        "Figure 4.36: Average Reward versus number of epochs (lr=0.01)",
+        panels=("label",),
+        curves=("features.kernel", "features.sine"),
+        curve_name=kernel_name,
+        metric="eval/return",
+    ),
+    "fig4_37": _offline(
+        "fig4_37",
+        "Figure 4.37: Average J versus number of epochs (gaussian2)",
+        panels=("label",),
+        curves=("optimizer.lr",),
+        metric="train/objective",
+        ylabel="Average J",
+        optimum=False,
+    ),
+    "fig4_38": _offline(
+        "fig4_37",
+        "Figure 4.38: Average Reward versus number of epochs (gaussian2)",
+        panels=("label",),
+        curves=("optimizer.lr",),
+        metric="eval/return",
+    ),
+    "fig4_40": FigureSpec("fig4_40", "Figure 4.40: Temperature Control: Performance Comparison"),
+}
+
+
+#: values shown in this order (the thesis'), per column; others sort after them
+ORDER = {
+    "env.id": ["FrozenLake-v1", "CliffWalking-v1", "Taxi-v4"],
+    "env.randomize_actions": ["True", "False"],
+    "features.sine": ["False", "True"],
+    "label": list(LABELS),
+}
+
+
+def natural_key(key, columns: Sequence[str] = ()) -> tuple:
+    """The thesis' order where known (:data:`ORDER`), numbers as numbers ("800" before
+    "10000"), the rest as text."""
+    key = key if isinstance(key, tuple) else (key,)
+    columns = tuple(columns) + ("",) * (len(key) - len(columns))
+    out = []
+    for column, value in zip(columns, key, strict=True):
+        known = ORDER.get(column, [])
+        if str(value) in known:
+            out.append((0, float(known.index(str(value))), ""))
+            continue
+        try:
+            out.append((1, float(value), ""))
+        except (TypeError, ValueError):
+            out.append((2, 0.0, str(value)))
+    return tuple(out)
+
+
+def _subsample(steps: np.ndarray, limit: int = MAX_POINTS) -> np.ndarray:
+    if len(steps) <= limit:
+        return steps
+    index = np.unique(np.linspace(0, len(steps) - 1, limit).round().astype(int))
+    return steps[index]
+
+
+@dataclass
+class Curve:
+    key: tuple
+    name: str
+    x: np.ndarray
+    mean: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    seeds: int
+    failed: int
+    near_optimal: int | None
+
+
+def aggregate(
+    table: pd.DataFrame, metric: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Steps and mean/band over the FINISHED runs of one condition, at the steps every run has."""
+    finished = table[table["status"] == "FINISHED"]
+    wide = finished.pivot_table(index="step", columns="run_id", values=metric, aggfunc="last")
+    wide = wide.dropna(axis=0, how="any")
+    if wide.empty:
+        empty = np.array([])
+        return empty, empty, empty, empty
+    steps = _subsample(wide.index.to_numpy())
+    mean, low, high = curve_band(wide.loc[steps].to_numpy().T)
+    return steps, mean, low, high
+
+
+def curves_of(spec: FigureSpec, panel: pd.DataFrame) -> list[Curve]:
+    metric = primary_metric(panel) if spec.metric == "primary" else spec.metric
+    runs = runs_table(panel) if spec.success else None
+    out = []
+    cells = sorted(
+        panel.groupby(list(spec.curves), sort=False, dropna=False),
+        key=lambda c: natural_key(c[0], spec.curves),
+    )
+    for key, cell in cells:
+        key = key if isinstance(key, tuple) else (key,)
+        steps, mean, low, high = aggregate(cell, metric)
+        if spec.per_episode and len(steps):
+            steps = steps / float(cell["n"].iloc[0])
+        first = cell.iloc[0]
+        if spec.curve_name is not None:
+            name = spec.curve_name(first)
+        else:
+            name = ", ".join(format_value(c, v) for c, v in zip(spec.curves, key, strict=True))
+        statuses = cell.groupby("run_id")["status"].first()
+        near = None
+        if runs is not None:
+            mine = runs[runs["run_id"].isin(statuses.index)]
+            near = int(mine["near_optimal"].fillna(False).astype(bool).sum())
+        out.append(
+            Curve(
+                key,
+                name,
+                steps,
+                mean,
+                low,
+                high,
+                int((statuses == "FINISHED").sum()),
+                int((statuses != "FINISHED").sum()),
+                near,
+            )
+        )
+    return out
+
+
+def _colour(spec: FigureSpec, curve: Curve, index: int) -> str:
+    if spec.curves[0] == "label":
+        return LABEL_COLOURS.get(str(curve.key[0]), f"C{index % 10}")
+    return f"C{index % 10}"
+
+
+def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
+    """The matplotlib figure of ``spec`` from a curves table."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if spec.panels:
+        panels = sorted(
+            table.groupby(list(spec.panels), sort=False, dropna=False),
+            key=lambda item: natural_key(item[0], spec.panels),
+        )
+    else:
+        panels = [((), table)]
+    columns = min(3, len(panels))
+    rows = int(np.ceil(len(panels) / columns))
+    fig, axes = plt.subplots(
+        rows, columns, figsize=(5.2 * columns, 4.0 * rows + 0.6), squeeze=False
+    )
+    first_keys = sorted(
+        table[spec.curves[0]].unique().tolist(), key=lambda v: natural_key(v, spec.curves[:1])
+    )
+    for ax, (panel_key, panel) in zip(axes.flat, panels, strict=False):
+        panel_key = panel_key if isinstance(panel_key, tuple) else (panel_key,)
+        styles: dict = {}
+        for index, curve in enumerate(curves_of(spec, panel)):
+            if not len(curve.x):
+                continue
+            colour = _colour(spec, curve, first_keys.index(curve.key[0]))
+            style = "-"
+            if len(spec.curves) > 1:
+                style = styles.setdefault(curve.key[1], LINESTYLES[len(styles) % len(LINESTYLES)])
+            legend = f"{curve.name} (n={curve.seeds}"
+            if curve.failed:
+                legend += f", {curve.failed} failed"
+            if curve.near_optimal is not None:
+                legend += f"; {curve.near_optimal}/{curve.seeds + curve.failed} end optimal"
+            legend += ")"
+            marker = "o" if len(curve.x) <= 12 else None
+            width = 1.8
+            if spec.curves[0] == "label":  # later curves thinner: coinciding ones stay visible
+                width = max(1.0, 4.2 - 0.8 * index)
+            ax.plot(
+                curve.x,
+                curve.mean,
+                color=colour,
+                linestyle=style,
+                linewidth=width,
+                marker=marker,
+                ms=3,
+                label=legend,
+            )
+            if np.isfinite(curve.low).any():
+                ax.fill_between(
+                    curve.x, curve.low, curve.high, color=colour, alpha=0.18, linewidth=0
+                )
+        if spec.optimum:
+            optima = panel["optimal_return"].dropna().unique()
+            if len(optima) == 1:
+                ax.axhline(
+                    optima[0],
+                    color="grey",
+                    linestyle="--",
+                    linewidth=1.2,
+                    label=f"optimal ({optima[0]:.3g})",
+                )
+        title = ", ".join(format_value(c, v) for c, v in zip(spec.panels, panel_key, strict=True))
+        env_names = {ENV_NAMES.get(e, e) for e in panel["env.id"].unique()}
+        if "env.id" not in spec.panels:
+            title = ", ".join([*sorted(env_names), title] if title else sorted(env_names))
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel(spec.xlabel)
+        ax.set_ylabel(spec.ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    for ax in list(axes.flat)[len(panels) :]:
+        ax.set_visible(False)
+    fig.suptitle(spec.title, fontsize=12)
+    caption = "Mean over seeds; shaded: 95% bootstrap CI."
+    if spec.metric == "primary" and primary_metric(table) == "eval/exact_return":
+        caption += " Reward: exact expected return of the greedy policy on the true model."
+    elif spec.metric != "train/objective":
+        episodes = ", ".join(sorted(set(table.get("eval.episodes", pd.Series(["10"])).astype(str))))
+        caption += f" Reward: mean return of {episodes} greedy evaluation episodes."
+    if spec.success:
+        caption += " 'End optimal': final return within 10% of the optimum."
+    width = fig.get_size_inches()[0]
+    lines = textwrap.wrap(caption, int(width * 17))
+    if note:
+        lines += textwrap.wrap(note, int(width * 17))
+    bottom = (0.06 + 0.16 * len(lines)) / fig.get_size_inches()[1]
+    for i, line in enumerate(reversed(lines)):
+        is_note = note and i < len(lines) - len(textwrap.wrap(caption, int(width * 17)))
+        fig.text(
+            0.01,
+            (0.03 + 0.16 * i) / fig.get_size_inches()[1],
+            line,
+            fontsize=8 if is_note else 7,
+            color="firebrick" if is_note else "dimgray",
+            ha="left",
+            va="bottom",
+        )
+    fig.tight_layout(rect=(0, bottom, 1, 1))
+    return fig
+
+
+def save(fig, name: str, folder: Path = FIGURES) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    folder.mkdir(parents=True, exist_ok=True)
+    png, pdf = folder / f"{name}.png", folder / f"{name}.pdf"
+    fig.savefig(png, dpi=110, metadata={"Software": None})
+    fig.savefig(pdf, metadata={"Creator": None, "Producer": None, "CreationDate": None})
+    plt.close(fig)
+    return [png, pdf]
+
+
+def log_to_mlflow(
+    name: str, spec: FigureSpec, files: Sequence[Path], run_ids: Sequence[str], profile: str
+) -> str:
+    """One run of experiment ``figures`` holding the figure and the ids of the runs drawn."""
+    from adapt.tracking import TrackedRun
+
+    joined = ",".join(run_ids)
+    tags = {
+        "figure": name,
+        "source_experiment": spec.group,
+        "source_run_count": str(len(run_ids)),
+        "source_runs": joined if len(joined) <= 5000 else "see artifact source_runs.txt",
+        "profile": profile,
+        "mlflow.note.content": f"{spec.title}; drawn from {len(run_ids)} runs of experiment "
+        f"{spec.group} (results/{spec.group}/curves.csv, profile {profile}).",
+    }
+    with TrackedRun("figures", name, tags=tags) as run:
+        for path in files:
+            run.log_artifact(path)
+        with tempfile.TemporaryDirectory() as folder:
+            listing = Path(folder) / "source_runs.txt"
+            listing.write_text("\n".join(run_ids) + "\n")
+            run.log_artifact(listing)
+        return run.run_id
+
+
+def profile_note(profile: str) -> str:
+    if profile == "full":
+        return ""
+    return f"profile={profile}: few seeds, reduced budgets - illustrative only, not evidence"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m pipelines.plot", description=__doc__.split("\n")[0]
+    )
+    parser.add_argument("figure", choices=sorted(FIGURE_SPECS))
+    parser.add_argument("--results", type=Path, default=RESULTS)
+    parser.add_argument("--out", type=Path, default=FIGURES)
+    parser.add_argument("--profile", help="default: params.yaml's (printed on smoke figures)")
+    parser.add_argument("--no-mlflow", action="store_true", help="do not log the figure")
+    args = parser.parse_args(argv)
+    if args.profile is None:
+        from pipelines.spec import load_params
+
+        args.profile = load_params()["profile"]
+    spec = FIGURE_SPECS[args.figure]
+    table = read_curves(spec.group, args.results)
+    files = save(draw(spec, table, profile_note(args.profile)), args.figure, args.out)
+    print(f"[{args.figure}] wrote " + ", ".join(str(p) for p in files))
+    if not args.no_mlflow:
+        run_id = log_to_mlflow(
+            args.figure, spec, files, sorted(table["run_id"].unique()), args.profile
+        )
+        print(f"[{args.figure}] logged to MLflow experiment 'figures', run {run_id}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

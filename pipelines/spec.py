@@ -1,0 +1,153 @@
+"""What a run group of the DVC pipeline runs: its sweeps, the profile's overrides and every job.
+
+A run group ``g`` (``fig4_01``, …) is one MLflow experiment and one ``results/g/`` folder. Its
+jobs are exactly those ``python -m adapt.train --multirun experiment=g <sweep> <profile>`` would
+launch (Hydra's basic sweeper expands them here the same way), and each job's identity is its
+resolved config, flattened as ``adapt.train`` logs it as MLflow params: a finished run whose
+params equal a job's is that job's run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+PARAMS_FILE = PROJECT_ROOT / "params.yaml"
+PROFILES = ("smoke", "full")
+#: every run gets this override from the pipeline (no progress bars in logs)
+PIPELINE_OVERRIDES = ("progress=false",)
+
+
+def load_params(path: Path | None = None) -> dict[str, Any]:
+    return yaml.safe_load((path or PARAMS_FILE).read_text())
+
+
+def job_key(params: dict[str, str]) -> str:
+    """A short stable id of a resolved, flattened config."""
+    blob = json.dumps(params, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha1(blob.encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: the overrides Hydra's sweeper would pass, and the config they resolve to."""
+
+    sweep: int
+    overrides: tuple[str, ...]
+    params: dict[str, str] = field(compare=False, hash=False, repr=False)
+    key: str = ""
+
+    @property
+    def seed(self) -> str:
+        return self.params.get("seed", "")
+
+    @property
+    def experiment_name(self) -> str:
+        return self.params["experiment_name"]
+
+    def overrides_without_seed(self) -> tuple[str, ...]:
+        return tuple(o for o in self.overrides if o.split("=", 1)[0] != "seed")
+
+
+@dataclass
+class GroupSpec:
+    """A run group under a profile, read from ``params.yaml``."""
+
+    group: str
+    profile: str
+    sweeps: list[list[str]]
+    profile_overrides: list[str]
+
+    @classmethod
+    def load(
+        cls, group: str, profile: str | None = None, params: dict[str, Any] | None = None
+    ) -> GroupSpec:
+        params = params if params is not None else load_params()
+        profile = profile or params["profile"]
+        if profile not in PROFILES:
+            raise ValueError(f"profile={profile}: must be one of {', '.join(PROFILES)}")
+        if group not in params["sweeps"]:
+            raise ValueError(f"{group}: no sweeps.{group} in params.yaml")
+        sweeps = [str(s).split() for s in params["sweeps"][group]]
+        overrides = str((params.get(profile) or {}).get(group) or "").split()
+        return cls(group, profile, sweeps, overrides)
+
+    def arguments(self, sweep: int) -> list[str]:
+        """The command-line overrides of sweep ``sweep`` (after ``--multirun``)."""
+        return [
+            f"experiment={self.group}",
+            *self.sweeps[sweep],
+            *self.profile_overrides,
+            *PIPELINE_OVERRIDES,
+        ]
+
+    def command(self, sweep: int) -> list[str]:
+        return ["python", "-m", "adapt.train", "--multirun", *self.arguments(sweep)]
+
+    @cached_property
+    def jobs(self) -> list[Job]:
+        return expand_jobs(self.group, [self.arguments(i) for i in range(len(self.sweeps))])
+
+
+def _hydra():
+    """Hydra's compose API on the project's conf/ (registers the adapt.* resolvers first)."""
+    from hydra import compose, initialize_config_dir
+
+    import adapt.config  # noqa: F401  (resolvers)
+    import adapt.envs  # noqa: F401  (env registration, used by resolvers)
+
+    return compose, initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3")
+
+
+def sweep_overrides(preset_params: dict[str, Any], arguments: list[str]) -> list[list[str]]:
+    """The jobs' override lists, exactly as Hydra's BasicSweeper builds them: the preset's
+    ``hydra.sweeper.params`` first, then the command line (a later value of a key wins)."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    merged = [f"{key}={value}" for key, value in preset_params.items()] + list(arguments)
+    parsed = OverridesParser.create().parse_overrides(merged)
+    return BasicSweeper.split_arguments(parsed, None)[0]
+
+
+def expand_jobs(group: str, sweeps_arguments: list[list[str]]) -> list[Job]:
+    """Every job of every sweep, with its resolved config (duplicates across sweeps dropped)."""
+    from omegaconf import OmegaConf
+
+    from adapt.tracking import flatten
+
+    compose, context = _hydra()
+    jobs: list[Job] = []
+    seen: set[str] = set()
+    with context:
+        preset = compose("train", overrides=[f"experiment={group}"], return_hydra_config=True)
+        preset_params = OmegaConf.to_container(preset.hydra.sweeper.params) or {}
+        composed: dict[tuple[str, ...], Any] = {}
+        for index, arguments in enumerate(sweeps_arguments):
+            for overrides in sweep_overrides(preset_params, arguments):
+                # composing is slow (~0.1 s): compose once per job without its seed, then set the
+                # seed as the override would (interpolations such as ${seed} resolve afterwards)
+                rest = tuple(o for o in overrides if o.split("=", 1)[0] != "seed")
+                seeds = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == "seed"]
+                if rest not in composed:
+                    composed[rest] = compose("train", overrides=list(rest))
+                cfg = composed[rest].copy()
+                if seeds:
+                    cfg.seed = int(seeds[-1])
+                params = flatten(OmegaConf.to_container(cfg, resolve=True))
+                key = job_key(params)
+                if key in seen:
+                    continue
+                seen.add(key)
+                jobs.append(Job(index, tuple(overrides), params, key))
+    names = {job.experiment_name for job in jobs}
+    if names != {group}:
+        raise ValueError(f"{group}: its jobs log to experiment(s) {sorted(names)}, not {group}")
+    return jobs

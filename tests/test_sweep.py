@@ -492,13 +492,18 @@ def test_resume_after_kill_9_of_the_sweep_and_its_workers(tmp_path, tracking_uri
 @pytest.mark.slow
 def test_ctrl_c_keeps_the_study_and_the_same_command_continues(tmp_path, tracking_uri) -> None:
     sweep = Sweep(tmp_path, tracking_uri)
-    proc = sweep.start(*SLOWER, n_trials=4, workers=2)
+    longer = [o.replace("interval(20,40)", "interval(60,80)") for o in SLOWER]  # 4-8 s a trial
+    proc = sweep.start(*longer, n_trials=6, workers=2)
 
     def interruptible() -> bool:
         assert proc.poll() is None, (tmp_path / "sweep.log").read_text()[-3000:]
-        trials = [r for r in by_role(sweep.runs(), "trial")]
+        trials = by_role(sweep.runs(), "trial")
         done = sum(r.info.status == "FINISHED" for r in trials)
-        return done >= 1 and any(r.info.status == "RUNNING" for r in trials)
+        now = time.time() * 1000
+        started = [
+            r for r in trials if r.info.status == "RUNNING" and now - r.info.start_time > 500
+        ]
+        return 1 <= done <= 3 and bool(started)
 
     wait_for(interruptible, 150, "a finished and a running trial")
     os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the sweep and its workers
@@ -511,11 +516,11 @@ def test_ctrl_c_keeps_the_study_and_the_same_command_continues(tmp_path, trackin
     stopped = study.get_trials(states=(TrialState.FAIL,))
     assert stopped and all("interrupted" in t.user_attrs["fail_reason"] for t in stopped)
     assert {r.info.status for r in sweep.runs()} <= {"FINISHED", "KILLED"}
-    again = sweep.run(*SLOWER, n_trials=4, workers=2, timeout=200)
+    again = sweep.run(*longer, n_trials=6, workers=2, timeout=200)
     assert again.returncode == 0, again.stderr[-3000:]
     study = sweep.study("deepsea-n4")
     complete = study.get_trials(states=(TrialState.COMPLETE,))
-    assert len(complete) == 4 and len(set(params_of(complete))) == 4
+    assert len(complete) == 6 and len(set(params_of(complete))) == 6
     check_tracking(sweep, study, seeds=1)
 
 

@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := 1
 
-.PHONY: run test test-fast lint mlflow-ui mlflow-server clean-venv
+.PHONY: run test test-fast lint bench mlflow-ui mlflow-server clean-venv
 
 $(BIN)/activate: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -21,6 +21,9 @@ test: $(BIN)/activate
 
 test-fast: $(BIN)/activate
 	$(BIN)/python -m pytest -q -m "not slow"
+
+bench: $(BIN)/activate
+	$(BIN)/python -m benchmarks
 
 lint: $(BIN)/activate
 	$(BIN)/ruff check adapt tests hydra_plugins

@@ -129,6 +129,7 @@ class Sweep:
             stdout=handle,
             stderr=subprocess.STDOUT,
             start_new_session=True,
+            preexec_fn=default_sigint,
         )
 
     def study(self, env: str = "deepsea-n3") -> optuna.Study:
@@ -139,6 +140,12 @@ class Sweep:
         client = MlflowClient(self.tracking_uri)
         found = client.get_experiment_by_name(self.experiment)
         return [] if found is None else client.search_runs([found.experiment_id], max_results=5000)
+
+
+def default_sigint() -> None:
+    """Ctrl-C must reach the sweep even when pytest runs in the background, where the shell
+    ignores SIGINT and children inherit that (Python then installs no KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def by_role(runs: list, role: str) -> list:

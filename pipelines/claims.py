@@ -142,6 +142,7 @@ class Check:
 class Result:
     checks: list[Check] = field(default_factory=list)
     seeds: set[int] = field(default_factory=set)
+    trials: str = ""  # contour claims: "<k> trials × <s> seed(s) per study"
     missing: list[str] = field(default_factory=list)
 
     def verdicts(self, by_mapping: bool = False) -> dict[str, str]:
@@ -695,6 +696,12 @@ def objective_differences(tables: Tables, groups: list[str]) -> pd.DataFrame:
         columns = [
             c for c in columns if c != "algorithm.objective" and adapt[c].astype(str).nunique() > 1
         ]
+        if "env.id" in columns:  # keys that only follow the env (its map, n, budget) add nothing
+            columns = [
+                c
+                for c in columns
+                if c == "env.id" or adapt.groupby("env.id")[c].nunique(dropna=False).max() > 1
+            ]
         cells = adapt.groupby(columns, dropna=False, sort=True) if columns else [((), adapt)]
         for key, cell in cells:
             key = key if isinstance(key, tuple) else (key,)
@@ -721,12 +728,42 @@ def objective_differences(tables: Tables, groups: list[str]) -> pd.DataFrame:
 
 
 def _need_trials(result: Result, tables: Tables, *figures: str) -> bool:
-    ok = True
+    ok, counts, seeds = True, set(), set()
     for figure in figures:
-        if tables.trials(figure) is None:
+        trials = tables.trials(figure)
+        if trials is None:
             result.missing.append(f"no table results/{figure}/trials.csv")
             ok = False
+            continue
+        counts |= set(trials.groupby("study").size())
+        seeds |= set(trials["seeds"])
+    if counts:
+        span = lambda values: "–".join(str(v) for v in sorted({min(values), max(values)}))  # noqa: E731
+        result.trials = f"{span(counts)} complete trials × {span(seeds)} seed(s) per study"
     return ok
+
+
+def share_outcome(a: Estimate, b: Estimate) -> Outcome:
+    """Share A > share B with exact binomial CIs: disjoint above → True, disjoint below or
+    equal-and-certain → False, overlapping → None."""
+    if a.n == 0 or b.n == 0:
+        return None
+    if a.low > b.high:
+        return True
+    if a.high < b.low:
+        return False
+    return None
+
+
+def majority_outcome(rate: Estimate) -> Outcome:
+    """ "Broad region": most of the searched space, exact CI lo > 0.5 → True, hi < 0.5 → False."""
+    if rate.n == 0:
+        return None
+    if rate.low > 0.5:
+        return True
+    if rate.high < 0.5:
+        return False
+    return None
 
 
 def _share(trials: pd.DataFrame) -> Estimate:
@@ -752,13 +789,19 @@ def claim_contour_frozenlake(tables: Tables) -> Result:
     counting = _study(trials, "Counting", "-")
     for objective in OBJECTIVES:
         adapt = _study(trials, "ADAPT", f"{objective} J")
-        d = diff_ci(adapt["near_optimal"].astype(float), counting["near_optimal"].astype(float))
         result.checks.append(
             Check(
-                f"FrozenLake, 1,000 steps: ADAPT-{objective} near-optimal over a broader region "
-                f"than Counting? ADAPT {_share_text(adapt)}; Counting {_share_text(counting)}; "
-                f"share difference {d.text()}",
-                better_outcome(d),
+                f"FrozenLake, 1,000 steps: ADAPT-{objective} near-optimal over a broad region "
+                f"(most trials)? {_share_text(adapt)}",
+                majority_outcome(_share(adapt)),
+                objective,
+            )
+        )
+        result.checks.append(
+            Check(
+                f"ADAPT-{objective} near-optimal in a larger share of the space than Counting? "
+                f"Counting {_share_text(counting)}",
+                share_outcome(_share(adapt), _share(counting)),
                 objective,
             )
         )
@@ -832,12 +875,11 @@ def claim_contour_deep_sea(tables: Tables) -> Result:
     adapt10 = tables.trials(DEEP_SEA_CONTOURS[10][1])
     for objective in OBJECTIVES:
         adapt = _study(adapt10, "ADAPT", f"{objective} J")
-        d = diff_ci(adapt["near_optimal"].astype(float), counting10["near_optimal"].astype(float))
         result.checks.append(
             Check(
-                f"N=10: ADAPT-{objective} declines more gradually (keeps more good settings than "
-                f"Counting)? ADAPT {_share_text(adapt)}; share difference {d.text()}",
-                better_outcome(d),
+                f"N=10: ADAPT-{objective} declines more gradually (keeps a larger share of good "
+                f"settings than Counting)? ADAPT {_share_text(adapt)}",
+                share_outcome(_share(adapt), _share(counting10)),
                 objective,
                 mapping,
             )
@@ -922,7 +964,8 @@ CLAIMS: list[Claim] = [
         "broad range of hyperparameter combinations. In contrast, the counting algorithm exhibits "
         "highly localized areas of high performance",
         "Share of Optuna trials (batch size × epochs) whose mean final return is near-optimal, "
-        "ADAPT − Counting: bootstrap CI > 0 (shares with exact binomial CIs).",
+        "exact binomial CIs: ADAPT's lo > 0.5 (broad; contradicted if hi < 0.5), and ADAPT's "
+        "CI above Counting's (contradicted if below; overlapping: undecided).",
         claim_contour_frozenlake,
     ),
     Claim(
@@ -949,8 +992,8 @@ CLAIMS: list[Claim] = [
         "hyperparameters … ADAPT, while also affected, shows a more gradual decline.",
         "Optuna trials, N = 5–10 pooled per algorithm: mean value of trials with epochs above "
         "the study's median − below, CI > 0; batch 3,000–4,000 − other batches, CI > 0. N = 10: "
-        "Counting's near-optimal share 'rarely' (binomial CI hi < 0.5); ADAPT's share − "
-        "Counting's, CI > 0. Sweeps use the randomised mapping only.",
+        "Counting's near-optimal share 'rarely' (binomial CI hi < 0.5); ADAPT's share CI above "
+        "Counting's. Sweeps use the randomised mapping only.",
         claim_contour_deep_sea,
         deep_sea=True,
     ),

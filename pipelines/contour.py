@@ -51,6 +51,15 @@ CONTOURS = {
     "fig4_39": "Figure 4.39: Temperature Control Environment: Contour Plot",
 }
 PRINTED = "algorithm.objective=printed"
+#: the ADAPT preset of a figure whose own preset is Counting's (their panels are the same pair)
+ADAPT_PRESET = {
+    "fig4_14": "fig4_15",
+    "fig4_16": "fig4_17",
+    "fig4_18": "fig4_22",
+    "fig4_19": "fig4_23",
+    "fig4_20": "fig4_24",
+    "fig4_21": "fig4_25",
+}
 
 
 def profile_overrides(figure: str, profile: str, params: dict) -> list[str]:
@@ -219,7 +228,10 @@ def main(argv: list[str] | None = None) -> int:
         f"hydra.sweeper.storage={storage(profile, fingerprint)}",
         "progress=false",
     ]
-    variants = {"consistent J": base, "printed J": [*base, PRINTED]}
+    # the printed row: the pair's ADAPT preset, whose panels are the same (Counting has no
+    # algorithm.objective to override)
+    adapt_preset = f"experiment={ADAPT_PRESET.get(args.figure, args.figure)}"
+    variants = {"consistent J": base, "printed J": [adapt_preset, *base[1:], PRINTED]}
     drawn = {objective: _panels(overrides) for objective, overrides in variants.items()}
     studies, commands, seen = [], [], set()
     for objective, panels in drawn.items():

@@ -55,6 +55,7 @@ ENV_NAMES = {
     "adapt/TemperatureControl-v0": "Temperature Control",
 }
 LINESTYLES = ("-", ":", "-.", (0, (1, 3)))
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 
 
 def _number(text: str) -> str:
@@ -366,7 +367,11 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
             if curve.near_optimal is not None:
                 legend += f"; {curve.near_optimal}/{curve.seeds + curve.failed} end optimal"
             legend += ")"
-            marker = "o" if len(curve.x) <= 12 else None
+            # markers, staggered and shrinking along the curves, keep coinciding curves
+            # (e.g. ADAPT's consistent J and Counting on one-hot features) visible
+            marker = MARKERS[index % len(MARKERS)]
+            step = max(1, len(curve.x) // 8)
+            size = max(3.0, 8.0 - 1.2 * index)
             width = 1.8
             if spec.curves[0] == "label":  # later curves thinner: coinciding ones stay visible
                 width = max(1.0, 4.2 - 0.8 * index)
@@ -377,7 +382,9 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
                 linestyle=style,
                 linewidth=width,
                 marker=marker,
-                ms=3,
+                markevery=(index * step // len(MARKERS) % step, step),
+                ms=size,
+                markerfacecolor="white" if index % 2 else colour,
                 label=legend,
             )
             if np.isfinite(curve.low).any():

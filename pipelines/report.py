@@ -81,7 +81,7 @@ def claims_table(results: dict[int, Result]) -> list[str]:
                     str(claim.number),
                     _cell(thesis),
                     "<br>".join(_cell(m) for m in measured) or "—",
-                    _seeds(result.seeds),
+                    result.trials or _seeds(result.seeds),
                     _cell(claim.rule),
                     verdict_text(claim, result),
                 ]

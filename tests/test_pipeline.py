@@ -343,6 +343,45 @@ def test_success_count_rules(k, n, mostly, sometimes_60, rarely) -> None:
     assert claims.rarely_outcome(rate) is rarely
 
 
+def test_share_rules_for_contour_trials() -> None:
+    assert claims.share_outcome(binomial_ci(45, 50), binomial_ci(5, 50)) is True
+    assert claims.share_outcome(binomial_ci(5, 50), binomial_ci(45, 50)) is False
+    assert claims.share_outcome(binomial_ci(0, 3), binomial_ci(0, 3)) is None
+    assert claims.majority_outcome(binomial_ci(40, 50)) is True
+    assert claims.majority_outcome(binomial_ci(10, 50)) is False
+    assert claims.majority_outcome(binomial_ci(2, 3)) is None
+
+
+def test_contour_claim_from_a_trials_table(tmp_path: Path) -> None:
+    rows = []
+    for panel, objective, good in (
+        ("Counting (x)", "-", 2),
+        ("ADAPT, consistent J (x)", "consistent J", 18),
+        ("ADAPT, printed J (x)", "printed J", 0),
+    ):
+        for number in range(20):
+            rows.append(
+                {
+                    "figure": "fig4_09",
+                    "panel": panel,
+                    "objective": objective,
+                    "study": panel,
+                    "number": number,
+                    "state": "COMPLETE",
+                    "algorithm.batch_size": 100 + number,
+                    "algorithm.epochs": number + 1,
+                    "value": 0.74 if number < good else 0.1,
+                    "seeds": 3,
+                    "optimal_return": 0.744,
+                }
+            )
+    (tmp_path / "fig4_09").mkdir()
+    pd.DataFrame(rows).to_csv(tmp_path / "fig4_09" / "trials.csv", index=False)
+    result = claims.claim_contour_frozenlake(claims.Tables(tmp_path))
+    assert result.verdicts() == {"printed J": "not reproduced", "consistent J": "reproduced"}
+    assert result.trials == "20 complete trials × 3 seed(s) per study"
+
+
 def test_verdicts_per_objective_and_mapping() -> None:
     assert claims.verdict([True, True]) == claims.REPRODUCED
     assert claims.verdict([True, False, None]) == claims.NOT_REPRODUCED

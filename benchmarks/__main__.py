@@ -195,7 +195,7 @@ def bench_e() -> list[dict]:
         with tempfile.TemporaryDirectory() as folder:
             env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{folder}/mlflow.db"}
             command = [sys.executable, "-m", "adapt.train", "--multirun", "experiment=fig4_15",
-                       "n=5", "total_timesteps=20000", "hydra.sweeper.n_trials=8",
+                       "n=8", "hydra.sweeper.n_trials=8",
                        f"hydra.sweeper.storage=sqlite:///{folder}/optuna.db",
                        "hydra/launcher=joblib", f"hydra.launcher.n_jobs={workers}",
                        f"hydra.sweep.dir={folder}/multirun", "progress=false"]
@@ -236,7 +236,7 @@ def bench_g() -> list[dict]:
     """A full Deep Sea N=50 ADAPT run: 10,000 episodes (500,000 steps)."""
     seconds = _train("env=deepsea", "n=50", "algorithm=adapt", "algorithm.batch_size=4000",
                      "algorithm.epochs=62", "optimizer.lr=0.0015")
-    return [{"benchmark": "Deep Sea N=50 ADAPT, 10,000 episodes (batch 4000, 62 epochs)",
+    return [{"benchmark": "(g) Deep Sea N=50 ADAPT, 10,000 episodes (batch 4000, 62 epochs)",
              "measured": f"{seconds:.1f} s", "ratio": seconds, "target": "< 300 s",
              "met": seconds < 300}]
 
@@ -263,12 +263,24 @@ def main() -> None:
         print(f"running ({letter}) …", file=sys.stderr, flush=True)
         rows += BENCHMARKS[letter]()
     header = "| benchmark | measured | ratio / value | target | met |\n|---|---|---|---|---|\n"
-    body = "".join(f"| {r['benchmark']} | {r['measured']} | {r['ratio']:.3g} | {r['target']} | "
-                   f"{'yes' if r['met'] else 'NO'} |\n" for r in rows)
-    text = (f"# Benchmarks\n\nMachine: {machine()}.\nCommand: `python -m benchmarks"
-            f" --only {args.only}` ({time.strftime('%Y-%m-%d')}).\n\n{header}{body}")
-    print(text)
-    RESULTS.write_text(text)
+    lines = {r["benchmark"][:3]: [] for r in rows}
+    for r in rows:
+        lines[r["benchmark"][:3]].append(
+            f"| {r['benchmark']} | {r['measured']} | {r['ratio']:.3g} | {r['target']} | "
+            f"{'yes' if r['met'] else 'NO'} | {time.strftime('%Y-%m-%d %H:%M')} |\n")
+    print(header + "".join(sum(lines.values(), [])))
+    # keep the rows of benchmarks not run this time, so the file holds the latest of each
+    if RESULTS.exists():
+        for line in RESULTS.read_text().splitlines(keepends=True):
+            if line.startswith("| (") and line[2:5] not in lines:
+                lines.setdefault(line[2:5], []).append(line)
+    body = "".join(sum((lines[key] for key in sorted(lines)), []))
+    RESULTS.write_text(
+        f"# Benchmarks\n\nMachine: {machine()}.\nCommand: `python -m benchmarks` (each row: "
+        "the run it was measured in).\n\n"
+        "| benchmark | measured | ratio / value | target | met | measured at |\n"
+        f"|---|---|---|---|---|---|\n{body}"
+    )
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import optuna
 import pytest
+import sqlalchemy.exc
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import MissingConfigException
@@ -456,8 +457,8 @@ def test_resume_after_kill_9_of_the_sweep_and_its_workers(tmp_path, tracking_uri
             return False
         try:
             trials = sweep.study(name).trials
-        except KeyError:
-            return False
+        except (KeyError, sqlalchemy.exc.SQLAlchemyError):
+            return False  # the sweep is still creating the study's tables
         done = sum(t.state == TrialState.COMPLETE for t in trials)
         running = [r for r in by_role(sweep.runs(), "trial") if r.info.status == "RUNNING"]
         return done >= 2 and len(running) >= 1

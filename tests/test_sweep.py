@@ -28,7 +28,7 @@ from optuna.trial import TrialState
 
 from adapt import train
 from adapt.config import CONF_DIR
-from adapt.sweep import resolve_storage, study_name_for
+from adapt.sweep import resolve_storage, sqlite_lock, study_name_for
 from adapt.tracking import PROJECT_ROOT
 
 optuna.logging.set_verbosity(optuna.logging.ERROR)
@@ -135,7 +135,8 @@ class Sweep:
 
     def study(self, env: str = "deepsea-n3") -> optuna.Study:
         name = f"{self.experiment}/adapt-consistent/{env}"
-        return optuna.load_study(study_name=name, storage=self.storage)
+        with sqlite_lock(resolve_storage(self.storage)):  # not while a sweep creates the tables
+            return optuna.load_study(study_name=name, storage=self.storage)
 
     def runs(self) -> list:
         client = MlflowClient(self.tracking_uri)

@@ -114,7 +114,6 @@ class ModelBasedPolicyGradient(Agent):
         self.gamma = gamma
         self.offline = offline
         self.per_epoch = offline
-        self.buffer_size = buffer_size
         self.policy = SoftmaxPolicy(features, temperature)
         self.optimizer = optimizer(self.policy.parameters())
         self.collector = make_collector(env, seed, n_envs)

@@ -260,6 +260,13 @@ def test_sb3_ppo_trains_with_callbacks():
     assert 0.0 <= mean <= 1.0
 
 
+def test_sb3_learn_writes_no_log_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "sb3-log"  # SB3's default logger would create it (SB3_LOGDIR or /tmp)
+    monkeypatch.setenv("SB3_LOGDIR", str(folder))
+    StableBaselinesAgent("stable_baselines3.A2C", frozen_lake(), seed=0).learn(50)
+    assert not folder.exists()
+
+
 def test_sb3_class_or_import_path():
     from stable_baselines3 import A2C
 

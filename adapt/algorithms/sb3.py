@@ -11,6 +11,7 @@ from hydra.utils import get_class
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.monitor import Monitor
 
 from adapt.algorithms.base import Agent, TrainingCallback
@@ -98,6 +99,8 @@ class StableBaselinesAgent(Agent):
         self.model: BaseAlgorithm = algorithm_class(
             policy, Monitor(env), seed=seed, device="cpu", verbose=0, **hyperparameters
         )
+        # SB3's default logger makes an empty /tmp/SB3-<time> folder per learn(); we log to MLflow
+        self.model.set_logger(Logger(folder=None, output_formats=[]))
 
     @property
     def num_timesteps(self) -> int:

@@ -60,6 +60,15 @@ def better_outcome(d: Estimate) -> Outcome:
     return None
 
 
+def worse_outcome(d: Estimate) -> Outcome:
+    """The difference is negative (its CI below 0) → True; its CI at or above 0 → False."""
+    if np.isfinite(d.high) and d.high < 0:
+        return True
+    if np.isfinite(d.low) and d.low >= 0:
+        return False
+    return None
+
+
 def near_optimal_outcome(m: Estimate, optimum: float) -> Outcome:
     if not (np.isfinite(m.low) and np.isfinite(m.high) and np.isfinite(optimum)):
         return None
@@ -144,6 +153,9 @@ class Result:
     seeds: set[int] = field(default_factory=set)
     trials: str = ""  # contour claims: "<k> trials × <s> seed(s) per study"
     missing: list[str] = field(default_factory=list)
+
+    def add(self, text: str, outcome: Outcome, objective: str = "all", mapping: str = "all"):
+        self.checks.append(Check(text, outcome, objective, mapping))
 
     def verdicts(self, by_mapping: bool = False) -> dict[str, str]:
         """Verdict per objective (and mapping): {"printed J": ..., "consistent J": ...}."""
@@ -325,15 +337,13 @@ def claim_optimizers(tables: Tables) -> Result:
                 # the exception, "Adam does not beat SGD": True when the CI lies at or below 0
                 outcome = negate(better_outcome(d)) if exception else better_outcome(d)
                 claim = "Adam does not beat SGD" if exception else "Adam beats SGD"
-                result.checks.append(
-                    Check(
-                        f"{LABEL[label]}, {env_name}: {claim}? mean reward over epochs Adam − SGD "
-                        "= "
-                        f"{d.text()} (Adam {mean_ci(adam['auc']).text()}, SGD "
-                        f"{mean_ci(sgd['auc']).text()})",
-                        outcome,
-                        _objective(label),
-                    )
+                result.add(
+                    f"{LABEL[label]}, {env_name}: {claim}? mean reward over epochs Adam − SGD "
+                    "= "
+                    f"{d.text()} (Adam {mean_ci(adam['auc']).text()}, SGD "
+                    f"{mean_ci(sgd['auc']).text()})",
+                    outcome,
+                    _objective(label),
                 )
     return result
 
@@ -356,29 +366,25 @@ def claim_sample_efficiency(tables: Tables) -> Result:
                 label = f"adapt-{objective}"
                 adapt = per_run(curves, {"label": label, "total_timesteps": size}, auc_until(200))
                 d = diff_ci(adapt, counting)
-                result.checks.append(
-                    Check(
-                        f"{ENVS[env]} {int(float(size)):,} steps: ADAPT-{objective} improves "
-                        "faster "
-                        f"than Counting? mean reward over epochs 0–200, difference {d.text()}",
-                        better_outcome(d),
-                        objective,
-                    )
+                result.add(
+                    f"{ENVS[env]} {int(float(size)):,} steps: ADAPT-{objective} improves "
+                    "faster "
+                    f"than Counting? mean reward over epochs 0–200, difference {d.text()}",
+                    better_outcome(d),
+                    objective,
                 )
                 if env == "FrozenLake-v1":
                     value = mean_ci(
                         per_run(curves, {"label": label, "total_timesteps": size}, at_step(200))
                     )
                     optimum = optimum_of(curves)
-                    result.checks.append(
-                        Check(
-                            f"FrozenLake {int(float(size)):,} steps: ADAPT-{objective} "
-                            "near-optimal at "
-                            f"epoch 200? {value.text()} vs threshold "
-                            f"{fmt(near_optimal_threshold(optimum))}",
-                            near_optimal_outcome(value, optimum),
-                            objective,
-                        )
+                    result.add(
+                        f"FrozenLake {int(float(size)):,} steps: ADAPT-{objective} "
+                        "near-optimal at "
+                        f"epoch 200? {value.text()} vs threshold "
+                        f"{fmt(near_optimal_threshold(optimum))}",
+                        near_optimal_outcome(value, optimum),
+                        objective,
                     )
     return result
 
@@ -412,33 +418,24 @@ def claim_learning_rates(tables: Tables) -> Result:
                 d = diff_ci(
                     _lr_values(runs, label, best_large), _lr_values(runs, label, best_small)
                 )
-                result.checks.append(
-                    Check(
-                        f"{ENVS[env]}, {LABEL[label]}: large rates best? best of ≥0.1 (lr "
-                        f"{best_large}) − "
-                        f"best of <0.1 (lr {best_small}), mean reward over epochs: {d.text()}",
-                        better_outcome(d),
-                        _objective(label),
-                    )
+                result.add(
+                    f"{ENVS[env]}, {LABEL[label]}: large rates best? best of ≥0.1 (lr "
+                    f"{best_large}) − "
+                    f"best of <0.1 (lr {best_small}), mean reward over epochs: {d.text()}",
+                    better_outcome(d),
+                    _objective(label),
                 )
             else:
                 near_one = max(rates, key=float)
                 others = [r for r in rates if r != near_one]
                 best_other = max(others, key=lambda r: means[r])
                 d = diff_ci(_lr_values(runs, label, near_one), _lr_values(runs, label, best_other))
-                outcome = None
-                if np.isfinite(d.high) and d.high < 0:
-                    outcome = True
-                elif np.isfinite(d.low) and d.low >= 0:
-                    outcome = False
-                result.checks.append(
-                    Check(
-                        f"Taxi, {LABEL[label]}: lr {near_one} hurts? lr {near_one} − best other "
-                        "(lr "
-                        f"{best_other}), mean reward over epochs: {d.text()}",
-                        outcome,
-                        _objective(label),
-                    )
+                result.add(
+                    f"Taxi, {LABEL[label]}: lr {near_one} hurts? lr {near_one} − best other "
+                    "(lr "
+                    f"{best_other}), mean reward over epochs: {d.text()}",
+                    worse_outcome(d),
+                    _objective(label),
                 )
     return result
 
@@ -460,30 +457,24 @@ def claim_online(tables: Tables) -> Result:
         for objective in OBJECTIVES:
             adapt = finished(runs, {"label": f"adapt-{objective}"})["auc"].to_numpy()
             d = diff_ci(adapt, others[best])
-            result.checks.append(
-                Check(
-                    f"{ENVS[env]} ({budget:,} steps): ADAPT-{objective} most sample-efficient? "
-                    "area "
-                    f"under the curve minus the best other ({LABEL[best]}): {d.text()}",
-                    better_outcome(d),
-                    objective,
-                )
+            result.add(
+                f"{ENVS[env]} ({budget:,} steps): ADAPT-{objective} most sample-efficient? "
+                "area "
+                f"under the curve minus the best other ({LABEL[best]}): {d.text()}",
+                better_outcome(d),
+                objective,
             )
         a2c = mean_ci(finished(runs, {"label": "a2c"})["final"])
         ppo = mean_ci(finished(runs, {"label": "ppo"})["final"])
         threshold = fmt(near_optimal_threshold(optimum))
-        result.checks.append(
-            Check(
-                f"{ENVS[env]}: A2C ends near-optimal? final {a2c.text()} vs threshold {threshold}",
-                near_optimal_outcome(a2c, optimum),
-            )
+        result.add(
+            f"{ENVS[env]}: A2C ends near-optimal? final {a2c.text()} vs threshold {threshold}",
+            near_optimal_outcome(a2c, optimum),
         )
-        result.checks.append(
-            Check(
-                f"{ENVS[env]}: PPO not optimal in the budget? final {ppo.text()} vs threshold "
-                f"{threshold}",
-                negate(near_optimal_outcome(ppo, optimum)),
-            )
+        result.add(
+            f"{ENVS[env]}: PPO not optimal in the budget? final {ppo.text()} vs threshold "
+            f"{threshold}",
+            negate(near_optimal_outcome(ppo, optimum)),
         )
     return result
 
@@ -510,13 +501,11 @@ def _deep_sea_checks(
                 )
             else:
                 outcome, claim = rarely_outcome(rate), "stays near zero (rarely ends optimal)"
-            result.checks.append(
-                Check(
-                    f"N={n}, {mapping}: {LABEL[label]} {claim}? {rate_text(k, total, rate)}",
-                    outcome,
-                    _objective(label),
-                    mapping,
-                )
+            result.add(
+                f"N={n}, {mapping}: {LABEL[label]} {claim}? {rate_text(k, total, rate)}",
+                outcome,
+                _objective(label),
+                mapping,
             )
 
 
@@ -557,13 +546,11 @@ def claim_river_swim(tables: Tables) -> Result:
             outcome, claim = fails_outcome(final, optimum), "fails (below half the optimum)"
         else:
             outcome, claim = near_optimal_outcome(final, optimum), "converges to the optimum"
-        result.checks.append(
-            Check(
-                f"{LABEL[label]} {claim} in {budget:,} steps? final {final.text()} vs "
-                f"near-optimal threshold {threshold} (optimum {fmt(optimum)})",
-                outcome,
-                _objective(label),
-            )
+        result.add(
+            f"{LABEL[label]} {claim} in {budget:,} steps? final {final.text()} vs "
+            f"near-optimal threshold {threshold} (optimum {fmt(optimum)})",
+            outcome,
+            _objective(label),
         )
     return result
 
@@ -586,13 +573,11 @@ def claim_temperature_offline(tables: Tables) -> Result:
                         if len(first)
                         else Estimate(np.nan, np.nan, np.nan, 0)
                     )
-                    result.checks.append(
-                        Check(
-                            f"{kernel}{suffix}, ADAPT-{objective}: {what} improves? last − first "
-                            f"epoch {d.text()}",
-                            better_outcome(d),
-                            objective,
-                        )
+                    result.add(
+                        f"{kernel}{suffix}, ADAPT-{objective}: {what} improves? last − first "
+                        f"epoch {d.text()}",
+                        better_outcome(d),
+                        objective,
                     )
     curves = tables.curves("fig4_37")
     runs = tables.runs("fig4_37")
@@ -604,29 +589,20 @@ def claim_temperature_offline(tables: Tables) -> Result:
             first = per_run(curves, where, first_value, "eval/return")
             last = per_run(curves, where, last_value, "eval/return")
             d = paired_diff_ci(last, first) if len(first) else Estimate(np.nan, np.nan, np.nan, 0)
-            result.checks.append(
-                Check(
-                    f"lr {lr}, ADAPT-{objective}: stable (reward improves)? last − first epoch "
-                    f"{d.text()}",
-                    better_outcome(d),
-                    objective,
-                )
+            result.add(
+                f"lr {lr}, ADAPT-{objective}: stable (reward improves)? last − first epoch "
+                f"{d.text()}",
+                better_outcome(d),
+                objective,
             )
         for lr in ("0.1", "1.0"):
             other = finished(runs, {"label": label, "optimizer.lr": lr})["final"]
             d = diff_ci(other, base)
-            outcome = None
-            if np.isfinite(d.high) and d.high < 0:
-                outcome = True
-            elif np.isfinite(d.low) and d.low >= 0:
-                outcome = False
-            result.checks.append(
-                Check(
-                    f"lr {lr}, ADAPT-{objective}: detrimental? final reward lr {lr} − lr 0.01 "
-                    f"{d.text()}",
-                    outcome,
-                    objective,
-                )
+            result.add(
+                f"lr {lr}, ADAPT-{objective}: detrimental? final reward lr {lr} − lr 0.01 "
+                f"{d.text()}",
+                worse_outcome(d),
+                objective,
             )
     return result
 
@@ -640,24 +616,20 @@ def claim_temperature_online(tables: Tables) -> Result:
     threshold = fmt(near_optimal_threshold(optimum))
     for objective in OBJECTIVES:
         values = mean_ci(per_run(curves, {"label": f"adapt-{objective}"}, at_step(10_000)))
-        result.checks.append(
-            Check(
-                f"ADAPT-{objective} near the optimum ({fmt(optimum)}) within 10,000 steps? last "
-                f"evaluation ≤ 10,000 steps: {values.text()} vs threshold {threshold}",
-                near_optimal_outcome(values, optimum),
-                objective,
-            )
+        result.add(
+            f"ADAPT-{objective} near the optimum ({fmt(optimum)}) within 10,000 steps? last "
+            f"evaluation ≤ 10,000 steps: {values.text()} vs threshold {threshold}",
+            near_optimal_outcome(values, optimum),
+            objective,
         )
     for label in ("ppo", "a2c"):
         chosen = finished(runs, {"label": label})
         final = mean_ci(chosen["final"])
         step = int(chosen["final_step"].max()) if len(chosen) else 0
-        result.checks.append(
-            Check(
-                f"{LABEL[label]} not near the optimum by {step:,} steps? final {final.text()} vs "
-                f"threshold {threshold}",
-                negate(near_optimal_outcome(final, optimum)),
-            )
+        result.add(
+            f"{LABEL[label]} not near the optimum by {step:,} steps? final {final.text()} vs "
+            f"threshold {threshold}",
+            negate(near_optimal_outcome(final, optimum)),
         )
     return result
 
@@ -789,21 +761,17 @@ def claim_contour_frozenlake(tables: Tables) -> Result:
     counting = _study(trials, "Counting", "-")
     for objective in OBJECTIVES:
         adapt = _study(trials, "ADAPT", f"{objective} J")
-        result.checks.append(
-            Check(
-                f"FrozenLake, 1,000 steps: ADAPT-{objective} near-optimal over a broad region "
-                f"(most trials)? {_share_text(adapt)}",
-                majority_outcome(_share(adapt)),
-                objective,
-            )
+        result.add(
+            f"FrozenLake, 1,000 steps: ADAPT-{objective} near-optimal over a broad region "
+            f"(most trials)? {_share_text(adapt)}",
+            majority_outcome(_share(adapt)),
+            objective,
         )
-        result.checks.append(
-            Check(
-                f"ADAPT-{objective} near-optimal in a larger share of the space than Counting? "
-                f"Counting {_share_text(counting)}",
-                share_outcome(_share(adapt), _share(counting)),
-                objective,
-            )
+        result.add(
+            f"ADAPT-{objective} near-optimal in a larger share of the space than Counting? "
+            f"Counting {_share_text(counting)}",
+            share_outcome(_share(adapt), _share(counting)),
+            objective,
         )
     return result
 
@@ -842,47 +810,39 @@ def claim_contour_deep_sea(tables: Tables) -> Result:
         name = f"ADAPT-{scope}" if panel == "ADAPT" else "Counting"
         more, fewer = _upper_half(trials, "algorithm.epochs")
         d = diff_ci(more, fewer)
-        result.checks.append(
-            Check(
-                f"N=5–10, {name}: more epochs per batch help? mean trial value, epochs above − "
-                f"below each study's median: {d.text()}",
-                better_outcome(d),
-                scope,
-                mapping,
-            )
+        result.add(
+            f"N=5–10, {name}: more epochs per batch help? mean trial value, epochs above − "
+            f"below each study's median: {d.text()}",
+            better_outcome(d),
+            scope,
+            mapping,
         )
         inside = trials["algorithm.batch_size"].between(3000, 4000)
         d = diff_ci(trials[inside]["value"], trials[~inside]["value"])
-        result.checks.append(
-            Check(
-                f"N=5–10, {name}: batches of 3,000–4,000 preferred? mean trial value inside − "
-                f"outside: {d.text()} ({int(inside.sum())} trials inside)",
-                better_outcome(d),
-                scope,
-                mapping,
-            )
+        result.add(
+            f"N=5–10, {name}: batches of 3,000–4,000 preferred? mean trial value inside − "
+            f"outside: {d.text()} ({int(inside.sum())} trials inside)",
+            better_outcome(d),
+            scope,
+            mapping,
         )
     counting10 = tables.trials(DEEP_SEA_CONTOURS[10][0])
     counting10 = _study(counting10, "Counting", "-")
-    result.checks.append(
-        Check(
-            f"N=10: Counting has no good setting? {_share_text(counting10)}",
-            rarely_outcome(_share(counting10)),
-            "all",
-            mapping,
-        )
+    result.add(
+        f"N=10: Counting has no good setting? {_share_text(counting10)}",
+        rarely_outcome(_share(counting10)),
+        "all",
+        mapping,
     )
     adapt10 = tables.trials(DEEP_SEA_CONTOURS[10][1])
     for objective in OBJECTIVES:
         adapt = _study(adapt10, "ADAPT", f"{objective} J")
-        result.checks.append(
-            Check(
-                f"N=10: ADAPT-{objective} declines more gradually (keeps a larger share of good "
-                f"settings than Counting)? ADAPT {_share_text(adapt)}",
-                share_outcome(_share(adapt), _share(counting10)),
-                objective,
-                mapping,
-            )
+        result.add(
+            f"N=10: ADAPT-{objective} declines more gradually (keeps a larger share of good "
+            f"settings than Counting)? ADAPT {_share_text(adapt)}",
+            share_outcome(_share(adapt), _share(counting10)),
+            objective,
+            mapping,
         )
     return result
 
@@ -896,13 +856,11 @@ def claim_contour_temperature(tables: Tables) -> Result:
         adapt = _study(trials, "ADAPT", f"{objective} J")
         small = adapt["algorithm.batch_size"] < 3000
         d = diff_ci(adapt[small]["value"], adapt[~small]["value"])
-        result.checks.append(
-            Check(
-                f"ADAPT-{objective}: batches under 3,000 hurt? mean trial value batch < 3,000 − "
-                f"≥ 3,000: {d.text()} ({int(small.sum())}/{len(adapt)} trials below)",
-                negate(better_outcome(Estimate(-d.value, -d.high, -d.low, d.n))),
-                objective,
-            )
+        result.add(
+            f"ADAPT-{objective}: batches under 3,000 hurt? mean trial value batch < 3,000 − "
+            f"≥ 3,000: {d.text()} ({int(small.sum())}/{len(adapt)} trials below)",
+            negate(better_outcome(Estimate(-d.value, -d.high, -d.low, d.n))),
+            objective,
         )
     return result
 

@@ -111,6 +111,18 @@ def _offline(group: str, title: str, **kw) -> FigureSpec:
     return FigureSpec(group, title, xlabel="Epochs", **kw)
 
 
+def _deep_sea(group: str, title: str) -> FigureSpec:
+    """Deep Sea comparisons: one panel per action mapping, x in episodes, success shares."""
+    return FigureSpec(
+        group,
+        title,
+        panels=("env.randomize_actions",),
+        xlabel="Episodes",
+        per_episode=True,
+        success=True,
+    )
+
+
 FIGURE_SPECS: dict[str, FigureSpec] = {
     "fig4_01": _offline(
         "fig4_01",
@@ -151,38 +163,10 @@ FIGURE_SPECS: dict[str, FigureSpec] = {
     "fig4_10": FigureSpec("fig4_10", "Figure 4.10: Frozen Lake Comparison"),
     "fig4_11": FigureSpec("fig4_11", "Figure 4.11: Cliff Walking Comparison"),
     "fig4_12": FigureSpec("fig4_12", "Figure 4.12: Taxi sample efficiency"),
-    "fig4_27": FigureSpec(
-        "fig4_27",
-        "Figure 4.27: Average Reward Comparison (N=9)",
-        panels=("env.randomize_actions",),
-        xlabel="Episodes",
-        per_episode=True,
-        success=True,
-    ),
-    "fig4_28": FigureSpec(
-        "fig4_28",
-        "Figure 4.28: Average Reward Comparison (N=10)",
-        panels=("env.randomize_actions",),
-        xlabel="Episodes",
-        per_episode=True,
-        success=True,
-    ),
-    "fig4_31": FigureSpec(
-        "fig4_31",
-        "Figure 4.31: Average Performance Comparison (N=11)",
-        panels=("env.randomize_actions",),
-        xlabel="Episodes",
-        per_episode=True,
-        success=True,
-    ),
-    "fig4_32": FigureSpec(
-        "fig4_32",
-        "Figure 4.32: Average Performance Comparison (N=12)",
-        panels=("env.randomize_actions",),
-        xlabel="Episodes",
-        per_episode=True,
-        success=True,
-    ),
+    "fig4_27": _deep_sea("fig4_27", "Figure 4.27: Average Reward Comparison (N=9)"),
+    "fig4_28": _deep_sea("fig4_28", "Figure 4.28: Average Reward Comparison (N=10)"),
+    "fig4_31": _deep_sea("fig4_31", "Figure 4.31: Average Performance Comparison (N=11)"),
+    "fig4_32": _deep_sea("fig4_32", "Figure 4.32: Average Performance Comparison (N=12)"),
     "fig4_34": FigureSpec("fig4_34", "Figure 4.34: River Swim", success=True),
     "fig4_35": _offline(
         "fig4_35",

@@ -310,6 +310,11 @@ def test_better_rule() -> None:
     assert claims.better_outcome(_e(0.0, 0.0)) is False  # equal is not better
     assert claims.better_outcome(_e(-0.1, 0.3)) is None
     assert claims.better_outcome(Estimate(1.0, np.nan, np.nan, 1)) is None
+    assert claims.worse_outcome(_e(-0.5, -0.1)) is True
+    assert claims.worse_outcome(_e(0.1, 0.5)) is False
+    assert claims.worse_outcome(_e(0.0, 0.0)) is False  # equal is not worse
+    assert claims.worse_outcome(_e(-0.1, 0.3)) is None
+    assert claims.worse_outcome(Estimate(-1.0, np.nan, np.nan, 1)) is None
 
 
 def test_near_optimal_rule() -> None:

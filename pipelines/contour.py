@@ -1,16 +1,15 @@
 """``python -m pipelines.contour <figure>``: a contour figure (4.9, 4.14–4.25, 4.29, 4.30, 4.39).
 
-The sweeps and the contour drawing are issue 3's (``adapt.sweep``, ``adapt.contour``); this stage
+The sweeps are issue 3's (``adapt.sweep``, the ``adapt_optuna`` sweeper); this stage
 runs them through their CLIs for the profile of ``params.yaml`` and collects the results:
 
 1. for every panel of the preset (``sweep.panels``: e.g. Counting N=5 and ADAPT N=5), and for the
    ADAPT panels once per objective (consistent, then ``algorithm.objective=printed``), the
    resumable Optuna sweep ``python -m adapt.train --multirun <panel overrides> <profile
    overrides>`` (a finished study is not re-run; an interrupted one resumes);
-2. ``python -m adapt.contour`` for each objective, stacked into ``figures/<figure>.png``/``.pdf``
-   (top row: consistent J, bottom row: printed J);
-3. the trials of every study drawn into ``results/<figure>/trials.csv`` (one row per trial:
-   panel, objective, state, batch size, epochs, objective value, the env's optimal return).
+2. the trials of every study drawn into ``results/<figure>/trials.csv`` (one row per trial:
+   panel, objective, state, batch size, epochs, objective value, the env's optimal return);
+3. ``figures/<figure>.png``/``.pdf`` drawn from that table (:func:`draw_contours`).
 
 Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
 profiles never share a study, and a change of the code starts new studies (as the run stages re-run
@@ -21,9 +20,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
-from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from pipelines.run import STATE, Command, code_fingerprint, run_commands
@@ -171,38 +169,110 @@ def trials_table(figure: str, studies: list[tuple[str, str, object]]) -> pd.Data
     )
 
 
-def stack(pngs: list[tuple[str, Path]], title: str, note: str, out: Path) -> list[Path]:
-    """The contour PNGs of adapt.contour, one row each, as one figure (png and pdf)."""
+def _panels_of(table: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """(title, trials) per study: Counting first, then ADAPT consistent J, then printed J."""
+    order = {"-": 0, "consistent J": 1, "printed J": 2}
+    keys = table[["panel", "objective"]].drop_duplicates()
+    keys = keys.sort_values("objective", key=lambda c: c.map(order), kind="stable")
+    return [
+        (panel.replace(" (", "\n(", 1), table[table["panel"] == panel])
+        for panel, _ in keys.itertuples(index=False)
+    ]
+
+
+def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
+    """One contour panel per study (batch size × epochs → mean final return), drawn from the
+    trials table with one colour scale for all panels, so that their regions compare directly.
+
+    The surface is matplotlib's linear interpolation over the Delaunay triangulation of the
+    COMPLETE trials (``tricontourf``); trials are dots, filled white where the trial is
+    near-optimal (``pipelines.stats.near_optimal_threshold``), the share the claims count.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.image as mpimg
     import matplotlib.pyplot as plt
 
-    images = [(label, mpimg.imread(path)) for label, path in pngs]
-    width = max(image.shape[1] for _, image in images) / 130
-    heights = [image.shape[0] / 130 for _, image in images]
+    from pipelines.stats import near_optimal_threshold
+
+    panels = _panels_of(table)
+    complete = table[table["state"] == "COMPLETE"]
+    optimum = float(table["optimal_return"].iloc[0]) if len(table) else np.nan
+    values = complete["value"].to_numpy(dtype=float)
+    low = float(np.nanmin(values)) if len(values) else 0.0
+    high = float(np.nanmax(values)) if len(values) else 1.0
+    if np.isfinite(optimum):
+        high = max(high, optimum)
+    if high - low < 1e-9:
+        low, high = low - 0.5, high + 0.5
+    levels = np.linspace(low, high, 21)
+    threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
     fig, axes = plt.subplots(
-        len(images),
-        1,
-        figsize=(width, sum(heights) + 0.9),
-        squeeze=False,
-        gridspec_kw={"height_ratios": heights},
+        1, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)) + 1.2, 4.6), squeeze=False
     )
-    for ax, (label, image) in zip(axes[:, 0], images, strict=True):
-        ax.imshow(image)
-        ax.set_axis_off()
-        ax.set_title(label, fontsize=11, loc="left")
-    fig.suptitle(title, fontsize=13)
+    filled = None
+    for ax, (panel_title, trials) in zip(axes[0], panels, strict=True):
+        done = trials[trials["state"] == "COMPLETE"].dropna(
+            subset=["algorithm.batch_size", "algorithm.epochs", "value"]
+        )
+        x = done["algorithm.batch_size"].to_numpy(dtype=float)
+        y = done["algorithm.epochs"].to_numpy(dtype=float)
+        z = done["value"].to_numpy(dtype=float)
+        seeds = int(done["seeds"].iloc[0]) if len(done) else 0
+        good = z >= threshold
+        if len(done) >= 3 and np.ptp(x) > 0 and np.ptp(y) > 0:
+            filled = ax.tricontourf(x, y, z, levels=levels, cmap="viridis", extend="neither")
+            ax.tricontour(x, y, z, levels=levels[::4], colors="k", linewidths=0.4, alpha=0.5)
+        else:
+            ax.text(
+                0.5,
+                0.5,
+                f"{len(done)} complete trials: too few to draw",
+                ha="center",
+                va="center",
+                transform=ax.transAxes,
+                fontsize=9,
+            )
+        ax.scatter(x[~good], y[~good], s=14, c="black", zorder=3, label="trial")
+        ax.scatter(
+            x[good],
+            y[good],
+            s=18,
+            c="white",
+            edgecolors="black",
+            zorder=3,
+            label="near-optimal trial",
+        )
+        share = f"{int(good.sum())}/{len(done)} near-optimal" if np.isfinite(threshold) else ""
+        ax.set_title(
+            f"{panel_title}\n{len(done)} trials × {seeds} seed{'s' if seeds != 1 else ''}, {share}",
+            fontsize=9,
+        )
+        ax.set_xlabel("batch size (env steps per batch)")
+        ax.set_ylabel("epochs of policy optimisation per batch")
+        ax.grid(alpha=0.3)
+        ax.margins(0.04)
+    fig.subplots_adjust(left=0.06, right=0.9, bottom=0.16, top=0.8, wspace=0.3)
+    if filled is not None:
+        bar = fig.colorbar(filled, cax=fig.add_axes((0.92, 0.16, 0.012, 0.64)))
+        bar.set_ticks(np.linspace(low, high, 6))
+        bar.ax.yaxis.set_major_formatter("{x:.3g}")
+        bar.set_label("mean final return over seeds")
+        if np.isfinite(optimum):
+            bar.ax.axhline(optimum, color="red", linewidth=2.5)
+            bar.ax.axhline(threshold, color="white", linewidth=1.5, linestyle="--")
+    axes[0][0].legend(fontsize=7, loc="lower right", framealpha=0.8)
+    fig.suptitle(title, fontsize=11)
+    caption = (
+        f"One colour scale for all panels. Colour bar: red line = optimal return "
+        f"({optimum:.3g}), dashed = near-optimal threshold ({threshold:.3g})."
+        if np.isfinite(optimum)
+        else "One colour scale for all panels."
+    )
+    fig.text(0.01, 0.01, caption, fontsize=7, color="dimgray", ha="left", va="bottom")
     if note:
-        fig.text(0.99, 0.005, note, fontsize=9, color="firebrick", ha="right", va="bottom")
-    fig.tight_layout(rect=(0, 0.02, 1, 1))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    png, pdf = out.with_suffix(".png"), out.with_suffix(".pdf")
-    fig.savefig(png, dpi=130, metadata={"Software": None})
-    fig.savefig(pdf, metadata={"Creator": None, "Producer": None, "CreationDate": None})
-    plt.close(fig)
-    return [png, pdf]
+        fig.text(0.99, 0.01, note, fontsize=8, color="firebrick", ha="right", va="bottom")
+    return fig
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -216,7 +286,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     import os
 
-    from pipelines.plot import profile_note
+    from pipelines.plot import profile_note, save
 
     params = load_params()
     profile = args.profile or params["profile"]
@@ -254,18 +324,9 @@ def main(argv: list[str] | None = None) -> int:
     if any(codes):
         log(f"{sum(1 for c in codes if c)} sweeps failed; see {folder}")
         return 1
-    from adapt.contour import draw
-
-    with tempfile.TemporaryDirectory() as tmp:
-        pngs = []
-        for objective, panels in drawn.items():
-            path = draw(panels, Path(tmp) / f"{objective.split()[0]}.png")
-            label = f"ADAPT with the {objective}"
-            if len(panels) > 1:
-                label += " (left: Counting, the same study in both rows)"
-            pngs.append((label, path))
-        files = stack(pngs, CONTOURS[args.figure], profile_note(profile), FIGURES / args.figure)
     table = trials_table(args.figure, studies)
+    fig = draw_contours(table, CONTOURS[args.figure], profile_note(profile))
+    files = save(fig, args.figure, FIGURES)
     (RESULTS / args.figure).mkdir(parents=True, exist_ok=True)
     trials = RESULTS / args.figure / "trials.csv"
     table.to_csv(trials, index=False, float_format="%.10g")

@@ -357,7 +357,8 @@ def test_share_rules_for_contour_trials() -> None:
     assert claims.majority_outcome(binomial_ci(2, 3)) is None
 
 
-def test_contour_claim_from_a_trials_table(tmp_path: Path) -> None:
+def _contour_trials() -> pd.DataFrame:
+    """Three studies of 20 trials: 2, 18 and 0 of them near-optimal (optimum 0.744)."""
     rows = []
     for panel, objective, good in (
         ("Counting (x)", "-", 2),
@@ -373,18 +374,42 @@ def test_contour_claim_from_a_trials_table(tmp_path: Path) -> None:
                     "study": panel,
                     "number": number,
                     "state": "COMPLETE",
-                    "algorithm.batch_size": 100 + number,
-                    "algorithm.epochs": number + 1,
+                    "algorithm.batch_size": 100 + 37 * (number % 5),
+                    "algorithm.epochs": 1 + 9 * (number // 5),
                     "value": 0.74 if number < good else 0.1,
                     "seeds": 3,
                     "optimal_return": 0.744,
                 }
             )
+    return pd.DataFrame(rows)
+
+
+def test_contour_claim_from_a_trials_table(tmp_path: Path) -> None:
     (tmp_path / "fig4_09").mkdir()
-    pd.DataFrame(rows).to_csv(tmp_path / "fig4_09" / "trials.csv", index=False)
+    _contour_trials().to_csv(tmp_path / "fig4_09" / "trials.csv", index=False)
     result = claims.claim_contour_frozenlake(claims.Tables(tmp_path))
     assert result.verdicts() == {"printed J": "not reproduced", "consistent J": "reproduced"}
     assert result.trials == "20 complete trials × 3 seed(s) per study"
+
+
+def test_contour_figure_shares_one_colour_scale() -> None:
+    from pipelines.contour import draw_contours
+
+    table = _contour_trials().iloc[::-1]  # panel order comes from the objective, not the rows
+    fig = draw_contours(table, "Figure 4.9")
+    axes = [ax for ax in fig.axes if ax.get_title()]
+    titles = [ax.get_title() for ax in axes]
+    assert [t.split("\n")[0] for t in titles] == [
+        "Counting",
+        "ADAPT, consistent J",
+        "ADAPT, printed J",
+    ]
+    assert [t.split(", ")[-1] for t in titles] == [f"{k}/20 near-optimal" for k in (2, 18, 0)]
+    levels = [
+        tuple(c.levels) for ax in axes for c in ax.collections if hasattr(c, "levels") and c.filled
+    ]
+    assert len(levels) == 3 and len(set(levels)) == 1  # one scale, from 0.1 up to the optimum
+    assert levels[0][0] == pytest.approx(0.1) and levels[0][-1] == pytest.approx(0.744)
 
 
 def test_verdicts_per_objective_and_mapping() -> None:

@@ -283,6 +283,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--profile", choices=("smoke", "full"))
     parser.add_argument("--jobs", type=int, default=None, help="sweeps run side by side")
     parser.add_argument("--no-mlflow", action="store_true")
+    parser.add_argument(
+        "--sweeps-only", action="store_true", help="run the missing sweeps, write no outputs"
+    )
     args = parser.parse_args(argv)
     import os
 
@@ -324,6 +327,9 @@ def main(argv: list[str] | None = None) -> int:
     if any(codes):
         log(f"{sum(1 for c in codes if c)} sweeps failed; see {folder}")
         return 1
+    if args.sweeps_only:
+        log("sweeps done")
+        return 0
     table = trials_table(args.figure, studies)
     fig = draw_contours(table, CONTOURS[args.figure], profile_note(profile))
     files = save(fig, args.figure, FIGURES)

@@ -26,7 +26,7 @@ bench: $(BIN)/activate
 	$(BIN)/python -m benchmarks
 
 lint: $(BIN)/activate
-	$(BIN)/ruff check adapt tests hydra_plugins
+	$(BIN)/ruff check adapt tests hydra_plugins pipelines benchmarks
 
 mlflow-ui: $(BIN)/activate
 	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(CURDIR)/mlflow.db --host 127.0.0.1 --port 5000

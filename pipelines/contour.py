@@ -206,6 +206,9 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
     if high - low < 1e-9:
         low, high = low - 0.5, high + 0.5
     levels = np.linspace(low, high, 21)
+    # filled contours leave out values lying exactly on the outer levels (a flat study at the
+    # optimum drew nothing): widen the outer levels by a hair
+    levels[0], levels[-1] = low - 1e-6 * (high - low), high + 1e-6 * (high - low)
     threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
     fig, axes = plt.subplots(
         1, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)) + 1.2, 4.6), squeeze=False
@@ -251,7 +254,10 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
         ax.set_xlabel("batch size (env steps per batch)")
         ax.set_ylabel("epochs of policy optimisation per batch")
         ax.grid(alpha=0.3)
-        ax.margins(0.04)
+        if len(done):  # pad the trials' range so that dots on its edge are drawn whole
+            for set_lim, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
+                pad = 0.04 * max(np.ptp(v), 1.0)
+                set_lim(v.min() - pad, v.max() + pad)
     fig.subplots_adjust(left=0.06, right=0.9, bottom=0.16, top=0.8, wspace=0.3)
     if filled is not None:
         bar = fig.colorbar(filled, cax=fig.add_axes((0.92, 0.16, 0.012, 0.64)))

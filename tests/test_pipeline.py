@@ -396,6 +396,7 @@ def test_contour_figure_shares_one_colour_scale() -> None:
     from pipelines.contour import draw_contours
 
     table = _contour_trials().iloc[::-1]  # panel order comes from the objective, not the rows
+    table.loc[table["objective"] == "consistent J", "value"] = 0.744  # flat, at the optimum
     fig = draw_contours(table, "Figure 4.9")
     axes = [ax for ax in fig.axes if ax.get_title()]
     titles = [ax.get_title() for ax in axes]
@@ -404,12 +405,15 @@ def test_contour_figure_shares_one_colour_scale() -> None:
         "ADAPT, consistent J",
         "ADAPT, printed J",
     ]
-    assert [t.split(", ")[-1] for t in titles] == [f"{k}/20 near-optimal" for k in (2, 18, 0)]
+    assert [t.split(", ")[-1] for t in titles] == [f"{k}/20 near-optimal" for k in (2, 20, 0)]
     levels = [
         tuple(c.levels) for ax in axes for c in ax.collections if hasattr(c, "levels") and c.filled
     ]
     assert len(levels) == 3 and len(set(levels)) == 1  # one scale, from 0.1 up to the optimum
-    assert levels[0][0] == pytest.approx(0.1) and levels[0][-1] == pytest.approx(0.744)
+    filled = [c for ax in axes for c in ax.collections if hasattr(c, "levels") and c.filled]
+    assert all(any(len(p.vertices) for p in c.get_paths()) for c in filled)  # flat studies too
+    assert levels[0][0] == pytest.approx(0.1, abs=1e-4)
+    assert levels[0][-1] == pytest.approx(0.744, abs=1e-4)
 
 
 def test_verdicts_per_objective_and_mapping() -> None:

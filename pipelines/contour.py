@@ -211,7 +211,7 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
     levels[0], levels[-1] = low - 1e-6 * (high - low), high + 1e-6 * (high - low)
     threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
     fig, axes = plt.subplots(
-        1, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)) + 1.2, 4.6), squeeze=False
+        1, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)) + 1.2, 4.9), squeeze=False
     )
     filled = None
     for ax, (panel_title, trials) in zip(axes[0], panels, strict=True):
@@ -258,9 +258,10 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
             for set_lim, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
                 pad = 0.04 * max(np.ptp(v), 1.0)
                 set_lim(v.min() - pad, v.max() + pad)
-    fig.subplots_adjust(left=0.06, right=0.9, bottom=0.16, top=0.8, wspace=0.3)
+    fig.subplots_adjust(left=0.06, right=0.9, bottom=0.2 if note else 0.17, top=0.8, wspace=0.3)
     if filled is not None:
-        bar = fig.colorbar(filled, cax=fig.add_axes((0.92, 0.16, 0.012, 0.64)))
+        box = axes[0][-1].get_position()
+        bar = fig.colorbar(filled, cax=fig.add_axes((0.92, box.y0, 0.012, box.height)))
         bar.set_ticks(np.linspace(low, high, 6))
         bar.ax.yaxis.set_major_formatter("{x:.3g}")
         bar.set_label("mean final return over seeds")
@@ -275,9 +276,9 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
         if np.isfinite(optimum)
         else "One colour scale for all panels."
     )
-    fig.text(0.01, 0.01, caption, fontsize=7, color="dimgray", ha="left", va="bottom")
+    fig.text(0.01, 0.05 if note else 0.01, caption, fontsize=7, color="dimgray", va="bottom")
     if note:
-        fig.text(0.99, 0.01, note, fontsize=8, color="firebrick", ha="right", va="bottom")
+        fig.text(0.01, 0.01, note, fontsize=8, color="firebrick", va="bottom")
     return fig
 
 

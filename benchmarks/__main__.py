@@ -54,8 +54,11 @@ def epoch_step(objective, policy: SoftmaxPolicy) -> Callable[[], None]:
 def random_policy(features, seed: int = 0) -> SoftmaxPolicy:
     policy = SoftmaxPolicy(features, temperature=1.0)
     with torch.no_grad():
-        policy.theta.copy_(torch.randn(features.dim, dtype=torch.float64,
-                                       generator=torch.Generator().manual_seed(seed)))
+        policy.theta.copy_(
+            torch.randn(
+                features.dim, dtype=torch.float64, generator=torch.Generator().manual_seed(seed)
+            )
+        )
     return policy
 
 
@@ -73,14 +76,18 @@ def bench_a() -> list[dict]:
             dataset.add(data)
             fit = features.fit_ridge(dataset, 0.01, 0.99)
             policy = random_policy(features)
-            times[dense] = median_time(epoch_step(getattr(fit, kind), policy),
-                                       repeats=3 if dense else 50)
-        rows.append({
-            "benchmark": f"(a) Taxi 10k transitions, {kind}: epoch default vs dense formula",
-            "measured": f"{times[False] * 1e3:.2f} ms vs {times[True]:.2f} s",
-            "ratio": times[True] / times[False], "target": ">= 500x",
-            "met": times[True] / times[False] >= 500,
-        })
+            times[dense] = median_time(
+                epoch_step(getattr(fit, kind), policy), repeats=3 if dense else 50
+            )
+        rows.append(
+            {
+                "benchmark": f"(a) Taxi 10k transitions, {kind}: epoch default vs dense formula",
+                "measured": f"{times[False] * 1e3:.2f} ms vs {times[True]:.2f} s",
+                "ratio": times[True] / times[False],
+                "target": ">= 500x",
+                "met": times[True] / times[False] >= 500,
+            }
+        )
     return rows
 
 
@@ -92,17 +99,27 @@ def deep_sea_all_visited(size: int) -> TransitionCounts:
     reachable = np.zeros(n_states, dtype=bool)
     reachable[0] = True
     for row in range(size):  # rows are visited in order: propagate reachability
-        for s in np.flatnonzero(reachable[row * size:(row + 1) * size]) + row * size:
+        for s in np.flatnonzero(reachable[row * size : (row + 1) * size]) + row * size:
             reachable[model.next_state[model.state_of == s]] = True
     keep = reachable[model.state_of]
     n_sa = np.zeros(n_states * n_actions)
-    n_sa[np.repeat(np.flatnonzero(reachable), n_actions) * n_actions
-         + np.tile(np.arange(n_actions), reachable.sum())] = 1
+    n_sa[
+        np.repeat(np.flatnonzero(reachable), n_actions) * n_actions
+        + np.tile(np.arange(n_actions), reachable.sum())
+    ] = 1
     reward_sum = model.reward.reshape(-1) * n_sa
     start = np.zeros(n_states)
     start[0] = size  # one start per episode
-    return TransitionCounts(n_states, n_actions, model.sa[keep], model.next_state[keep],
-                            np.ones(keep.sum()), n_sa, reward_sum, start)
+    return TransitionCounts(
+        n_states,
+        n_actions,
+        model.sa[keep],
+        model.next_state[keep],
+        np.ones(keep.sum()),
+        n_sa,
+        reward_sum,
+        start,
+    )
 
 
 def bench_b() -> list[dict]:
@@ -116,13 +133,24 @@ def bench_b() -> list[dict]:
         nnz.append(len(counts.count) + size * size)
         times.append(median_time(epoch_step(fit.consistent, policy), repeats=30, warmup=3))
     slope = float(np.polyfit(np.log(nnz), np.log(times), 1)[0])
-    detail = ", ".join(f"N={s}: {t * 1e3:.2f} ms (nnz {z})"
-                       for s, t, z in zip(sizes, times, nnz, strict=True))
+    detail = ", ".join(
+        f"N={s}: {t * 1e3:.2f} ms (nnz {z})" for s, t, z in zip(sizes, times, nnz, strict=True)
+    )
     return [
-        {"benchmark": "(b) Deep Sea per-epoch time by N", "measured": detail,
-         "ratio": times[-1] * 1e3, "target": "N=50 < 20 ms", "met": times[-1] < 0.020},
-        {"benchmark": "(b) log-log slope of epoch time vs nonzeros", "measured": f"{slope:.2f}",
-         "ratio": slope, "target": "<= ~1.2", "met": slope <= 1.2},
+        {
+            "benchmark": "(b) Deep Sea per-epoch time by N",
+            "measured": detail,
+            "ratio": times[-1] * 1e3,
+            "target": "N=50 < 20 ms",
+            "met": times[-1] < 0.020,
+        },
+        {
+            "benchmark": "(b) log-log slope of epoch time vs nonzeros",
+            "measured": f"{slope:.2f}",
+            "ratio": slope,
+            "target": "<= ~1.2",
+            "met": slope <= 1.2,
+        },
     ]
 
 
@@ -155,11 +183,15 @@ def bench_c() -> list[dict]:
         collector = TabularVectorCollector(env, seed=0, n_envs=64)  # conf/algorithm default
         batched = median_time(partial(collector.collect, batched_steps, partial(_table, table)), 3)
         ratio = (batched_steps / batched) / (plain_steps / plain)
-        rows.append({
-            "benchmark": f"(c) collection {env_id}: batched vs thesis loop",
-            "measured": f"{batched_steps / batched:,.0f} vs {plain_steps / plain:,.0f} steps/s",
-            "ratio": ratio, "target": ">= 20x", "met": ratio >= 20,
-        })
+        rows.append(
+            {
+                "benchmark": f"(c) collection {env_id}: batched vs thesis loop",
+                "measured": f"{batched_steps / batched:,.0f} vs {plain_steps / plain:,.0f} steps/s",
+                "ratio": ratio,
+                "target": ">= 20x",
+                "met": ratio >= 20,
+            }
+        )
     return rows
 
 
@@ -170,8 +202,9 @@ def _train(*overrides: str) -> float:
     from adapt import train
 
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("train", overrides=["progress=false", "experiment_name=benchmarks",
-                                          *overrides])
+        cfg = compose(
+            "train", overrides=["progress=false", "experiment_name=benchmarks", *overrides]
+        )
     start = time.perf_counter()
     train.run(cfg)
     return time.perf_counter() - start
@@ -179,13 +212,24 @@ def _train(*overrides: str) -> float:
 
 def bench_d() -> list[dict]:
     """(d) whole run, Deep Sea N=10, 100,000 steps: ADAPT (A.5) vs SB3 PPO at defaults."""
-    adapt_time = _train("env=deepsea", "n=10", "algorithm=adapt", "algorithm.batch_size=4000",
-                        "algorithm.epochs=62", "optimizer.lr=0.0015")
+    adapt_time = _train(
+        "env=deepsea",
+        "n=10",
+        "algorithm=adapt",
+        "algorithm.batch_size=4000",
+        "algorithm.epochs=62",
+        "optimizer.lr=0.0015",
+    )
     ppo_time = _train("env=deepsea", "n=10", "algorithm=ppo", "eval.every=4000")
-    return [{"benchmark": "(d) Deep Sea N=10, 100k steps: ADAPT vs PPO wall time",
-             "measured": f"{adapt_time:.1f} s vs {ppo_time:.1f} s",
-             "ratio": ppo_time / adapt_time, "target": ">= 10x",
-             "met": ppo_time / adapt_time >= 10}]
+    return [
+        {
+            "benchmark": "(d) Deep Sea N=10, 100k steps: ADAPT vs PPO wall time",
+            "measured": f"{adapt_time:.1f} s vs {ppo_time:.1f} s",
+            "ratio": ppo_time / adapt_time,
+            "target": ">= 10x",
+            "met": ppo_time / adapt_time >= 10,
+        }
+    ]
 
 
 def bench_e() -> list[dict]:
@@ -194,18 +238,33 @@ def bench_e() -> list[dict]:
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as folder:
             env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{folder}/mlflow.db"}
-            command = [sys.executable, "-m", "adapt.train", "--multirun", "experiment=fig4_15",
-                       "n=8", "hydra.sweeper.n_trials=8",
-                       f"hydra.sweeper.storage=sqlite:///{folder}/optuna.db",
-                       "hydra/launcher=joblib", f"hydra.launcher.n_jobs={workers}",
-                       f"hydra.sweep.dir={folder}/multirun", "progress=false"]
+            command = [
+                sys.executable,
+                "-m",
+                "adapt.train",
+                "--multirun",
+                "experiment=fig4_15",
+                "n=8",
+                "hydra.sweeper.n_trials=8",
+                f"hydra.sweeper.storage=sqlite:///{folder}/optuna.db",
+                "hydra/launcher=joblib",
+                f"hydra.launcher.n_jobs={workers}",
+                f"hydra.sweep.dir={folder}/multirun",
+                "progress=false",
+            ]
             start = time.perf_counter()
             subprocess.run(command, cwd=ROOT, env=env, check=True, capture_output=True)
             times[workers] = time.perf_counter() - start
     ratio = times[1] / times[2]
-    return [{"benchmark": "(e) sweep of 8 trials: 2 joblib workers vs 1",
-             "measured": f"{3600 * 8 / times[2]:.0f} vs {3600 * 8 / times[1]:.0f} trials/hour",
-             "ratio": ratio, "target": ">= 1.7x", "met": ratio >= 1.7}]
+    return [
+        {
+            "benchmark": "(e) sweep of 8 trials: 2 joblib workers vs 1",
+            "measured": f"{3600 * 8 / times[2]:.0f} vs {3600 * 8 / times[1]:.0f} trials/hour",
+            "ratio": ratio,
+            "target": ">= 1.7x",
+            "met": ratio >= 1.7,
+        }
+    ]
 
 
 def _peak_rss_mb(steps: int) -> float:
@@ -218,8 +277,14 @@ def _peak_rss_mb(steps: int) -> float:
     )
     with tempfile.TemporaryDirectory() as folder:
         env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{folder}/mlflow.db"}
-        out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, check=True,
-                             capture_output=True, text=True).stdout
+        out = subprocess.run(
+            [sys.executable, "-c", code],
+            cwd=ROOT,
+            env=env,
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
     return int(out.strip().splitlines()[-1]) / 1024
 
 
@@ -227,34 +292,62 @@ def bench_f() -> list[dict]:
     """(f) peak memory of a Taxi run (one-hot) at 100,000 and 1,000,000 steps."""
     small, large = _peak_rss_mb(100_000), _peak_rss_mb(1_000_000)
     ratio = large / small
-    return [{"benchmark": "(f) Taxi one-hot peak RSS, 1M vs 100k steps",
-             "measured": f"{large:.0f} MB vs {small:.0f} MB", "ratio": ratio,
-             "target": "within 10%", "met": ratio <= 1.10}]
+    return [
+        {
+            "benchmark": "(f) Taxi one-hot peak RSS, 1M vs 100k steps",
+            "measured": f"{large:.0f} MB vs {small:.0f} MB",
+            "ratio": ratio,
+            "target": "within 10%",
+            "met": ratio <= 1.10,
+        }
+    ]
 
 
 def bench_g() -> list[dict]:
     """A full Deep Sea N=50 ADAPT run: 10,000 episodes (500,000 steps)."""
-    seconds = _train("env=deepsea", "n=50", "algorithm=adapt", "algorithm.batch_size=4000",
-                     "algorithm.epochs=62", "optimizer.lr=0.0015")
-    return [{"benchmark": "(g) Deep Sea N=50 ADAPT, 10,000 episodes (batch 4000, 62 epochs)",
-             "measured": f"{seconds:.1f} s", "ratio": seconds, "target": "< 300 s",
-             "met": seconds < 300}]
+    seconds = _train(
+        "env=deepsea",
+        "n=50",
+        "algorithm=adapt",
+        "algorithm.batch_size=4000",
+        "algorithm.epochs=62",
+        "optimizer.lr=0.0015",
+    )
+    return [
+        {
+            "benchmark": "(g) Deep Sea N=50 ADAPT, 10,000 episodes (batch 4000, 62 epochs)",
+            "measured": f"{seconds:.1f} s",
+            "ratio": seconds,
+            "target": "< 300 s",
+            "met": seconds < 300,
+        }
+    ]
 
 
-BENCHMARKS = {"a": bench_a, "b": bench_b, "c": bench_c, "d": bench_d, "e": bench_e,
-              "f": bench_f, "g": bench_g}
+BENCHMARKS = {
+    "a": bench_a,
+    "b": bench_b,
+    "c": bench_c,
+    "d": bench_d,
+    "e": bench_e,
+    "f": bench_f,
+    "g": bench_g,
+}
 
 
 def machine() -> str:
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-            f"torch {torch.__version__} with {torch.get_num_threads()} thread(s), "
-            f"Python {platform.python_version()}")
+    return (
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"torch {torch.__version__} with {torch.get_num_threads()} thread(s), "
+        f"Python {platform.python_version()}"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--only", default="".join(BENCHMARKS),
-                        help="letters of the benchmarks to run, e.g. abc")
+    parser.add_argument(
+        "--only", default="".join(BENCHMARKS), help="letters of the benchmarks to run, e.g. abc"
+    )
     args = parser.parse_args()
     os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
     torch.set_num_threads(1)
@@ -267,7 +360,8 @@ def main() -> None:
     for r in rows:
         lines[r["benchmark"][:3]].append(
             f"| {r['benchmark']} | {r['measured']} | {r['ratio']:.3g} | {r['target']} | "
-            f"{'yes' if r['met'] else 'NO'} | {time.strftime('%Y-%m-%d %H:%M')} |\n")
+            f"{'yes' if r['met'] else 'NO'} | {time.strftime('%Y-%m-%d %H:%M')} |\n"
+        )
     print(header + "".join(sum(lines.values(), [])))
     # keep the rows of benchmarks not run this time, so the file holds the latest of each
     if RESULTS.exists():

@@ -62,9 +62,17 @@ def test_adapt_rff_learns_temperature_control_from_a_fixed_dataset() -> None:
 
     Optimum −12.6 (exact); the uniform initial policy scores about −78.
     """
-    cfg = compose_train("env=temperature", "features=rff", "algorithm=adapt",
-                        "algorithm.offline=true", "total_timesteps=10000", "algorithm.epochs=100",
-                        "optimizer.lr=0.01", "eval.episodes=50", "eval.every_epochs=100",
-                        "experiment_name=learning")
+    cfg = compose_train(
+        "env=temperature",
+        "features=rff",
+        "algorithm=adapt",
+        "algorithm.offline=true",
+        "total_timesteps=10000",
+        "algorithm.epochs=100",
+        "optimizer.lr=0.01",
+        "eval.episodes=50",
+        "eval.every_epochs=100",
+        "experiment_name=learning",
+    )
     final = train.run(cfg)
     assert final["eval/return"] >= -20

@@ -114,9 +114,7 @@ def test_onehot_fast_path_equals_formula(kind: str, seed: int) -> None:
         return literal(*literal_statistics(features, p, data, ridge), GAMMA)
 
     fast = getattr(fitted(features, data, ridge, GAMMA), kind)
-    dense_features = OneHotFeatures(
-        features_space(n_states), features_space(n_actions), dense=True
-    )
+    dense_features = OneHotFeatures(features_space(n_states), features_space(n_actions), dense=True)
     dense = getattr(fitted(dense_features, data, ridge, GAMMA), kind)
     j_formula, g_formula = value_and_grad(formula, policy)
     for path in (fast, dense):
@@ -243,17 +241,17 @@ def test_printed_objective_on_deep_sea_sees_only_the_first_reward() -> None:
     )
     fit = fitted(features, data, 0.01, 0.99)
     policy = random_policy(features, 1)
-    first_reward = float((policy.table()[0] * torch.as_tensor(fit.model.reward[0])).sum())
-    assert abs(float(fit.printed(policy)) - first_reward) < 1e-12
+    first_reward = (policy.table()[0] * torch.as_tensor(fit.model.reward[0])).sum().item()
+    assert abs(fit.printed(policy).item() - first_reward) < 1e-12
     with torch.no_grad():  # change the policy everywhere but the start: printed J stays put
         policy.theta[features.n_actions :] += torch.randn(
             features.dim - features.n_actions, dtype=torch.float64
         )
-    assert abs(float(fit.printed(policy)) - first_reward) < 1e-12
-    consistent_before = float(fit.consistent(policy))
+    assert abs(fit.printed(policy).item() - first_reward) < 1e-12
+    consistent_before = fit.consistent(policy).item()
     with torch.no_grad():
         policy.theta[features.n_actions :: 2] += 3.0  # shift the odd action's logits only
-    assert abs(float(fit.consistent(policy)) - consistent_before) > 1e-6
+    assert abs(fit.consistent(policy).item() - consistent_before) > 1e-6
 
 
 def test_discounted_return_two_state_closed_form() -> None:
@@ -298,20 +296,30 @@ def random_sparse_model(n_states: int, n_actions: int, seed: int) -> TabularMode
         nxt += list(successors)
         prob += list(weights)
     initial = rng.dirichlet(np.ones(n_states))
-    return TabularModel(n_states, n_actions, np.array(sa), np.array(nxt), np.array(prob),
-                        rng.normal(size=(n_states, n_actions)), initial)
+    return TabularModel(
+        n_states,
+        n_actions,
+        np.array(sa),
+        np.array(nxt),
+        np.array(prob),
+        rng.normal(size=(n_states, n_actions)),
+        initial,
+    )
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-@pytest.mark.parametrize("objective", [objectives.tabular_return,
-                                       objectives.tabular_printed_objective])
+@pytest.mark.parametrize(
+    "objective", [objectives.tabular_return, objectives.tabular_printed_objective]
+)
 def test_sparse_adjoint_gradient_equals_dense(seed: int, objective) -> None:
     n_states, n_actions = 150, 4
     model = random_sparse_model(n_states, n_actions, seed)
     features = OneHotFeatures(gym.spaces.Discrete(n_states), gym.spaces.Discrete(n_actions))
     policy = random_policy(features, seed, scale=2.0)
-    results = [value_and_grad(lambda p, s=s: objective(model, p.table(), 0.95, sparse=s), policy)
-               for s in (True, False)]
+    results = [
+        value_and_grad(lambda p, s=s: objective(model, p.table(), 0.95, sparse=s), policy)
+        for s in (True, False)
+    ]
     (j_sparse, g_sparse), (j_dense, g_dense) = results
     assert abs(j_sparse - j_dense) < 1e-9
     assert torch.allclose(g_sparse, g_dense, atol=1e-9, rtol=0)
@@ -319,7 +327,14 @@ def test_sparse_adjoint_gradient_equals_dense(seed: int, objective) -> None:
 
 
 def test_sparse_solve_reports_a_singular_system() -> None:
-    model = TabularModel(2, 1, np.array([0, 1]), np.array([0, 1]), np.array([1.0, 1.0]),
-                         np.ones((2, 1)), np.array([1.0, 0.0]))
+    model = TabularModel(
+        2,
+        1,
+        np.array([0, 1]),
+        np.array([0, 1]),
+        np.array([1.0, 1.0]),
+        np.ones((2, 1)),
+        np.array([1.0, 0.0]),
+    )
     with pytest.raises(torch.linalg.LinAlgError):
         objectives.tabular_return(model, torch.ones(2, 1, dtype=torch.float64), 1.0, sparse=True)

@@ -163,15 +163,20 @@ def test_interrupt_ends_the_run_killed_and_keeps_its_metrics(tracking_uri, monke
         ["algorithm=ppo", "eval.every=500", "+algorithm.n_steps=256"],
         ["algorithm=a2c", "eval.every=500"],
         ["algorithm=counting", "algorithm.batch_size=500", "algorithm.epochs=3"],
-        ["algorithm=adapt", "algorithm.batch_size=500", "algorithm.epochs=3",
-         "algorithm.objective=printed"],
+        [
+            "algorithm=adapt",
+            "algorithm.batch_size=500",
+            "algorithm.epochs=3",
+            "algorithm.objective=printed",
+        ],
     ],
     ids=["reinforce", "ppo", "a2c", "counting", "adapt-printed"],
 )
 def test_every_algorithm_runs_through_the_cli_config(overrides, tracking_uri) -> None:
     name = f"cli-{overrides[0].split('=')[1]}"
-    cfg = compose_train("env=frozenlake", "total_timesteps=1000", f"experiment_name={name}",
-                        *overrides)
+    cfg = compose_train(
+        "env=frozenlake", "total_timesteps=1000", f"experiment_name={name}", *overrides
+    )
     final = train.run(cfg)
     assert set(final) == {"eval/return", "eval/exact_return"}
     (run,) = runs(tracking_uri, name)

@@ -343,6 +343,17 @@ def machine() -> str:
     )
 
 
+def merge_rows(previous: str, new_rows: dict[str, list[str]]) -> str:
+    """Table rows of the results file: every row of the benchmarks run now, and the previous
+    rows of the benchmarks not run this time, in letter order (one letter can have several rows).
+    """
+    rows = {key: list(lines) for key, lines in new_rows.items()}
+    for line in previous.splitlines(keepends=True):
+        if line.startswith("| (") and line[2:5] not in new_rows:
+            rows.setdefault(line[2:5], []).append(line)
+    return "".join(sum((rows[key] for key in sorted(rows)), []))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument(
@@ -363,12 +374,7 @@ def main() -> None:
             f"{'yes' if r['met'] else 'NO'} | {time.strftime('%Y-%m-%d %H:%M')} |\n"
         )
     print(header + "".join(sum(lines.values(), [])))
-    # keep the rows of benchmarks not run this time, so the file holds the latest of each
-    if RESULTS.exists():
-        for line in RESULTS.read_text().splitlines(keepends=True):
-            if line.startswith("| (") and line[2:5] not in lines:
-                lines.setdefault(line[2:5], []).append(line)
-    body = "".join(sum((lines[key] for key in sorted(lines)), []))
+    body = merge_rows(RESULTS.read_text() if RESULTS.exists() else "", lines)
     RESULTS.write_text(
         f"# Benchmarks\n\nMachine: {machine()}.\nCommand: `python -m benchmarks` (each row: "
         "the run it was measured in).\n\n"

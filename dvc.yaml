@@ -86,6 +86,7 @@ stages:
         - pipelines/py
         - pipelines/plot.py
         - pipelines/export.py
+        - pipelines/spec.py
         - pipelines/stats.py
       params:
         - profile
@@ -132,8 +133,11 @@ stages:
         - conf/experiment/${item.b}.yaml
         - pipelines/py
         - pipelines/contour.py
+        - pipelines/export.py
+        - pipelines/plot.py
         - pipelines/run.py
         - pipelines/spec.py
+        - pipelines/stats.py
         - pyproject.toml
       params:
         - profile
@@ -188,6 +192,7 @@ stages:
       - pipelines/claims.py
       - pipelines/report.py
       - pipelines/export.py
+      - pipelines/spec.py
       - pipelines/stats.py
     params:
       - profile

@@ -335,6 +335,7 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
     first_keys = sorted(
         table[spec.curves[0]].unique().tolist(), key=lambda v: natural_key(v, spec.curves[:1])
     )
+    legend_rows = 0
     for ax, (panel_key, panel) in zip(axes.flat, panels, strict=False):
         panel_key = panel_key if isinstance(panel_key, tuple) else (panel_key,)
         styles: dict = {}
@@ -393,9 +394,15 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
         ax.set_xlabel(spec.xlabel)
         ax.set_ylabel(spec.ylabel)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        # below the axes, not over the curves: the bands fill most panels
+        legend = ax.legend(
+            fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False
+        )
+        legend_rows = max(legend_rows, int(np.ceil(len(legend.texts) / 2)))
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_visible(False)
+    width, height = fig.get_size_inches()
+    fig.set_size_inches(width, height + rows * 0.12 * legend_rows)
     fig.suptitle(spec.title, fontsize=12)
     caption = "Mean over seeds; shaded: 95% bootstrap CI."
     if spec.metric == "primary" and primary_metric(table) == "eval/exact_return":

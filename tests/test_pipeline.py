@@ -475,6 +475,41 @@ def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
     assert "not evidence" not in full
 
 
+def _pipelines_imports(module: str) -> set[str]:
+    """The ``pipelines`` modules ``module`` imports, at any depth (function-level too)."""
+    import ast
+
+    seen: set[str] = set()
+    todo = [module]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        tree = ast.parse((ROOT / f"{name.replace('.', '/')}.py").read_text())
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            elif isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            todo += [n for n in names if n.startswith("pipelines.")]
+    return seen
+
+
+def test_every_stage_depends_on_the_pipeline_code_it_runs() -> None:
+    import yaml
+
+    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+    assert stages
+    for name, stage in stages.items():
+        stage = stage.get("do", stage)
+        module = stage["cmd"].split(" -m ")[1].split()[0]
+        needed = {f"{m.replace('.', '/')}.py" for m in _pipelines_imports(module)}
+        missing = needed - set(stage["deps"])
+        assert not missing, f"stage {name} runs {module} but does not depend on {sorted(missing)}"
+
+
 # --- end to end: two figures through dvc repro ------------------------------------------------
 
 

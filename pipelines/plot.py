@@ -395,10 +395,10 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
         ax.set_ylabel(spec.ylabel)
         ax.grid(alpha=0.3)
         # below the axes, not over the curves: the bands fill most panels
-        legend = ax.legend(
+        legend_box = ax.legend(
             fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False
         )
-        legend_rows = max(legend_rows, int(np.ceil(len(legend.texts) / 2)))
+        legend_rows = max(legend_rows, int(np.ceil(len(legend_box.texts) / 2)))
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_visible(False)
     width, height = fig.get_size_inches()

@@ -14,6 +14,9 @@ runs them through their CLIs for the profile of ``params.yaml`` and collects the
 Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
 profiles never share a study, and a change of the code starts new studies (as the run stages re-run
 their runs). The figure is logged to MLflow (experiment ``figures``) with the study names.
+
+Interrupting (Ctrl-C, SIGTERM) stops the sweeps; their finished trials stay in the studies and the
+next invocation resumes them.
 """
 
 from __future__ import annotations
@@ -330,7 +333,11 @@ def main(argv: list[str] | None = None) -> int:
     folder = STATE / args.figure / "contour"
     log = lambda message: print(f"[{args.figure}] {message}", flush=True)  # noqa: E731
     log(f"profile {profile}: {len(seen)} studies, {len(commands)} to run (code {fingerprint})")
-    codes = run_commands(commands, jobs, folder, log)
+    try:
+        codes = run_commands(commands, jobs, folder, log)
+    except KeyboardInterrupt:
+        log("interrupted: finished trials are kept in the studies; run again to resume")
+        return 130
     if any(codes):
         log(f"{sum(1 for c in codes if c)} sweeps failed; see {folder}")
         return 1

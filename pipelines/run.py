@@ -19,6 +19,7 @@ invocation — e.g. ``dvc repro run@<group>`` — runs only what is still missin
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
 import json
 import math
@@ -26,6 +27,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections import defaultdict
 from dataclasses import dataclass
@@ -218,53 +220,71 @@ def _terminate(processes: list[subprocess.Popen], grace: float = 30.0) -> None:
             process.kill()
 
 
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """SIGTERM (``kill``, dvc, a CI timeout) raises KeyboardInterrupt inside the block, as
+    Ctrl-C does, so the children started there are stopped too instead of orphaned."""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # only the main thread may set handlers; its own handler then applies
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run_commands(commands: list[Command], parallel: int, folder: Path, log) -> list[int]:
-    """Run the commands, at most ``parallel`` at a time (longest first); their exit codes."""
+    """Run the commands, at most ``parallel`` at a time (longest first); their exit codes.
+
+    Ctrl-C or SIGTERM stops the running commands (SIGTERM to each, then SIGKILL after a grace
+    period) and re-raises KeyboardInterrupt."""
     folder.mkdir(parents=True, exist_ok=True)
     queue = list(enumerate(commands))
     running: dict[int, tuple[subprocess.Popen, float, object]] = {}
     codes: dict[int, int] = {}
-    try:
-        while queue or running:
-            while queue and len(running) < parallel:
-                index, command = queue.pop(0)
-                logfile = (folder / f"cmd{index}.log").open("w")
-                logfile.write(" ".join(command.argv(folder / f"cmd{index}")) + "\n")
-                logfile.flush()
-                process = subprocess.Popen(
-                    command.argv(folder / f"cmd{index}"),
-                    cwd=PROJECT_ROOT,
-                    stdout=logfile,
-                    stderr=subprocess.STDOUT,
-                )
-                running[index] = (process, time.monotonic(), logfile)
-            time.sleep(0.2)
-            for index, (process, started, logfile) in list(running.items()):
-                if process.poll() is None:
-                    continue
-                logfile.close()
-                codes[index] = process.returncode
-                del running[index]
-                command = commands[index]
-                status = "ok" if process.returncode == 0 else f"exit {process.returncode}"
-                log(
-                    f"  command {index + 1}/{len(commands)} ({len(command.jobs)} runs, sweep "
-                    f"{command.sweep}) {status} in {time.monotonic() - started:.0f} s"
-                )
-                if process.returncode != 0:
-                    tail = (folder / f"cmd{index}.log").read_text().splitlines()[-15:]
-                    log("    " + "\n    ".join(tail))
-    except KeyboardInterrupt:
-        _terminate([p for p, _, _ in running.values()])
-        raise
+    with _terminate_as_interrupt():
+        try:
+            while queue or running:
+                while queue and len(running) < parallel:
+                    index, command = queue.pop(0)
+                    logfile = (folder / f"cmd{index}.log").open("w")
+                    logfile.write(" ".join(command.argv(folder / f"cmd{index}")) + "\n")
+                    logfile.flush()
+                    process = subprocess.Popen(
+                        command.argv(folder / f"cmd{index}"),
+                        cwd=PROJECT_ROOT,
+                        stdout=logfile,
+                        stderr=subprocess.STDOUT,
+                    )
+                    running[index] = (process, time.monotonic(), logfile)
+                time.sleep(0.2)
+                for index, (process, started, logfile) in list(running.items()):
+                    if process.poll() is None:
+                        continue
+                    logfile.close()
+                    codes[index] = process.returncode
+                    del running[index]
+                    command = commands[index]
+                    status = "ok" if process.returncode == 0 else f"exit {process.returncode}"
+                    log(
+                        f"  command {index + 1}/{len(commands)} ({len(command.jobs)} runs, sweep "
+                        f"{command.sweep}) {status} in {time.monotonic() - started:.0f} s"
+                    )
+                    if process.returncode != 0:
+                        tail = (folder / f"cmd{index}.log").read_text().splitlines()[-15:]
+                        log("    " + "\n    ".join(tail))
+        except KeyboardInterrupt:
+            _terminate([p for p, _, _ in running.values()])
+            raise
     return [codes[i] for i in range(len(commands))]
 
 
 # --- the stage ------------------------------------------------------------------------------
-
-
-def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt(f"signal {signum}")
 
 
 def reconcile(spec: GroupSpec, fingerprint: str) -> dict[str, dict]:
@@ -297,7 +317,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     parser.add_argument("--no-export", action="store_true", help="run, but write no tables")
     args = parser.parse_args(argv)
-    signal.signal(signal.SIGTERM, _raise_interrupt)
 
     def log(message: str) -> None:
         print(f"[{args.group}] {message}", flush=True)

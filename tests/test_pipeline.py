@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -263,6 +264,65 @@ def test_plan_commands_split_whole_sweeps_and_pin_partial_ones() -> None:
     whole = [c for c in commands if c.sweep == 0]
     assert all(c.arguments[:2] == ["experiment=g", "a"] for c in whole)
     assert sum(len(c.jobs) for c in whole) == 4
+
+
+_SLEEPING_COMMANDS = """
+import os, sys, time
+from pathlib import Path
+from pipelines.run import run_commands
+
+class Sleeper:  # a Command whose process writes its pid and sleeps
+    sweep, jobs = 0, []
+    def __init__(self, name):
+        self.name = name
+    def argv(self, output):
+        code = f"import os, time; open({str(output) + '.pid'!r}, 'w').write(str(os.getpid()))"
+        return [sys.executable, "-c", code + "; time.sleep(120)"]
+
+folder = Path(sys.argv[1])
+run_commands([Sleeper("a"), Sleeper("b")], 2, folder, print)
+"""
+
+
+def test_sigterm_stops_the_commands_of_a_stage(tmp_path: Path) -> None:
+    """dvc, ``kill`` or a CI timeout send SIGTERM to the stage's process only: its commands must
+    stop with it, not live on as orphans writing to MLflow and the studies."""
+    stage = subprocess.Popen(
+        [sys.executable, "-c", _SLEEPING_COMMANDS, str(tmp_path)],
+        cwd=spec.PROJECT_ROOT,
+        env={**os.environ, "PYTHONPATH": str(spec.PROJECT_ROOT)},
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    pidfiles = [tmp_path / "cmd0.pid", tmp_path / "cmd1.pid"]
+    deadline = time.monotonic() + 60
+    while not all(f.exists() and f.read_text() for f in pidfiles):
+        assert stage.poll() is None and time.monotonic() < deadline, "commands did not start"
+        time.sleep(0.1)
+    children = [int(f.read_text()) for f in pidfiles]
+    stage.terminate()
+    _, stderr = stage.communicate(timeout=60)
+    orphans = []
+    for pid in children:
+        try:
+            os.kill(pid, signal.SIGKILL)
+            orphans.append(pid)
+        except ProcessLookupError:
+            pass
+    assert not orphans, f"commands {orphans} outlived their stage"
+    assert "KeyboardInterrupt: signal 15" in stderr
+
+
+def test_run_commands_restores_the_sigterm_handler(tmp_path: Path) -> None:
+    class Quick:
+        sweep, jobs = 0, []
+
+        def argv(self, output):
+            return [sys.executable, "-c", "pass"]
+
+    before = signal.getsignal(signal.SIGTERM)
+    assert run.run_commands([Quick()], 1, tmp_path, lambda message: None) == [0]
+    assert signal.getsignal(signal.SIGTERM) is before
 
 
 def test_code_fingerprint_follows_the_code(tmp_path: Path) -> None:

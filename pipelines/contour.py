@@ -261,17 +261,27 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
             for set_lim, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
                 pad = 0.04 * max(np.ptp(v), 1.0)
                 set_lim(v.min() - pad, v.max() + pad)
-    fig.subplots_adjust(left=0.06, right=0.9, bottom=0.2 if note else 0.17, top=0.8, wspace=0.3)
+    # margins in inches, so that a 2-panel figure has room for the colour bar's label too
+    width = fig.get_figwidth()
+    fig.subplots_adjust(
+        left=0.7 / width,
+        right=1 - 1.3 / width,
+        bottom=0.2 if note else 0.17,
+        top=0.8,
+        wspace=0.3,
+    )
     if filled is not None:
         box = axes[0][-1].get_position()
-        bar = fig.colorbar(filled, cax=fig.add_axes((0.92, box.y0, 0.012, box.height)))
+        bar_axes = fig.add_axes((box.x1 + 0.25 / width, box.y0, 0.13 / width, box.height))
+        bar = fig.colorbar(filled, cax=bar_axes)
         bar.set_ticks(np.linspace(low, high, 6))
         bar.ax.yaxis.set_major_formatter("{x:.3g}")
         bar.set_label("mean final return over seeds")
         if np.isfinite(optimum):
             bar.ax.axhline(optimum, color="red", linewidth=2.5)
             bar.ax.axhline(threshold, color="white", linewidth=1.5, linestyle="--")
-    axes[0][0].legend(fontsize=7, loc="lower right", framealpha=0.8)
+    handles, labels = axes[0][0].get_legend_handles_labels()  # below the panels, off the data
+    fig.legend(handles, labels, fontsize=7, loc="lower right", ncol=2, frameon=False)
     fig.suptitle(title, fontsize=11)
     caption = (
         f"One colour scale for all panels. Colour bar: red line = optimal return "

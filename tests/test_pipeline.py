@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+import matplotlib.text
 import numpy as np
 import pandas as pd
 import pytest
@@ -474,6 +475,32 @@ def test_contour_figure_shares_one_colour_scale() -> None:
     assert all(any(len(p.vertices) for p in c.get_paths()) for c in filled)  # flat studies too
     assert levels[0][0] == pytest.approx(0.1, abs=1e-4)
     assert levels[0][-1] == pytest.approx(0.744, abs=1e-4)
+
+
+@pytest.mark.parametrize(
+    "objectives", [["consistent J", "printed J"], ["-", "consistent J", "printed J"]]
+)
+def test_contour_figure_keeps_its_texts_inside_and_off_the_panels(objectives) -> None:
+    """2 panels (4.29, 4.30) or 3: the colour bar's label fits in the figure, and no text (the
+    marker legend) sits on a panel, hiding trials."""
+    from pipelines.contour import draw_contours
+
+    table = _contour_trials()
+    table = table[table["objective"].isin(objectives)].copy()
+    table.loc[table["objective"] == "printed J", "value"] = -0.005  # Deep Sea's: wide ticks
+    fig = draw_contours(table, "Figure 4.30", "profile=smoke: not evidence")
+    fig.canvas.draw()  # places the axis labels and the ticks
+    renderer = fig.canvas.get_renderer()
+    canvas = fig.bbox
+    panels = [ax.get_window_extent(renderer) for ax in fig.axes if ax.get_title()]
+    assert len(panels) == len(objectives)
+    texts = [t for t in fig.findobj(matplotlib.text.Text) if t.get_visible() and t.get_text()]
+    for text in texts:
+        box = text.get_window_extent(renderer)
+        inside = canvas.x0 - 1 <= box.x0 and box.x1 <= canvas.x1 + 1 and box.y0 >= canvas.y0 - 1
+        assert inside and box.y1 <= canvas.y1 + 1, f"{text.get_text()!r} leaves the figure"
+    legends = [legend.get_window_extent(renderer) for legend in fig.legends]
+    assert legends and not any(lg.overlaps(panel) for lg in legends for panel in panels)
 
 
 def test_verdicts_per_objective_and_mapping() -> None:

@@ -214,8 +214,14 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
     levels[0], levels[-1] = low - 1e-6 * (high - low), high + 1e-6 * (high - low)
     threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
     fig, axes = plt.subplots(
-        1, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)) + 1.2, 4.9), squeeze=False
+        1,
+        max(1, len(panels)),
+        figsize=(4.6 * max(1, len(panels)) + 1.2, 4.9),
+        squeeze=False,
+        layout="constrained",  # sizes the colour bar with its ticks and label
     )
+    caption_inches = 0.45 if note else 0.3  # a strip below the panels: caption, note, legend
+    fig.get_layout_engine().set(rect=(0, caption_inches / 4.9, 1, 1 - caption_inches / 4.9))
     filled = None
     for ax, (panel_title, trials) in zip(axes[0], panels, strict=True):
         done = trials[trials["state"] == "COMPLETE"].dropna(
@@ -261,19 +267,8 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
             for set_lim, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
                 pad = 0.04 * max(np.ptp(v), 1.0)
                 set_lim(v.min() - pad, v.max() + pad)
-    # margins in inches, so that a 2-panel figure has room for the colour bar's label too
-    width = fig.get_figwidth()
-    fig.subplots_adjust(
-        left=0.7 / width,
-        right=1 - 1.3 / width,
-        bottom=0.2 if note else 0.17,
-        top=0.8,
-        wspace=0.3,
-    )
     if filled is not None:
-        box = axes[0][-1].get_position()
-        bar_axes = fig.add_axes((box.x1 + 0.25 / width, box.y0, 0.13 / width, box.height))
-        bar = fig.colorbar(filled, cax=bar_axes)
+        bar = fig.colorbar(filled, ax=axes[0].tolist(), fraction=0.03, pad=0.02)
         bar.set_ticks(np.linspace(low, high, 6))
         bar.ax.yaxis.set_major_formatter("{x:.3g}")
         bar.set_label("mean final return over seeds")

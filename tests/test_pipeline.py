@@ -487,7 +487,7 @@ def test_contour_figure_keeps_its_texts_inside_and_off_the_panels(objectives) ->
 
     table = _contour_trials()
     table = table[table["objective"].isin(objectives)].copy()
-    table.loc[table["objective"] == "printed J", "value"] = -0.005  # Deep Sea's: wide ticks
+    table.loc[table["objective"] == "printed J", "value"] = -0.00182  # wide ticks (smoke 4.29)
     fig = draw_contours(table, "Figure 4.30", "profile=smoke: not evidence")
     fig.canvas.draw()  # places the axis labels and the ticks
     renderer = fig.canvas.get_renderer()

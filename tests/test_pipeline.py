@@ -8,6 +8,7 @@ in a copy of the project and checks that a second ``dvc repro`` does nothing.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -622,6 +623,10 @@ def _copy_project(destination: Path) -> None:
 def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> None:
     project = tmp_path / "project"
     _copy_project(project)
+    params = project / "params.yaml"  # main may carry the full profile's outputs: run the smoke one
+    text, count = re.subn(r"^profile: \w+$", "profile: smoke", params.read_text(), flags=re.M)
+    assert count == 1
+    params.write_text(text)
     env = {
         **os.environ,
         "ADAPT_PYTHON": sys.executable,

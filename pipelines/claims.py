@@ -859,7 +859,7 @@ def claim_contour_temperature(tables: Tables) -> Result:
         result.add(
             f"ADAPT-{objective}: batches under 3,000 hurt? mean trial value batch < 3,000 − "
             f"≥ 3,000: {d.text()} ({int(small.sum())}/{len(adapt)} trials below)",
-            negate(better_outcome(Estimate(-d.value, -d.high, -d.low, d.n))),
+            worse_outcome(d),  # small − large below 0: small batches hurt
             objective,
         )
     return result

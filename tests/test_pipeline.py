@@ -454,6 +454,38 @@ def test_contour_claim_from_a_trials_table(tmp_path: Path) -> None:
     assert result.trials == "20 complete trials × 3 seed(s) per study"
 
 
+@pytest.mark.parametrize("small_batches_worse", [True, False])
+def test_temperature_batch_claim_follows_the_sign(tmp_path: Path, small_batches_worse) -> None:
+    """Claim 11: trials with batches under 3,000 doing worse than the rest support it."""
+    rows = []
+    for objective in ("consistent J", "printed J"):
+        for number in range(40):
+            batch = 500 + 110 * number  # 500 … 4,790: 23 trials under 3,000
+            small = batch < 3000
+            low = small if small_batches_worse else not small
+            value = (-30.0 if low else -15.0) + 0.1 * (number % 3)
+            rows.append(
+                {
+                    "figure": "fig4_39",
+                    "panel": f"ADAPT, {objective} (x)",
+                    "objective": objective,
+                    "study": f"fig4_39/{objective}",
+                    "number": number,
+                    "state": "COMPLETE",
+                    "algorithm.batch_size": batch,
+                    "algorithm.epochs": 50,
+                    "value": value,
+                    "seeds": 3,
+                    "optimal_return": -12.6,
+                }
+            )
+    (tmp_path / "fig4_39").mkdir()
+    pd.DataFrame(rows).to_csv(tmp_path / "fig4_39" / "trials.csv", index=False)
+    result = claims.claim_contour_temperature(claims.Tables(tmp_path))
+    expected = claims.REPRODUCED if small_batches_worse else claims.NOT_REPRODUCED
+    assert result.verdicts() == {"printed J": expected, "consistent J": expected}
+
+
 def test_contour_figure_shares_one_colour_scale() -> None:
     from pipelines.contour import draw_contours
 

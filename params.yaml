@@ -10,7 +10,7 @@
 # smoke: 2 seeds and small budgets (the whole pipeline in < 30 min on 2 cores; its verdicts are
 # not evidence). full: the thesis' seeds, budgets and epochs (hours of CPU; run it stage by stage
 # with `dvc repro run@<g>`; an interrupted stage resumes from the runs it already finished).
-profile: smoke
+profile: full
 
 sweeps:
   fig4_01:   # ADAPT, SGD vs Adam; the preset sweeps env x optimizer x objective x seed

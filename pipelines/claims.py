@@ -17,7 +17,8 @@ has one of three outcomes: supported (True), contradicted (False) or undecided (
 A verdict is taken per ADAPT objective (printed / consistent J; checks that do not involve
 ADAPT count for both) and, for Deep Sea, per action mapping: **reproduced** if every check is
 True, **not reproduced** if any is False, **inconclusive** otherwise (also when data are
-missing). Thresholds are fixed here, before looking at any result; none is tuned to a number.
+missing); **not run** for a mapping no check used (claim 6's sweeps use the randomised one).
+Thresholds are fixed here, before looking at any result; none is tuned to a number.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ OBJECTIVES = ("printed", "consistent")
 MAPPINGS = {"True": "randomised mapping", "False": "fixed mapping"}
 ENVS = {"FrozenLake-v1": "FrozenLake", "CliffWalking-v1": "CliffWalking", "Taxi-v4": "Taxi"}
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
+NOT_RUN = "not run"  # a Deep Sea claim with no check under that action mapping
 
 
 # --- check primitives (pure functions of numbers) -------------------------------------------
@@ -164,13 +166,16 @@ class Result:
             scopes = [(o, m) for m in MAPPINGS.values() for o in OBJECTIVES]
         out = {}
         for objective, mapping in scopes:
+            name = f"{objective} J" if mapping == "all" else f"{mapping}, {objective} J"
+            if self.checks and not any(c.mapping in (mapping, "all") for c in self.checks):
+                out[name] = NOT_RUN  # e.g. the sweeps of claim 6 use one mapping only
+                continue
             outcomes = [
                 c.outcome
                 for c in self.checks
                 if c.objective in (objective, "all")
                 and (mapping == "all" or c.mapping in (mapping, "all"))
             ]
-            name = f"{objective} J" if mapping == "all" else f"{mapping}, {objective} J"
             out[name] = INCONCLUSIVE if self.missing and not outcomes else verdict(outcomes)
         return out
 

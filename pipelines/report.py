@@ -16,6 +16,7 @@ from pipelines.claims import (
     CLAIMS,
     INCONCLUSIVE,
     MAPPINGS,
+    NOT_RUN,
     OBJECTIVES,
     Claim,
     Result,
@@ -108,9 +109,10 @@ def mapping_section(results: dict[int, Result]) -> list[str]:
         for objective in OBJECTIVES:
             random = verdicts[f"{MAPPINGS['True']}, {objective} J"]
             fixed = verdicts[f"{MAPPINGS['False']}, {objective} J"]
+            changes = "yes" if random != fixed else "no"
             lines.append(
                 f"| {claim.number} | {objective} J | {random} | {fixed} | "
-                f"{'yes' if random != fixed else 'no'} |"
+                f"{'— (not run with both)' if NOT_RUN in (random, fixed) else changes} |"
             )
     return lines
 

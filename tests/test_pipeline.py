@@ -570,6 +570,18 @@ def _river_swim_tables(tmp_path: Path, adapt_final: float) -> claims.Tables:
     return claims.Tables(tmp_path)
 
 
+def test_a_mapping_without_checks_is_not_run_not_a_changed_verdict() -> None:
+    """Claim 6's sweeps use the randomised mapping only: the fixed one has no verdict to change."""
+    result = claims.Result()
+    result.add("a sweep check", False, "all", claims.MAPPINGS["True"])
+    verdicts = result.verdicts(by_mapping=True)
+    assert verdicts["randomised mapping, consistent J"] == claims.NOT_REPRODUCED
+    assert verdicts["fixed mapping, consistent J"] == claims.NOT_RUN
+    rows = report.mapping_section({c.number: result for c in claims.CLAIMS})
+    row = next(r for r in rows if r.startswith("| 6 | consistent J"))
+    assert row.endswith("| not reproduced | not run | — (not run with both) |")
+
+
 def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
     good = claims.claim_river_swim(_river_swim_tables(tmp_path / "good", adapt_final=1.0))
     assert good.verdicts() == {"printed J": "reproduced", "consistent J": "reproduced"}

@@ -167,7 +167,8 @@ class Result:
         out = {}
         for objective, mapping in scopes:
             name = f"{objective} J" if mapping == "all" else f"{mapping}, {objective} J"
-            if self.checks and not any(c.mapping in (mapping, "all") for c in self.checks):
+            used = any(c.mapping in (mapping, "all") for c in self.checks)
+            if mapping != "all" and self.checks and not used:
                 out[name] = NOT_RUN  # e.g. the sweeps of claim 6 use one mapping only
                 continue
             outcomes = [

@@ -577,6 +577,10 @@ def test_a_mapping_without_checks_is_not_run_not_a_changed_verdict() -> None:
     verdicts = result.verdicts(by_mapping=True)
     assert verdicts["randomised mapping, consistent J"] == claims.NOT_REPRODUCED
     assert verdicts["fixed mapping, consistent J"] == claims.NOT_RUN
+    assert result.verdicts() == {
+        "printed J": claims.NOT_REPRODUCED,
+        "consistent J": "not reproduced",
+    }
     rows = report.mapping_section({c.number: result for c in claims.CLAIMS})
     row = next(r for r in rows if r.startswith("| 6 | consistent J"))
     assert row.endswith("| not reproduced | not run | — (not run with both) |")

@@ -213,15 +213,16 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
     # optimum drew nothing): widen the outer levels by a hair
     levels[0], levels[-1] = low - 1e-6 * (high - low), high + 1e-6 * (high - low)
     threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
+    height = 4.9  # inches
     fig, axes = plt.subplots(
         1,
         max(1, len(panels)),
-        figsize=(4.6 * max(1, len(panels)) + 1.2, 4.9),
+        figsize=(4.6 * max(1, len(panels)) + 1.2, height),
         squeeze=False,
         layout="constrained",  # sizes the colour bar with its ticks and label
     )
-    caption_inches = 0.45 if note else 0.3  # a strip below the panels: caption, note, legend
-    fig.get_layout_engine().set(rect=(0, caption_inches / 4.9, 1, 1 - caption_inches / 4.9))
+    strip = (0.45 if note else 0.3) / height  # below the panels: caption, note, legend
+    fig.get_layout_engine().set(rect=(0, strip, 1, 1 - strip))
     filled = None
     for ax, (panel_title, trials) in zip(axes[0], panels, strict=True):
         done = trials[trials["state"] == "COMPLETE"].dropna(

@@ -275,14 +275,12 @@ from pipelines.run import run_commands
 
 class Sleeper:  # a Command whose process writes its pid and sleeps
     sweep, jobs = 0, []
-    def __init__(self, name):
-        self.name = name
     def argv(self, output):
         code = f"import os, time; open({str(output) + '.pid'!r}, 'w').write(str(os.getpid()))"
         return [sys.executable, "-c", code + "; time.sleep(120)"]
 
 folder = Path(sys.argv[1])
-run_commands([Sleeper("a"), Sleeper("b")], 2, folder, print)
+run_commands([Sleeper(), Sleeper()], 2, folder, print)
 """
 
 

@@ -2,36 +2,62 @@
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import math
 import warnings
 from collections import deque
+from pathlib import Path
 
 import gymnasium
 import numpy as np
 import pytest
+from bsuite.environments import deep_sea  # the test dependency bsuite==0.3.6 (dev extra)
 from gymnasium.envs.toy_text.frozen_lake import MAPS, generate_random_map
 from gymnasium.utils.env_checker import check_env
+from omegaconf import OmegaConf
 
-from adapt.envs import DeepSeaEnv, RiverSwimEnv, TemperatureControlEnv, frozenlake_map
+from adapt.envs import (
+    DeepSeaEnv,
+    DeepSeaThesisCodeEnv,
+    RiverSwimEnv,
+    TemperatureControlEnv,
+    frozenlake_map,
+)
+from adapt.tabular import TabularModel, optimal_return
 
-ENV_IDS = ["adapt/DeepSea-v0", "adapt/RiverSwim-v0", "adapt/TemperatureControl-v0"]
+ENV_IDS = [
+    "adapt/DeepSea-v0",
+    "adapt/DeepSeaThesisCode-v0",
+    "adapt/RiverSwim-v0",
+    "adapt/TemperatureControl-v0",
+]
+# (id, kwargs) of envs with random transitions or starts
+STOCHASTIC_ENVS = [
+    ("FrozenLake-v1", {"is_slippery": True}),
+    ("adapt/RiverSwim-v0", {}),
+    ("adapt/TemperatureControl-v0", {}),
+]
 # warnings check_env is expected to give: wrapped env, and the (specified) infinite Box bounds
 ALLOWED_WARNINGS = ("different from the unwrapped version", "infinity")
 
 
-def rollout(env: gymnasium.Env, actions, seed: int):
+def rollout(env: gymnasium.Env, actions, seed: int) -> list:
+    """Play `actions` over as many episodes as they last, seeding only the first reset."""
     obs, _ = env.reset(seed=seed)
     trace = [np.asarray(obs).tolist()]
     for a in actions:
         obs, r, term, trunc, _ = env.step(a)
         trace.append((np.asarray(obs).tolist(), r, term, trunc))
         if term or trunc:
-            break
+            obs, _ = env.reset()
+            trace.append(np.asarray(obs).tolist())
     return trace
 
 
-def deepsea_return(env: DeepSeaEnv, rights: list[bool]) -> tuple[float, int, bool]:
+def deepsea_return(
+    env: DeepSeaEnv | DeepSeaThesisCodeEnv, rights: list[bool]
+) -> tuple[float, int, bool]:
     """Play 'right' / 'left' moves; return (return, steps, terminated)."""
     s, _ = env.reset(seed=0)
     n, ret = env.size, 0.0
@@ -65,6 +91,10 @@ def test_check_env(env_id: str, wrapped: bool) -> None:
 
 def test_registration() -> None:
     assert gymnasium.spec("adapt/DeepSea-v0").max_episode_steps is None
+    assert gymnasium.spec("adapt/DeepSeaThesisCode-v0").max_episode_steps is None
+    env = gymnasium.make("adapt/DeepSeaThesisCode-v0", size=9)
+    assert isinstance(env.unwrapped, DeepSeaThesisCodeEnv) and env.unwrapped.size == 9
+    assert not isinstance(env.unwrapped, DeepSeaEnv)
     assert gymnasium.spec("adapt/RiverSwim-v0").max_episode_steps == 20
     assert gymnasium.spec("adapt/TemperatureControl-v0").max_episode_steps == 100
     assert isinstance(gymnasium.make("adapt/DeepSea-v0").unwrapped, DeepSeaEnv)
@@ -73,15 +103,16 @@ def test_registration() -> None:
     assert isinstance(env.unwrapped, TemperatureControlEnv)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_determinism_given_seed(env_id: str) -> None:
-    actions = np.random.default_rng(1).integers(0, 2, size=200).tolist()
-    env = gymnasium.make(env_id)
-    a, b = rollout(env, actions, seed=3), rollout(gymnasium.make(env_id), actions, seed=3)
-    assert a == b
-    # different seeds give different episodes for the stochastic envs
-    if env_id != "adapt/DeepSea-v0":
-        assert rollout(env, actions, seed=4) != a
+@pytest.mark.parametrize(("env_id", "kwargs"), STOCHASTIC_ENVS, ids=[e for e, _ in STOCHASTIC_ENVS])
+def test_determinism_given_seed(env_id: str, kwargs: dict) -> None:
+    """On stochastic envs: the same seed gives the same trajectory (also on a fresh env, so no
+    global random state is used), a different seed a different one (the seed is used)."""
+    env = gymnasium.make(env_id, **kwargs)
+    actions = np.random.default_rng(1).integers(0, env.action_space.n, size=300).tolist()
+    a = rollout(env, actions, seed=3)
+    assert rollout(gymnasium.make(env_id, **kwargs), actions, seed=3) == a
+    assert rollout(env, actions, seed=3) == a
+    assert rollout(env, actions, seed=4) != a
 
 
 # ---------------------------------------------------------------- tabular models
@@ -92,6 +123,9 @@ def tabular_envs() -> list[gymnasium.Env]:
         DeepSeaEnv(size=5),
         DeepSeaEnv(size=1),
         DeepSeaEnv(size=4, randomize_actions=False),
+        DeepSeaThesisCodeEnv(size=5),
+        DeepSeaThesisCodeEnv(size=2),
+        DeepSeaThesisCodeEnv(size=6, randomize_actions=True, mapping_seed=1),
         RiverSwimEnv(),
         RiverSwimEnv(n_states=2, p_right_success=0.3, p_right_stay=0.7, p_right_back=0.0),
     ]
@@ -222,39 +256,170 @@ def test_deepsea_rewards_and_final_observation() -> None:
     assert (s, r, term) == (15, -0.01 / 4, True)
 
 
-def test_deepsea_mapping() -> None:
-    size = 8
-    maps = [DeepSeaEnv(size=size, mapping_seed=k).action_mapping for k in range(3)]
-    expected = np.random.default_rng(1).integers(0, 2, size=(size, size))
-    np.testing.assert_array_equal(maps[1], expected)
-    assert not np.array_equal(maps[0], maps[1]) and not np.array_equal(maps[1], maps[2])
-    assert 0 < maps[0].mean() < 1
-    np.testing.assert_array_equal(DeepSeaEnv(size=size, mapping_seed=0).action_mapping, maps[0])
-
-    env = gymnasium.make("adapt/DeepSea-v0", size=size, mapping_seed=0)
-    mapping = env.unwrapped.action_mapping.copy()
-    np.testing.assert_array_equal(mapping, maps[0])
-    for seed in [None, 0, 1, 2]:
-        env.reset(seed=seed)
-        while True:
-            _, _, term, _, _ = env.step(env.action_space.sample())
-            if term:
-                break
-        np.testing.assert_array_equal(env.unwrapped.action_mapping, mapping)
-
-    fixed = DeepSeaEnv(size=size, randomize_actions=False)
-    assert (fixed.action_mapping == 1).all()
-    for s in range(size * size):
-        row, col = divmod(s, size)
-        s_right = fixed.P[s][1][0][1]
-        s_left = fixed.P[s][0][0][1]
-        assert s_right % size == min(col + 1, size - 1)
-        assert s_left % size == max(col - 1, 0)
-
-
 def test_deepsea_validation() -> None:
     with pytest.raises(ValueError):
         DeepSeaEnv(size=0)
+
+
+# (randomize_actions, mapping_seed); bsuite's deep_sea experiment uses mapping_seed 42
+BSUITE_MAPPINGS = [(True, 0), (True, 1), (True, 42), (True, 123), (False, 42)]
+
+
+def bsuite_deep_sea(size: int, randomize_actions: bool, mapping_seed: int) -> deep_sea.DeepSea:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the debug-mode warning of randomize_actions=False
+        return deep_sea.DeepSea(
+            size=size,
+            deterministic=True,
+            unscaled_move_cost=0.01,
+            randomize_actions=randomize_actions,
+            mapping_seed=mapping_seed,
+        )
+
+
+def bsuite_cell(size: int, observation: np.ndarray) -> int | None:
+    """Cell index of bsuite's one-hot observation, None for its all-zero terminal one."""
+    assert observation.shape == (size, size)
+    if not observation.any():
+        return None
+    assert observation.sum() == 1.0
+    return int(np.argmax(observation))
+
+
+@pytest.mark.parametrize(("randomize", "mapping_seed"), BSUITE_MAPPINGS)
+def test_deepsea_equals_bsuite_in_every_cell(randomize: bool, mapping_seed: int) -> None:
+    """Every (cell, action) of our table against bsuite's DeepSea stepped from that cell."""
+    for size in range(5, 21):
+        ours = DeepSeaEnv(size=size, randomize_actions=randomize, mapping_seed=mapping_seed)
+        theirs = bsuite_deep_sea(size, randomize, mapping_seed)
+        for row, col, action in itertools.product(range(size), range(size), range(2)):
+            theirs.reset()
+            theirs._row, theirs._column = row, col
+            step = theirs.step(action)
+            [(p, s2, r, term)] = ours.P[row * size + col][action]
+            assert p == 1.0
+            assert r == step.reward  # exactly, not approximately
+            assert term == step.last()
+            if term:
+                assert bsuite_cell(size, step.observation) is None
+                assert s2 == (size - 1) * size + theirs._column  # ours: the bottom-row cell
+            else:
+                assert s2 == bsuite_cell(size, step.observation)
+
+
+@pytest.mark.parametrize(("randomize", "mapping_seed"), BSUITE_MAPPINGS)
+def test_deepsea_episodes_equal_bsuite(randomize: bool, mapping_seed: int) -> None:
+    """Whole episodes of random actions, our env (reset with varying seeds) against bsuite's."""
+    rng = np.random.default_rng(mapping_seed)
+    for size in range(5, 21):
+        ours = gymnasium.make(
+            "adapt/DeepSea-v0", size=size, randomize_actions=randomize, mapping_seed=mapping_seed
+        )
+        theirs = bsuite_deep_sea(size, randomize, mapping_seed)
+        # random actions, plus bsuite's "right" everywhere (finds the bonus)
+        episodes = [rng.integers(0, 2, size=size).tolist() for _ in range(20)]
+        episodes.append([int(theirs._action_mapping[t, t]) for t in range(size)])
+        for episode, actions in enumerate(episodes):
+            s, _ = ours.reset(seed=episode)
+            first = theirs.reset()
+            assert bsuite_cell(size, first.observation) == s == 0
+            ret = 0.0
+            for t, a in enumerate(actions):
+                s, r, term, trunc, _ = ours.step(a)
+                step = theirs.step(a)
+                assert (r, term, trunc) == (step.reward, step.last(), False)
+                ret += r
+                if t < size - 1:
+                    assert s == bsuite_cell(size, step.observation)
+                else:
+                    assert term and bsuite_cell(size, step.observation) is None
+        assert ret == pytest.approx(0.99, abs=1e-12)  # the last episode went right throughout
+
+
+def test_deepsea_default_mapping_is_bsuite_experiment() -> None:
+    default = inspect.signature(DeepSeaEnv).parameters["mapping_seed"].default
+    conf = OmegaConf.load(Path(__file__).parents[1] / "conf" / "env" / "deepsea.yaml")
+    assert default == conf.env.mapping_seed == 42 and conf.env.randomize_actions is True
+    theirs = bsuite_deep_sea(10, True, 42)
+    np.testing.assert_array_equal(DeepSeaEnv(size=10).action_mapping, theirs._action_mapping)
+
+
+# ---------------------------------------------------------------- Deep Sea, thesis code
+
+
+def thesis_code_optimum(size: int, move_cost: float = 0.01) -> float:
+    return 1.0 - (size - 1) * move_cost / size
+
+
+@pytest.mark.parametrize("size", [2, 3, 5, 9, 10, 30])
+@pytest.mark.parametrize("randomize", [False, True])
+def test_deepsea_thesis_code_all_right(size: int, randomize: bool) -> None:
+    env = DeepSeaThesisCodeEnv(size=size, randomize_actions=randomize, mapping_seed=3)
+    ret, steps, term = deepsea_return(env, [True] * (size + 5))
+    assert term and steps == size - 1
+    assert ret == pytest.approx(thesis_code_optimum(size), abs=1e-12)
+    assert env.s == size * size - 1
+
+
+@pytest.mark.parametrize("size", [2, 3, 4, 6, 9])
+@pytest.mark.parametrize("randomize", [False, True])
+def test_deepsea_thesis_code_every_other_sequence_is_worse(size: int, randomize: bool) -> None:
+    env = DeepSeaThesisCodeEnv(size=size, randomize_actions=randomize)
+    for rights in itertools.product([True, False], repeat=size - 1):
+        ret, steps, term = deepsea_return(env, list(rights))
+        assert term and steps == size - 1
+        if not all(rights):
+            assert ret <= 0.0 < thesis_code_optimum(size)
+
+
+@pytest.mark.parametrize("size", [2, 3, 9, 10, 14])
+def test_deepsea_thesis_code_optimum_by_dp(size: int) -> None:
+    env = gymnasium.make("adapt/DeepSeaThesisCode-v0", size=size)
+    model = TabularModel.from_env(env)
+    for horizon in (size - 1, 2 * size):  # terminal, so a longer horizon adds nothing
+        assert optimal_return(model, horizon) == pytest.approx(thesis_code_optimum(size), abs=1e-9)
+    assert optimal_return(model, size - 2) == pytest.approx(0.0, abs=1e-12)  # bonus out of reach
+
+
+def test_deepsea_thesis_code_table() -> None:
+    env = DeepSeaThesisCodeEnv(size=4)
+    assert (env.action_mapping == 1).all() and env.move_cost == 0.01
+    assert env.initial_state_distrib.tolist() == [1.0] + [0.0] * 15
+    s, _ = env.reset(seed=0)
+    assert s == 0
+    s, r, term, _, _ = env.step(0)  # left at the wall: clipped, free
+    assert (s, r, term) == (4, 0.0, False)
+    s, r, term, _, _ = env.step(1)  # right costs move_cost / N
+    assert (s, r, term) == (9, -0.01 / 4, False)
+    s, r, term, _, _ = env.step(1)  # enters the bottom row (column 2): terminated, no bonus
+    assert (s, r, term) == (14, -0.01 / 4, True)
+    env.reset()
+    assert [env.step(1)[:3] for _ in range(3)] == [
+        (5, -0.01 / 4, False),
+        (10, -0.01 / 4, False),
+        (15, 1.0 - 0.01 / 4, True),  # enters the bottom-right cell: +1
+    ]
+    assert env.P[10][0] == [(1.0, 13, 0.0, True)]  # row 2, column 2, left
+    assert env.P[11][1] == [(1.0, 15, 1.0 - 0.01 / 4, True)]  # right at the wall, clipped
+    # bottom-row cells, never acted on: the code's step keeps row N - 1 and terminates
+    assert env.P[12][0] == [(1.0, 12, 0.0, True)]
+    assert env.P[12][1] == [(1.0, 13, -0.01 / 4, True)]
+    assert env.P[14][1] == [(1.0, 15, 1.0 - 0.01 / 4, True)]
+    assert env.P[15][1] == [(1.0, 15, 1.0 - 0.01 / 4, True)]
+    assert env.P[15][0] == [(1.0, 14, 0.0, True)]
+    # terminated exactly when the step enters (or stays in) the bottom row
+    assert all(env.P[s][a][0][3] == (s >= 8) for s in range(16) for a in (0, 1))
+
+
+def test_deepsea_thesis_code_mapping_is_bsuite() -> None:
+    env = DeepSeaThesisCodeEnv(size=10, randomize_actions=True)
+    np.testing.assert_array_equal(env.action_mapping, bsuite_deep_sea(10, True, 42)._action_mapping)
+    assert 0 < env.action_mapping.mean() < 1
+
+
+def test_deepsea_thesis_code_validation() -> None:
+    with pytest.raises(ValueError):
+        DeepSeaThesisCodeEnv(size=1)
 
 
 # ---------------------------------------------------------------- Temperature Control

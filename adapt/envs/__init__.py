@@ -5,13 +5,22 @@ from __future__ import annotations
 import gymnasium
 from gymnasium.envs.toy_text.frozen_lake import MAPS, generate_random_map
 
-from adapt.envs.deepsea import DeepSeaEnv
+from adapt.envs.deepsea import DeepSeaEnv, DeepSeaThesisCodeEnv
 from adapt.envs.riverswim import RiverSwimEnv
 from adapt.envs.temperature import TemperatureControlEnv
 
-__all__ = ["DeepSeaEnv", "RiverSwimEnv", "TemperatureControlEnv", "frozenlake_map"]
+__all__ = [
+    "DeepSeaEnv",
+    "DeepSeaThesisCodeEnv",
+    "RiverSwimEnv",
+    "TemperatureControlEnv",
+    "frozenlake_map",
+]
 
 gymnasium.register(id="adapt/DeepSea-v0", entry_point="adapt.envs.deepsea:DeepSeaEnv")
+gymnasium.register(
+    id="adapt/DeepSeaThesisCode-v0", entry_point="adapt.envs.deepsea:DeepSeaThesisCodeEnv"
+)
 gymnasium.register(
     id="adapt/RiverSwim-v0", entry_point="adapt.envs.riverswim:RiverSwimEnv", max_episode_steps=20
 )

@@ -7,5 +7,5 @@ env:
   id: adapt/DeepSea-v0
   size: ${n}
   randomize_actions: true
-  mapping_seed: 0
+  mapping_seed: 42  # bsuite's deep_sea experiment
   move_cost: 0.01

@@ -87,6 +87,10 @@ SCHEMA: dict[str, Rule] = {
     "algorithm.ridge": number(0.0, low_open=True),
     "algorithm.buffer_size": integer(1, optional=True),
     "algorithm.pseudo_count": number(0.0),
+    "algorithm.pseudo_count_per_batch": BOOLEAN,
+    "algorithm.buffer_trim_excess": BOOLEAN,
+    "algorithm.max_episode_steps": integer(1, optional=True),
+    "algorithm.absorbing_terminal": BOOLEAN,
     "algorithm.objective": one_of(("consistent", "printed")),
     "algorithm.offline": BOOLEAN,
     "algorithm.perfect_model": BOOLEAN,
@@ -192,4 +196,5 @@ def _frozenlake_map(n: int) -> list[str]:
 
 
 OmegaConf.register_new_resolver("adapt.mul", lambda a, b: int(a) * int(b), replace=True)
+OmegaConf.register_new_resolver("adapt.sub", lambda a, b: int(a) - int(b), replace=True)
 OmegaConf.register_new_resolver("adapt.frozenlake_map", _frozenlake_map, replace=True)

@@ -32,7 +32,8 @@ def _choices() -> dict[str, str]:
 def describe(
     cfg: DictConfig, choices: dict[str, str] | None = None
 ) -> tuple[str, dict[str, str]]:
-    """Run name (``adapt-consistent/deepsea-n10/seed0``) and tags from the composed config.
+    """Run name (``adapt-consistent/deepsea-n10/seed0``; other protocols than ``text`` add
+    theirs: ``counting/deepsea-n9/thesis_code/seed0``) and tags from the composed config.
 
     ``choices`` are the config-group choices (default: those of the running Hydra job).
     """
@@ -49,6 +50,8 @@ def describe(
         algorithm_label += "-truemodel"
     if cfg.algorithm.get("offline"):
         algorithm_label += "-offline"
+    protocol = str(OmegaConf.select(cfg, "protocol.name", default="text"))
+    where = env_label if protocol == "text" else f"{env_label}/{protocol}"
     tags = {
         "env": env_label,
         "env_id": str(cfg.env.id),
@@ -58,10 +61,11 @@ def describe(
         "seed": str(cfg.seed),
         "objective": str(objective) if objective else "-",
         "mode": "exploitation-only" if cfg.algorithm.get("offline") else "online",
+        "protocol": protocol,
     }
     if "experiment" in choices:
         tags["experiment"] = choices["experiment"]
-    return f"{algorithm_label}/{env_label}/seed{cfg.seed}", tags
+    return f"{algorithm_label}/{where}/seed{cfg.seed}", tags
 
 
 def _write_curve(

@@ -1,11 +1,15 @@
-# python -m adapt.train env=<env> n=<size> algorithm=<alg> features=<f> optimizer=<opt> seed=<s>
+# python -m adapt.train env=<env> n=<size> algorithm=<alg> features=<f> optimizer=<opt> protocol=<p> seed=<s>
 defaults:
   - _self_
   - env: deepsea
   - algorithm: adapt
   - features: onehot
   - optimizer: adam
+  - protocol: text
   - experiment: null
+  # the protocol's specialisations (Hydra's "specializing configuration" pattern)
+  - optional protocol_env: ${protocol}_${env}
+  - optional protocol_algorithm: ${protocol}_${algorithm}
 
 seed: 0
 # size of the chosen env (Deep Sea N, River Swim states, FrozenLake side); set by sized envs

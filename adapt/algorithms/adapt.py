@@ -16,8 +16,9 @@ class ADAPT(ModelBasedPolicyGradient):
         objective: ``consistent`` — the fitted model's expected discounted return
             Eᵀ(C_λ − γDᵀ)⁻¹W; ``printed`` — the thesis' formula (C_λ⁻¹E)ᵀ(C_λ − γD)⁻¹C_λW.
         ridge: λ of C_λ = XᵀX + λI (0.01 in the thesis code).
-        buffer_size: fit on the most recent transitions only (the thesis code: 10,000);
-            ``None`` fits on all data so far, as Algorithm 6 is written.
+        (``buffer_size``, ``buffer_trim_excess``: see :class:`ModelBasedPolicyGradient`; the
+        thesis code keeps a deque of 10,000 trimmed twice, ≈ 6,000 transitions at batch 4,000;
+        ``None`` fits on all data so far, as Algorithm 6 is written.)
     """
 
     def __init__(

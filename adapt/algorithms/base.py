@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
@@ -89,8 +90,21 @@ class ModelBasedPolicyGradient(Agent):
     Online: batches of ``batch_size`` env steps, ``epochs`` ascent steps after each.
     Exploitation-only (``offline=True``, thesis §4.1): one dataset of ``total_timesteps``
     steps collected by the initial (uniform) policy, then ``epochs`` ascent steps on it.
-    Data come from ``n_envs`` episodes stepped together over the env's transition table
-    where it has one (``n_envs=1``: the env's own ``step``, one transition at a time).
+    Every batch starts fresh episodes and runs them one after another under the batch's
+    policy, cut at ``batch_size`` steps (Algorithms 5/6, line 4); they are simulated side by
+    side over the env's transition table where it has one (``n_envs=1``: the env's own
+    ``step``, one transition at a time).
+
+    Args (the ``protocol`` config group sets the thesis code's values, README "Protocols"):
+        buffer_size: fit on the most recent transitions only; ``None``: all data so far.
+        buffer_trim_excess: after the most-recent window, also drop as many of the oldest as
+            the running total exceeds ``buffer_size`` (the thesis code's deque, which keeps
+            ``buffer_size − batch_size`` transitions once full).
+        max_episode_steps: cap every collected episode at this many steps and ignore the env's
+            truncation (the thesis code: 200); ``None``: the env's own time limit.
+        absorbing_terminal: a terminal step contributes its reward but no continuation (the
+            model's terminal state is absorbing with reward 0); ``False``: its next state is
+            recorded like any other (the thesis code, which ignores the done flag in the model).
     """
 
     def __init__(
@@ -106,6 +120,9 @@ class ModelBasedPolicyGradient(Agent):
         seed: int = 0,
         buffer_size: int | None = None,
         n_envs: int = 64,
+        buffer_trim_excess: bool = False,
+        max_episode_steps: int | None = None,
+        absorbing_terminal: bool = True,
     ) -> None:
         self.env = env
         self.features = features
@@ -116,9 +133,11 @@ class ModelBasedPolicyGradient(Agent):
         self.per_epoch = offline
         self.policy = SoftmaxPolicy(features, temperature)
         self.optimizer = optimizer(self.policy.parameters())
-        self.collector = make_collector(env, seed, n_envs)
-        self.dataset = features.dataset(buffer_size)
+        self.collector = make_collector(env, seed, n_envs, max_episode_steps)
+        self.dataset = features.dataset(buffer_size, trim_excess=buffer_trim_excess)
+        self.absorbing_terminal = absorbing_terminal
         self.num_timesteps = 0
+        self.num_batches = 0
 
     @abstractmethod
     def fit(self, dataset) -> Objective:
@@ -135,8 +154,12 @@ class ModelBasedPolicyGradient(Agent):
         return self.action_probabilities
 
     def _collect(self, n_steps: int) -> None:
-        self.dataset.add(self.collector.collect(n_steps, self._sampler()))
+        batch = self.collector.collect(n_steps, self._sampler())
+        if not self.absorbing_terminal:
+            batch = replace(batch, terminated=np.zeros_like(batch.terminated))
+        self.dataset.add(batch)
         self.num_timesteps += n_steps
+        self.num_batches += 1
 
     def _ascend(self, objective: Objective) -> float:
         return ascend(self.optimizer, lambda: objective(self.policy), self.policy.parameters())

@@ -40,9 +40,10 @@ class Features(ABC):
         """μ_π(x) = Σ_b π(b|x) φ(x, b): shape (m, K)."""
         return torch.einsum("ma,mak->mk", probs, self.encode_all(obs))
 
-    def dataset(self, capacity: int | None) -> TransitionBuffer:
-        """What the agent keeps of its data: here the most recent ``capacity`` transitions."""
-        return TransitionBuffer(capacity)
+    def dataset(self, capacity: int | None, trim_excess: bool = False) -> TransitionBuffer:
+        """What the agent keeps of its data: here the most recent ``capacity`` transitions
+        (:class:`~adapt.data.TransitionBuffer`)."""
+        return TransitionBuffer(capacity, trim_excess)
 
     def fit_ridge(self, dataset: TransitionBuffer, ridge: float, gamma: float) -> RidgeFit:
         """ADAPT's model fitted on ``dataset``: objectives as functions of the policy."""

@@ -79,8 +79,8 @@ class OneHotFeatures(Features):
             data.episode_start,
         )
 
-    def dataset(self, capacity: int | None) -> TabularDataset:
-        return TabularDataset(self, capacity, keep_transitions=self.dense)
+    def dataset(self, capacity: int | None, trim_excess: bool = False) -> TabularDataset:
+        return TabularDataset(self, capacity, keep_transitions=self.dense, trim_excess=trim_excess)
 
     def fit_ridge(self, dataset: TabularDataset, ridge: float, gamma: float) -> RidgeFit:
         if self.dense:
@@ -97,10 +97,15 @@ class TabularDataset:
     """
 
     def __init__(
-        self, features: OneHotFeatures, capacity: int | None, keep_transitions: bool = False
+        self,
+        features: OneHotFeatures,
+        capacity: int | None,
+        keep_transitions: bool = False,
+        trim_excess: bool = False,
     ) -> None:
         self.features = features
-        self.window = TransitionBuffer(capacity) if capacity or keep_transitions else None
+        windowed = capacity or keep_transitions
+        self.window = TransitionBuffer(capacity, trim_excess) if windowed else None
         self._counts: TransitionCounts | None = TransitionCounts.empty(
             features.n_states, features.n_actions
         )

@@ -75,8 +75,9 @@ class RandomFourierFeatures(Features):
         self.scale = np.sqrt(2.0 / num_features)
         self.max_transitions = max_transitions
 
-    def dataset(self, capacity: int | None) -> TransitionBuffer:
-        return TransitionBuffer(capacity if capacity is not None else self.max_transitions)
+    def dataset(self, capacity: int | None, trim_excess: bool = False) -> TransitionBuffer:
+        bound = capacity if capacity is not None else self.max_transitions
+        return TransitionBuffer(bound, trim_excess and capacity is not None)
 
     def encode_all(self, obs: np.ndarray) -> Tensor:
         x = torch.as_tensor(np.asarray(obs, dtype=np.float64).reshape(-1, self.obs_dim))

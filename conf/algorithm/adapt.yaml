@@ -8,4 +8,7 @@ temperature: 1.0
 ridge: 0.01
 buffer_size: null       # null: all data (Algorithm 6); 10000: the thesis code
 offline: false          # true: exploitation-only (§4.1), one dataset of total_timesteps steps
-n_envs: 64              # episodes stepped together over the env table (1: env.step one by one)
+n_envs: 64              # first round of episodes simulated side by side over the env table (1: env.step)
+buffer_trim_excess: false  # true: the thesis code's twice-trimmed deque (with buffer_size)
+max_episode_steps: null   # null: the env's time limit; 200: the thesis code's cap (truncation ignored)
+absorbing_terminal: true  # false: terminal steps continue in the model (the thesis code)

@@ -33,11 +33,9 @@ import os
 import signal
 import socket
 import sys
-import tempfile
 import threading
 import time
-from collections.abc import Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Iterable, Mapping, Sequence
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
@@ -55,7 +53,14 @@ from optuna.samplers import BaseSampler
 from optuna.trial import FrozenTrial, TrialState
 
 from adapt.config import ConfigError, validate, validate_sweeper
-from adapt.tracking import PROJECT_ROOT, TrackedRun, client, ensure_experiment, flatten
+from adapt.tracking import (
+    PROJECT_ROOT,
+    TrackedRun,
+    client,
+    ensure_experiment,
+    flatten,
+    sqlite_lock,
+)
 from adapt.tracking import tracking_uri as current_tracking_uri
 
 log = logging.getLogger(__name__)
@@ -146,19 +151,6 @@ def without_hydra(cfg: DictConfig) -> DictConfig:
     with open_dict(body):
         body.pop("hydra", None)
     return body
-
-
-@contextmanager
-def sqlite_lock(url: str) -> Iterator[None]:
-    """Serialise first use of a SQLite store by processes started together (schema creation)."""
-    if not url.startswith("sqlite:///"):
-        yield
-        return
-    from filelock import FileLock
-
-    digest = hashlib.sha1(url.encode()).hexdigest()[:16]
-    with FileLock(str(Path(tempfile.gettempdir()) / f"adapt-{digest}.lock"), timeout=300):
-        yield
 
 
 def _open_storage(
@@ -605,8 +597,7 @@ class ResumableOptunaSweep(OptunaSweeperImpl):
             signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
         try:
             name, job_cfg, distributions, fixed, space = self._plan(arguments)
-            with sqlite_lock(current_tracking_uri()):
-                ensure_experiment(self.experiment)  # before the workers race to create it
+            ensure_experiment(self.experiment)  # before the workers race to create it
             with sqlite_lock(self.storage_url):
                 study, created = self._open_study(name, self.storage_url, job_cfg, space)
         except ConfigError as error:

@@ -1,17 +1,21 @@
 """The one module that talks to MLflow.
 
 Every run of every job lands in one store: ``MLFLOW_TRACKING_URI`` if set, otherwise
-``sqlite:///<project root>/mlflow.db`` with artifacts under ``<project root>/mlartifacts``.
+``sqlite:///<project root>/mlflow.db``; a SQLite store keeps its artifacts beside it, in
+``mlartifacts/`` of the store's folder.
 Metrics are buffered and written with ``log_batch``; the buffer is flushed at the end of
 every run, however it ends, so an interrupted run keeps everything it measured.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import subprocess
+import tempfile
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -28,8 +32,27 @@ def tracking_uri() -> str:
     return os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{PROJECT_ROOT / 'mlflow.db'}"
 
 
+@contextmanager
+def sqlite_lock(url: str) -> Iterator[None]:
+    """Serialise first use of a SQLite store (MLflow's or Optuna's) by processes started
+    together: both create their schema on first use, and two creators race (alembic's
+    "Online migration expected to match one row" error)."""
+    if not url.startswith("sqlite:///"):
+        yield
+        return
+    from filelock import FileLock
+
+    digest = hashlib.sha1(url.encode()).hexdigest()[:16]
+    with FileLock(str(Path(tempfile.gettempdir()) / f"adapt-{digest}.lock"), timeout=300):
+        yield
+
+
 def client() -> MlflowClient:
-    return MlflowClient(tracking_uri=tracking_uri())
+    """A client of the project's store (built under :func:`sqlite_lock`: building it creates a
+    new store's schema)."""
+    uri = tracking_uri()
+    with sqlite_lock(uri):
+        return MlflowClient(tracking_uri=uri)
 
 
 def ensure_experiment(name: str) -> str:
@@ -39,8 +62,9 @@ def ensure_experiment(name: str) -> str:
     if experiment is not None:
         return experiment.experiment_id
     location = None
-    if tracking_uri().startswith("sqlite:"):
-        location = (PROJECT_ROOT / "mlartifacts").as_uri()
+    uri = tracking_uri()
+    if uri.startswith("sqlite:///"):  # artifacts beside their store, never in another folder
+        location = (Path(uri.removeprefix("sqlite:///")).resolve().parent / "mlartifacts").as_uri()
     try:
         return mlflow_client.create_experiment(name, artifact_location=location)
     except MlflowException:

@@ -184,3 +184,43 @@ def test_every_algorithm_runs_through_the_cli_config(overrides, tracking_uri) ->
     assert run.data.tags["algorithm"] in run.info.run_name
     history = MlflowClient(tracking_uri).get_metric_history(run.info.run_id, "eval/exact_return")
     assert [m.step for m in history][-1] == 1000
+
+
+def test_runs_started_together_on_a_new_sqlite_store_all_succeed(tmp_path) -> None:
+    """Two processes creating one MLflow SQLite store at once raced in its schema migration
+    (alembic: "Online migration expected to match one row"); first use is now serialised."""
+    env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'new.db'}"}
+    procs = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "adapt.train",
+                *SMALL_DEEPSEA,
+                f"seed={seed}",
+                "progress=false",
+                "experiment_name=race",
+                f"hydra.run.dir={tmp_path / f'run{seed}'}",
+            ],
+            cwd=PROJECT_ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for seed in range(3)
+    ]
+    for proc in procs:
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err[-2000:]
+    assert len(runs(env["MLFLOW_TRACKING_URI"], "race")) == 3
+
+
+def test_a_sqlite_store_keeps_its_artifacts_beside_it(tmp_path, monkeypatch) -> None:
+    from adapt.tracking import ensure_experiment
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'store' / 'mlflow.db'}")
+    (tmp_path / "store").mkdir()
+    experiment_id = ensure_experiment("beside")
+    experiment = MlflowClient(os.environ["MLFLOW_TRACKING_URI"]).get_experiment(experiment_id)
+    assert experiment.artifact_location == (tmp_path / "store" / "mlartifacts").as_uri()

@@ -38,6 +38,9 @@ stages:
         - conf/env
         - conf/features
         - conf/optimizer
+        - conf/protocol
+        - conf/protocol_env
+        - conf/protocol_algorithm
         - conf/experiment/${item}.yaml
         - pipelines/py
         - pipelines/spec.py
@@ -97,7 +100,8 @@ stages:
             cache: false
 
   # The Optuna contour figures (issue 3's sweeps: adapt/sweep.py, adapt/contour.py): the studies
-  # of the preset's panels (both ADAPT objectives), `python -m adapt.contour`, and the trials table.
+  # of the preset's panels (both ADAPT objectives; for Deep Sea also Counting and ADAPT-printed
+  # under protocol=thesis_code), `python -m adapt.contour`, and the trials table.
   # a, b: the presets of the figure's two panels (Counting, ADAPT; one preset for 4.9, 4.29, 4.30,
   # 4.39); env selects the profile's overrides <profile>.contour_<env> in params.yaml.
   contour:
@@ -128,6 +132,9 @@ stages:
         - conf/env
         - conf/features
         - conf/optimizer
+        - conf/protocol
+        - conf/protocol_env
+        - conf/protocol_algorithm
         - conf/experiment/_sweep.yaml
         - conf/experiment/${item.a}.yaml
         - conf/experiment/${item.b}.yaml

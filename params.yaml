@@ -44,6 +44,8 @@ sweeps:
     - algorithm=reinforce optimizer.lr=0.01
     - algorithm=ppo
     - algorithm=a2c
+  # Deep Sea: the presets sweep protocol=text,thesis_code (README, "Protocols"); under thesis_code
+  # the consistent-J ADAPT runs are ours (the code's ADAPT is the printed J)
   fig4_27:   # Deep Sea N=9, Appendix A.5 (Counting's printed batch size is a typo; we use ADAPT's)
     - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=3600 algorithm.epochs=62
     - algorithm=counting optimizer.lr=0.0015 algorithm.batch_size=3600 algorithm.epochs=62
@@ -96,7 +98,9 @@ smoke:
   fig4_10: seed=0,1 eval.episodes=5 total_timesteps=5000 eval.every=500
   fig4_11: seed=0,1 eval.episodes=5 total_timesteps=6000 eval.every=1500
   fig4_12: seed=0,1 eval.episodes=5 total_timesteps=10000 eval.every=2500
-  fig4_27: seed=0,1 eval.episodes=5 total_timesteps=4500 eval.every=900      # 500 episodes
+  # Deep Sea: 500·N steps under both protocols (500 episodes of text's N steps, 500·N/(N-1) of
+  # the thesis code's N-1)
+  fig4_27: seed=0,1 eval.episodes=5 total_timesteps=4500 eval.every=900
   fig4_28: seed=0,1 eval.episodes=5 total_timesteps=5000 eval.every=1000
   fig4_31: seed=0,1 eval.episodes=5 total_timesteps=5500 eval.every=1100
   fig4_32: seed=0,1 eval.episodes=5 total_timesteps=6000 eval.every=1200
@@ -106,6 +110,7 @@ smoke:
   fig4_40: seed=0,1 eval.episodes=5 total_timesteps=10000
   # contour figures (conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
   contour_frozenlake: hydra.sweeper.n_trials=3 sweep.seeds=1
+  # Deep Sea: text and thesis_code studies alike get 500·N steps
   contour_deepsea: hydra.sweeper.n_trials=3 sweep.seeds=1 total_timesteps='${adapt.mul:${n},500}'
   contour_temperature: hydra.sweeper.n_trials=3 sweep.seeds=1 total_timesteps=5000
 

@@ -11,13 +11,18 @@ has one of three outcomes: supported (True), contradicted (False) or undecided (
 * Success counts (a run "ends optimal" when its final return is near-optimal) use the exact
   binomial CI [lo, hi] of k/n: ``mostly`` (thesis: 10/10) is True if lo > 0.5 and False if
   hi < 0.9; ``sometimes`` (thesis: p = 6/10 or 4/10) is False if p ∉ [lo, hi] and True if
-  also 0.05 < lo and hi < 0.95 (the runs neither always fail nor always succeed); ``rarely``
-  (thesis: "fails", "near zero") is True if hi < 0.5 and False if lo > 0.1.
+  also 0.05 < lo and hi < 0.95 (the runs neither always fail nor always succeed);
+  ``inconsistently`` (thesis: "albeit inconsistently", no share given) is True on that same
+  condition and False if no run or every run ends optimal; ``rarely`` (thesis: "fails", "near
+  zero") is True if hi < 0.5 and False if lo > 0.1.
 
 A verdict is taken per ADAPT objective (printed / consistent J; checks that do not involve
-ADAPT count for both) and, for Deep Sea, per action mapping: **reproduced** if every check is
-True, **not reproduced** if any is False, **inconclusive** otherwise (also when data are
-missing); **not run** for a mapping no check used (claim 6's sweeps use the randomised one).
+ADAPT count for both) and, for Deep Sea, per protocol (``protocol.name``: *text*, Algorithms 5/6
+on bsuite's Deep Sea; *thesis code*, the published code's Deep Sea and algorithms):
+**reproduced** if every check is True, **not reproduced** if any is False, **inconclusive**
+otherwise (also when data are missing); **not run** for a protocol no check used, and for an
+objective none of a protocol's checks used while another protocol's did (claim 6: the thesis
+code's ADAPT is the printed J, so it has no consistent-J sweep).
 Thresholds are fixed here, before looking at any result; none is tuned to a number.
 """
 
@@ -43,10 +48,11 @@ from pipelines.stats import (
 
 Outcome = bool | None
 OBJECTIVES = ("printed", "consistent")
-MAPPINGS = {"True": "randomised mapping", "False": "fixed mapping"}
+#: ``protocol.name`` → how checks and verdicts name it
+PROTOCOLS = {"text": "text", "thesis_code": "thesis code"}
 ENVS = {"FrozenLake-v1": "FrozenLake", "CliffWalking-v1": "CliffWalking", "Taxi-v4": "Taxi"}
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
-NOT_RUN = "not run"  # a Deep Sea claim with no check under that action mapping
+NOT_RUN = "not run"  # a Deep Sea claim with no check under that protocol (or objective)
 
 
 # --- check primitives (pure functions of numbers) -------------------------------------------
@@ -106,6 +112,18 @@ def sometimes_outcome(rate: Estimate, p: float) -> Outcome:
     return None
 
 
+def inconsistent_outcome(rate: Estimate) -> Outcome:
+    """ "Learns, albeit inconsistently": True if 0.05 < lo and hi < 0.95 (as ``sometimes``);
+    False if no run or every run ends optimal."""
+    if rate.n == 0:
+        return None
+    if rate.value in (0.0, 1.0):
+        return False
+    if rate.low > 0.05 and rate.high < 0.95:
+        return True
+    return None
+
+
 def rarely_outcome(rate: Estimate) -> Outcome:
     if rate.n == 0:
         return None
@@ -146,7 +164,14 @@ class Check:
     text: str
     outcome: Outcome
     objective: str = "all"  # printed | consistent | all
-    mapping: str = "all"  # Deep Sea: randomised mapping | fixed mapping | all
+    protocol: str = "all"  # Deep Sea: a value of PROTOCOLS | all
+
+
+def scope_name(protocol: str = "all", objective: str = "all") -> str:
+    """A verdict's key: "text, printed J", "printed J", "thesis code" or "all"."""
+    parts = [protocol] if protocol != "all" else []
+    parts += [f"{objective} J"] if objective != "all" else []
+    return ", ".join(parts) or "all"
 
 
 @dataclass
@@ -156,29 +181,32 @@ class Result:
     trials: str = ""  # contour claims: "<k> trials × <s> seed(s) per study"
     missing: list[str] = field(default_factory=list)
 
-    def add(self, text: str, outcome: Outcome, objective: str = "all", mapping: str = "all"):
-        self.checks.append(Check(text, outcome, objective, mapping))
+    def add(self, text: str, outcome: Outcome, objective: str = "all", protocol: str = "all"):
+        self.checks.append(Check(text, outcome, objective, protocol))
 
-    def verdicts(self, by_mapping: bool = False) -> dict[str, str]:
-        """Verdict per objective (and mapping): {"printed J": ..., "consistent J": ...}."""
-        scopes = [(o, "all") for o in OBJECTIVES]
-        if by_mapping:
-            scopes = [(o, m) for m in MAPPINGS.values() for o in OBJECTIVES]
-        out = {}
-        for objective, mapping in scopes:
-            name = f"{objective} J" if mapping == "all" else f"{mapping}, {objective} J"
-            used = any(c.mapping in (mapping, "all") for c in self.checks)
-            if mapping != "all" and self.checks and not used:
-                out[name] = NOT_RUN  # e.g. the sweeps of claim 6 use one mapping only
-                continue
-            outcomes = [
-                c.outcome
-                for c in self.checks
-                if c.objective in (objective, "all")
-                and (mapping == "all" or c.mapping in (mapping, "all"))
-            ]
-            out[name] = INCONCLUSIVE if self.missing and not outcomes else verdict(outcomes)
-        return out
+    def verdicts(self, by_protocol: bool = False, by_objective: bool = True) -> dict[str, str]:
+        """Verdict per scope (:func:`scope_name`): per objective by default, e.g. {"printed J":
+        ..., "consistent J": ...}; per protocol × objective for Deep Sea."""
+        protocols = list(PROTOCOLS.values()) if by_protocol else ["all"]
+        objectives = list(OBJECTIVES) if by_objective else ["all"]
+        return {scope_name(p, o): self._verdict(p, o) for p in protocols for o in objectives}
+
+    def _verdict(self, protocol: str, objective: str) -> str:
+        def under(check: Check) -> bool:
+            return protocol == "all" or check.protocol in (protocol, "all")
+
+        if protocol != "all" and self.checks:
+            if not any(under(c) for c in self.checks):
+                return NOT_RUN  # no check under this protocol
+            own = [c for c in self.checks if c.objective == objective]
+            if own and not any(under(c) for c in own):
+                return NOT_RUN  # e.g. claim 6: the thesis code has no consistent-J sweep
+        outcomes = [
+            c.outcome
+            for c in self.checks
+            if under(c) and (objective == "all" or c.objective in (objective, "all"))
+        ]
+        return INCONCLUSIVE if self.missing and not outcomes else verdict(outcomes)
 
 
 class Tables:
@@ -197,12 +225,16 @@ class Tables:
 
     def trials(self, figure: str) -> pd.DataFrame | None:
         """The Optuna trials of a contour figure (``results/<figure>/trials.csv``): COMPLETE
-        ones, with ``near_optimal`` (value within 10% of the env's optimum)."""
+        ones, with ``near_optimal`` (value within 10% of its study's env optimum) and
+        ``protocol`` ("text" in tables written before it was a column: those sweeps all ran
+        Algorithms 5/6 on a randomised bsuite Deep Sea)."""
         path = self.root / figure / "trials.csv"
         if not path.exists():
             return None
         table = pd.read_csv(path)
         table = table[table["state"] == "COMPLETE"].copy()
+        if "protocol" not in table:
+            table["protocol"] = "text"
         table["near_optimal"] = table["value"] >= table["optimal_return"].map(
             near_optimal_threshold
         )
@@ -216,6 +248,8 @@ class Tables:
 
 
 def select(table: pd.DataFrame, where: Mapping[str, object]) -> pd.DataFrame:
+    """The rows whose ``column`` equals ``value`` for every item of ``where`` (none if the table
+    lacks a column: e.g. Deep Sea runs exported before ``protocol.name`` existed)."""
     mask = np.ones(len(table), dtype=bool)
     for column, value in where.items():
         if column not in table:
@@ -485,33 +519,39 @@ def claim_online(tables: Tables) -> Result:
     return result
 
 
+def _count_rule(kind: str, rate: Estimate, p: float | None) -> tuple[Outcome, str]:
+    """The outcome of a success-count rule and the claim it tests, as a check states it."""
+    if kind == "mostly":
+        return mostly_outcome(rate), "ends optimal in (nearly) all runs (thesis 10/10)"
+    if kind == "sometimes":
+        return sometimes_outcome(rate, p), f"ends optimal in some runs (thesis {p:.0%})"
+    if kind == "inconsistently":
+        return inconsistent_outcome(rate), "ends optimal, albeit inconsistently"
+    return rarely_outcome(rate), "stays near zero (rarely ends optimal)"
+
+
 def _deep_sea_checks(
-    result: Result, tables: Tables, group: str, n: int, rules: list[tuple[str, str, float | None]]
+    result: Result,
+    tables: Tables,
+    group: str,
+    n: int,
+    rules: list[tuple[str, str, float | None]],
+    protocols: tuple[str, ...] = tuple(PROTOCOLS),
+    objective: str | None = None,
 ) -> None:
-    """rules: (label, kind, p) with kind mostly | sometimes | rarely."""
+    """One check per protocol × rule (label, kind, p), kind mostly | sometimes |
+    inconsistently | rarely; ``objective`` replaces the label's (claims 13, 14: "all")."""
     runs = tables.runs(group)
-    for mapping_value, mapping in MAPPINGS.items():
+    for protocol in protocols:
+        name = PROTOCOLS[protocol]
         for label, kind, p in rules:
-            k, total, rate = success_rate(
-                runs, {"label": label, "env.randomize_actions": mapping_value}
-            )
-            if kind == "mostly":
-                outcome, claim = (
-                    mostly_outcome(rate),
-                    "ends optimal in (nearly) all runs (thesis 10/10)",
-                )
-            elif kind == "sometimes":
-                outcome, claim = (
-                    sometimes_outcome(rate, p),
-                    f"ends optimal in some runs (thesis {p:.0%})",
-                )
-            else:
-                outcome, claim = rarely_outcome(rate), "stays near zero (rarely ends optimal)"
+            k, total, rate = success_rate(runs, {"label": label, "protocol.name": protocol})
+            outcome, claim = _count_rule(kind, rate, p)
             result.add(
-                f"N={n}, {mapping}: {LABEL[label]} {claim}? {rate_text(k, total, rate)}",
+                f"N={n}, {name}: {LABEL[label]} {claim}? {rate_text(k, total, rate)}",
                 outcome,
-                _objective(label),
-                mapping,
+                objective or _objective(label),
+                name,
             )
 
 
@@ -651,11 +691,30 @@ def claim_objectives(tables: Tables) -> Result:
         result.missing.append("no Deep Sea tables")
         return result
     for group in present:
+        rules = [("adapt-printed", "rarely", None)]
+        _deep_sea_checks(result, tables, group, DEEP_SEA_GROUPS[group], rules, objective="all")
+    return result
+
+
+#: claim 14: the thesis' words on ADAPT at each N (§4.2.1), as success-count rules
+THESIS_CODE_RULES = {
+    "fig4_27": ("mostly", None),  # "consistently converge … across all 10 runs"
+    "fig4_28": ("mostly", None),  # "This consistency holds true for ADAPT even when N … 10"
+    "fig4_31": ("inconsistently", None),  # "learn the optimal policy, albeit inconsistently"
+    "fig4_32": ("sometimes", 0.6),  # "60% of the time"
+}
+
+
+def claim_thesis_code(tables: Tables) -> Result:
+    """Ours: the thesis' published code (protocol thesis_code, printed J) on its own Deep Sea."""
+    result = Result()
+    if not _need(result, tables, *THESIS_CODE_RULES):
+        return result
+    for group, (kind, p) in THESIS_CODE_RULES.items():
+        rules = [("adapt-printed", kind, p)]
         _deep_sea_checks(
-            result, tables, group, DEEP_SEA_GROUPS[group], [("adapt-printed", "rarely", None)]
+            result, tables, group, DEEP_SEA_GROUPS[group], rules, ("thesis_code",), "all"
         )
-    for check in result.checks:
-        check.objective = "all"
     return result
 
 
@@ -674,12 +733,15 @@ def objective_differences(tables: Tables, groups: list[str]) -> pd.DataFrame:
         columns = [
             c for c in columns if c != "algorithm.objective" and adapt[c].astype(str).nunique() > 1
         ]
-        if "env.id" in columns:  # keys that only follow the env (its map, n, budget) add nothing
-            columns = [
-                c
-                for c in columns
-                if c == "env.id" or adapt.groupby("env.id")[c].nunique(dropna=False).max() > 1
-            ]
+        # keys that only follow the protocol (its env, budget, data handling) or the env (its
+        # map, n, budget) add nothing
+        for anchor in ("protocol.name", "env.id"):
+            if anchor in columns:
+                columns = [
+                    c
+                    for c in columns
+                    if c == anchor or adapt.groupby(anchor)[c].nunique(dropna=False).max() > 1
+                ]
         cells = adapt.groupby(columns, dropna=False, sort=True) if columns else [((), adapt)]
         for key, cell in cells:
             key = key if isinstance(key, tuple) else (key,)
@@ -754,8 +816,11 @@ def _share_text(trials: pd.DataFrame) -> str:
     return f"{k}/{len(trials)} trials near-optimal, CI [{fmt(rate.low)}, {fmt(rate.high)}]"
 
 
-def _study(trials: pd.DataFrame, panel: str, objective: str) -> pd.DataFrame:
-    chosen = trials[trials["panel"].str.startswith(panel)]
+def _study(
+    trials: pd.DataFrame, panel: str, objective: str, protocol: str = "text"
+) -> pd.DataFrame:
+    """The trials of one panel kind ("Counting", "ADAPT" with its objective) and protocol."""
+    chosen = trials[trials["panel"].str.startswith(panel) & (trials["protocol"] == protocol)]
     return chosen[chosen["objective"] == objective] if panel == "ADAPT" else chosen
 
 
@@ -803,53 +868,75 @@ def _upper_half(trials: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarr
     return np.array(above), np.array(below)
 
 
+#: the studies of each protocol's Deep Sea contour sweeps: (panel, objective); the thesis
+#: code's ADAPT is the printed J, so it has no consistent-J study
+CONTOUR_STUDIES = {
+    "text": (("Counting", "-"), ("ADAPT", "printed J"), ("ADAPT", "consistent J")),
+    "thesis_code": (("Counting", "-"), ("ADAPT", "printed J")),
+}
+
+
+def _contour_deep_sea_checks(
+    result: Result, pooled: pd.DataFrame, n10: tuple[pd.DataFrame, pd.DataFrame], protocol: str
+) -> None:
+    """Claim 6's checks on one protocol's trials: ``pooled`` (N = 5–10), ``n10`` (the N = 10
+    Counting and ADAPT figures' trials)."""
+    name = PROTOCOLS[protocol]
+    if not (pooled["protocol"] == protocol).any():
+        result.missing.append(f"no {name} studies in the trials tables")
+        return  # e.g. tables written before the thesis-code studies: that protocol is not run
+    for panel, objective in CONTOUR_STUDIES[protocol]:
+        trials = _study(pooled, panel, objective, protocol)
+        scope = objective.split()[0] if panel == "ADAPT" else "all"
+        label = f"ADAPT-{scope}" if panel == "ADAPT" else "Counting"
+        more, fewer = _upper_half(trials, "algorithm.epochs")
+        d = diff_ci(more, fewer)
+        result.add(
+            f"N=5–10, {name}, {label}: more epochs per batch help? mean trial value, epochs "
+            f"above − below each study's median: {d.text()}",
+            better_outcome(d),
+            scope,
+            name,
+        )
+        inside = trials["algorithm.batch_size"].between(3000, 4000)
+        d = diff_ci(trials[inside]["value"], trials[~inside]["value"])
+        result.add(
+            f"N=5–10, {name}, {label}: batches of 3,000–4,000 preferred? mean trial value "
+            f"inside − outside: {d.text()} ({int(inside.sum())} trials inside)",
+            better_outcome(d),
+            scope,
+            name,
+        )
+    counting10 = _study(n10[0], "Counting", "-", protocol)
+    result.add(
+        f"N=10, {name}: Counting has no good setting? {_share_text(counting10)}",
+        rarely_outcome(_share(counting10)),
+        "all",
+        name,
+    )
+    for panel, objective in CONTOUR_STUDIES[protocol]:
+        if panel != "ADAPT":
+            continue
+        adapt = _study(n10[1], "ADAPT", objective, protocol)
+        scope = objective.split()[0]
+        result.add(
+            f"N=10, {name}: ADAPT-{scope} declines more gradually (keeps a larger share of good "
+            f"settings than Counting)? ADAPT {_share_text(adapt)}",
+            share_outcome(_share(adapt), _share(counting10)),
+            scope,
+            name,
+        )
+
+
 def claim_contour_deep_sea(tables: Tables) -> Result:
     result = Result()
     figures = sorted({f for pair in DEEP_SEA_CONTOURS.values() for f in pair})
     if not _need_trials(result, tables, *figures):
         return result
-    mapping = MAPPINGS["True"]  # the sweeps use the env's default, randomised mapping
     pooled = pd.concat([tables.trials(f) for f in figures]).drop_duplicates(["study", "number"])
-    for panel, objective in (("Counting", "-"), ("ADAPT", "printed J"), ("ADAPT", "consistent J")):
-        trials = _study(pooled, panel, objective)
-        scope = objective.split()[0] if panel == "ADAPT" else "all"
-        name = f"ADAPT-{scope}" if panel == "ADAPT" else "Counting"
-        more, fewer = _upper_half(trials, "algorithm.epochs")
-        d = diff_ci(more, fewer)
-        result.add(
-            f"N=5–10, {name}: more epochs per batch help? mean trial value, epochs above − "
-            f"below each study's median: {d.text()}",
-            better_outcome(d),
-            scope,
-            mapping,
-        )
-        inside = trials["algorithm.batch_size"].between(3000, 4000)
-        d = diff_ci(trials[inside]["value"], trials[~inside]["value"])
-        result.add(
-            f"N=5–10, {name}: batches of 3,000–4,000 preferred? mean trial value inside − "
-            f"outside: {d.text()} ({int(inside.sum())} trials inside)",
-            better_outcome(d),
-            scope,
-            mapping,
-        )
-    counting10 = tables.trials(DEEP_SEA_CONTOURS[10][0])
-    counting10 = _study(counting10, "Counting", "-")
-    result.add(
-        f"N=10: Counting has no good setting? {_share_text(counting10)}",
-        rarely_outcome(_share(counting10)),
-        "all",
-        mapping,
-    )
-    adapt10 = tables.trials(DEEP_SEA_CONTOURS[10][1])
-    for objective in OBJECTIVES:
-        adapt = _study(adapt10, "ADAPT", f"{objective} J")
-        result.add(
-            f"N=10: ADAPT-{objective} declines more gradually (keeps a larger share of good "
-            f"settings than Counting)? ADAPT {_share_text(adapt)}",
-            share_outcome(_share(adapt), _share(counting10)),
-            objective,
-            mapping,
-        )
+    n10 = (tables.trials(DEEP_SEA_CONTOURS[10][0]), tables.trials(DEEP_SEA_CONTOURS[10][1]))
+    for protocol in PROTOCOLS:
+        _contour_deep_sea_checks(result, pooled, n10, protocol)
     return result
 
 
@@ -879,8 +966,12 @@ class Claim:
     quote: str
     rule: str
     evaluate: Callable[[Tables], Result] | None
-    deep_sea: bool = False
+    by_protocol: bool = False  # Deep Sea: a verdict per protocol
+    by_objective: bool = True  # a verdict per ADAPT objective
     blocked: str = ""
+
+    def verdicts(self, result: Result) -> dict[str, str]:
+        return result.verdicts(self.by_protocol, self.by_objective)
 
 
 CLAIMS: list[Claim] = [
@@ -957,9 +1048,9 @@ CLAIMS: list[Claim] = [
         "Optuna trials, N = 5–10 pooled per algorithm: mean value of trials with epochs above "
         "the study's median − below, CI > 0; batch 3,000–4,000 − other batches, CI > 0. N = 10: "
         "Counting's near-optimal share 'rarely' (binomial CI hi < 0.5); ADAPT's share CI above "
-        "Counting's. Sweeps use the randomised mapping only.",
+        "Counting's. Per protocol; the thesis code's sweeps are Counting and ADAPT-printed.",
         claim_contour_deep_sea,
-        deep_sea=True,
+        by_protocol=True,
     ),
     Claim(
         7,
@@ -971,9 +1062,9 @@ CLAIMS: list[Claim] = [
         "… the algorithm [Counting] fails to learn at all when N increases to 10",
         "Runs ending optimal (final greedy return ≥ optimum − 10%), exact binomial CI [lo, hi]: "
         "'all runs' needs lo > 0.5 (contradicted if hi < 0.9); 'fails' needs hi < 0.5 "
-        "(contradicted if lo > 0.1).",
+        "(contradicted if lo > 0.1). Per protocol.",
         claim_deep_sea_small,
-        deep_sea=True,
+        by_protocol=True,
     ),
     Claim(
         8,
@@ -985,9 +1076,10 @@ CLAIMS: list[Claim] = [
         "contrast, A2C, REINFORCE, and Counting algorithms fail to show any meaningful improvement",
         "Exact binomial CI [lo, hi] of the runs ending optimal: '60%' / '40%' contradicted if the "
         "thesis' share lies outside [lo, hi], supported if it lies inside and 0.05 < lo, hi < "
-        "0.95; 'near zero' (N = 11 and 12) needs hi < 0.5 (contradicted if lo > 0.1).",
+        "0.95; 'near zero' (N = 11 and 12) needs hi < 0.5 (contradicted if lo > 0.1). Per "
+        "protocol.",
         claim_deep_sea_large,
-        deep_sea=True,
+        by_protocol=True,
     ),
     Claim(
         9,
@@ -1039,9 +1131,32 @@ CLAIMS: list[Claim] = [
         "1–12 hold under each. Testable part: the printed J cannot learn Deep Sea.",
         "(README: on Deep Sea, where no transition returns to the start, the printed J depends "
         "only on the first action's reward.)",
-        "ADAPT-printed on Deep Sea (every N, both mappings) 'near zero': runs ending optimal, "
-        "exact binomial CI hi < 0.5 (contradicted if lo > 0.1). The per-objective verdicts of "
-        "claims 1–12 and the per-condition differences are listed below.",
+        "ADAPT-printed on Deep Sea (every N) 'near zero': runs ending optimal, exact binomial "
+        "CI hi < 0.5 (contradicted if lo > 0.1); per protocol (claim 14 states the thesis' "
+        "opposite for its code). The per-objective verdicts of claims 1–12 and the "
+        "per-condition differences are listed below.",
         claim_objectives,
+        by_protocol=True,
+        by_objective=False,
+    ),
+    Claim(
+        14,
+        "ours; 4.27, 4.28, 4.31, 4.32",
+        "The thesis' published code — protocol thesis_code: its Deep Sea, its ADAPT with the "
+        "printed J — on its own Deep Sea at N = 9–12: ADAPT ends optimal in all runs at N = 9 "
+        "and 10, inconsistently at N = 11, in 60% of runs at N = 12.",
+        "For N=9, both the ADAPT and PPO algorithms consistently converge to the optimal policy "
+        "across all 10 runs … This consistency holds true for ADAPT even when N increases to 10. "
+        "… ADAPT and PPO algorithms demonstrate the ability to learn the optimal policy, albeit "
+        "inconsistently. … for N=12 (over 10 runs), the ADAPT algorithm is able to learn the "
+        "optimal policy 60% of the time",
+        "ADAPT-printed runs with protocol.name = thesis_code (Appendix A.5/A.6 settings), runs "
+        "ending optimal (final greedy return ≥ its env's optimum − 10%), exact binomial CI "
+        "[lo, hi]: N = 9, 10 'all runs' needs lo > 0.5 (contradicted if hi < 0.9); N = 11 "
+        "'inconsistently' needs 0.05 < lo and hi < 0.95 (contradicted if no run or every run "
+        "ends optimal); N = 12 '60%' contradicted if 0.6 ∉ [lo, hi], supported if inside and "
+        "0.05 < lo, hi < 0.95.",
+        claim_thesis_code,
+        by_objective=False,
     ),
 ]

@@ -6,10 +6,18 @@ runs them through their CLIs for the profile of ``params.yaml`` and collects the
 1. for every panel of the preset (``sweep.panels``: e.g. Counting N=5 and ADAPT N=5), and for the
    ADAPT panels once per objective (consistent, then ``algorithm.objective=printed``), the
    resumable Optuna sweep ``python -m adapt.train --multirun <panel overrides> <profile
-   overrides>`` (a finished study is not re-run; an interrupted one resumes);
+   overrides>`` (a finished study is not re-run; an interrupted one resumes); for Deep Sea also
+   the same panels under ``protocol=thesis_code`` (the published code's Deep Sea and algorithms;
+   its ADAPT is the printed J, so there is no consistent-J study of it);
 2. the trials of every study drawn into ``results/<figure>/trials.csv`` (one row per trial:
-   panel, objective, state, batch size, epochs, objective value, the env's optimal return);
-3. ``figures/<figure>.png``/``.pdf`` drawn from that table (:func:`draw_contours`).
+   panel, objective, protocol, state, batch size, epochs, objective value, the study's env's
+   optimal return);
+3. ``figures/<figure>.png``/``.pdf`` drawn from that table (:func:`draw_contours`): one row of
+   panels per protocol (text: Counting, ADAPT consistent J, ADAPT printed J; thesis code:
+   Counting, ADAPT printed J) on one colour scale.
+
+FrozenLake (4.9) and Temperature (4.39) are drawn under ``protocol=text`` only: the protocol's
+env specialisation is Deep Sea's alone (``conf/protocol_env/``).
 
 Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
 profiles never share a study, and a change of the code starts new studies (as the run stages re-run
@@ -23,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 
 import numpy as np
 import pandas as pd
@@ -52,6 +61,11 @@ CONTOURS = {
     "fig4_39": "Figure 4.39: Temperature Control Environment: Contour Plot",
 }
 PRINTED = "algorithm.objective=printed"
+THESIS_CODE = "protocol=thesis_code"
+#: protocol.name → how a row of panels names it; rows are drawn in this order
+PROTOCOL_TITLES = {"text": "text", "thesis_code": "thesis code"}
+#: panel columns: Counting, then ADAPT's consistent J, then its printed J
+OBJECTIVE_ORDER = {"-": 0, "consistent J": 1, "printed J": 2}
 #: the ADAPT preset of a figure whose own preset is Counting's (their panels are the same pair)
 ADAPT_PRESET = {
     "fig4_14": "fig4_15",
@@ -63,10 +77,26 @@ ADAPT_PRESET = {
 }
 
 
+def env_of(figure: str) -> str:
+    """The env of the figure's preset: frozenlake, temperature or deepsea."""
+    return {"fig4_09": "frozenlake", "fig4_39": "temperature"}.get(figure, "deepsea")
+
+
 def profile_overrides(figure: str, profile: str, params: dict) -> list[str]:
     """``<profile>.contour_<env>`` of params.yaml, for the env of the figure's preset."""
-    env = {"fig4_09": "frozenlake", "fig4_39": "temperature"}.get(figure, "deepsea")
-    return str((params.get(profile) or {}).get(f"contour_{env}") or "").split()
+    return str((params.get(profile) or {}).get(f"contour_{env_of(figure)}") or "").split()
+
+
+def variants(figure: str, base: list[str]) -> list[tuple[str, str, list[str]]]:
+    """(protocol, ADAPT objective, overrides) of each set of the figure's panels: text with the
+    consistent J, text with the printed J and, for Deep Sea, thesis_code (printed J). The printed
+    sets use the pair's ADAPT preset, whose panels are the same (Counting has no
+    algorithm.objective to override)."""
+    printed = [f"experiment={ADAPT_PRESET.get(figure, figure)}", *base[1:], PRINTED]
+    out = [("text", "consistent J", base), ("text", "printed J", printed)]
+    if env_of(figure) == "deepsea":
+        out.append(("thesis_code", "printed J", [*printed, THESIS_CODE]))
+    return out
 
 
 def storage(profile: str, fingerprint: str) -> str:
@@ -127,12 +157,28 @@ def wanted_trials(overrides: list[str]) -> int:
     return int(cfg.hydra.sweeper.n_trials)
 
 
-def trials_table(figure: str, studies: list[tuple[str, str, object]]) -> pd.DataFrame:
-    """One row per trial of each (panel label, objective, Panel) study."""
+TRIAL_COLUMNS = [
+    "figure",
+    "panel",
+    "objective",
+    "protocol",
+    "study",
+    "number",
+    "state",
+    "algorithm.batch_size",
+    "algorithm.epochs",
+    "value",
+    "seeds",
+    "optimal_return",
+]
+
+
+def trials_table(figure: str, studies: list[tuple[str, str, str, object]]) -> pd.DataFrame:
+    """One row per trial of each (panel label, objective, protocol, Panel) study."""
     import optuna
 
     rows = []
-    for label, objective, panel in studies:
+    for label, objective, protocol, panel in studies:
         try:
             study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
         except KeyError:
@@ -144,6 +190,7 @@ def trials_table(figure: str, studies: list[tuple[str, str, object]]) -> pd.Data
                     "figure": figure,
                     "panel": label,
                     "objective": objective,
+                    "protocol": protocol,
                     "study": panel.study_name,
                     "number": trial.number,
                     "state": trial.state.name,
@@ -154,42 +201,67 @@ def trials_table(figure: str, studies: list[tuple[str, str, object]]) -> pd.Data
                     "optimal_return": optimum,
                 }
             )
-    return pd.DataFrame(
-        rows,
-        columns=[
-            "figure",
-            "panel",
-            "objective",
-            "study",
-            "number",
-            "state",
-            "algorithm.batch_size",
-            "algorithm.epochs",
-            "value",
-            "seeds",
-            "optimal_return",
-        ],
+    return pd.DataFrame(rows, columns=TRIAL_COLUMNS)
+
+
+def _grid(table: pd.DataFrame) -> tuple[list[str], list[str], dict]:
+    """The figure's rows (protocols, text first), its columns (objectives: Counting "-", then
+    ADAPT's consistent and printed J) and {(protocol, objective): (title, trials)}."""
+    if "protocol" not in table:
+        table = table.assign(protocol="text")
+    protocols = sorted(
+        table["protocol"].unique(), key=lambda p: (list(PROTOCOL_TITLES) + [p]).index(p)
+    )
+    objectives = sorted(table["objective"].unique(), key=lambda o: OBJECTIVE_ORDER.get(o, 3))
+    studies = {}
+    for (protocol, objective), trials in table.groupby(["protocol", "objective"], sort=False):
+        title = str(trials["panel"].iloc[0]).replace(" (", "\n(", 1)
+        if len(protocols) > 1:
+            title = f"{PROTOCOL_TITLES.get(protocol, protocol)}: {title}"
+        studies[(protocol, objective)] = (title, trials)
+    return protocols, objectives, studies
+
+
+def _optimum(trials: pd.DataFrame) -> float:
+    values = trials["optimal_return"].dropna()
+    return float(values.iloc[0]) if len(values) else np.nan
+
+
+def _caption(optima: dict[str, float]) -> str:
+    """The colour bar's reference lines: one optimum, or one per protocol (row)."""
+    from pipelines.stats import near_optimal_threshold
+
+    finite = {p: o for p, o in optima.items() if np.isfinite(o)}
+    if not finite:
+        return "One colour scale for all panels."
+    if len(set(finite.values())) == 1:
+        optimum = next(iter(finite.values()))
+        return (
+            f"One colour scale for all panels. Colour bar: red line = optimal return "
+            f"({optimum:.3g}), dashed = near-optimal threshold "
+            f"({near_optimal_threshold(optimum):.3g})."
+        )
+    names = lambda f: ", ".join(  # noqa: E731
+        f"{PROTOCOL_TITLES.get(p, p)} {f(o):.4g}" for p, o in finite.items()
+    )
+    return (
+        "Rows: protocol text (Algorithms 5/6 on bsuite's Deep Sea) and thesis code (its Deep Sea "
+        "and algorithms). One colour scale for all panels. Colour bar: red lines = optimal "
+        f"returns ({names(float)}), dashed = near-optimal thresholds "
+        f"({names(near_optimal_threshold)}); each panel counts its trials against its own "
+        "env's threshold."
     )
 
 
-def _panels_of(table: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
-    """(title, trials) per study: Counting first, then ADAPT consistent J, then printed J."""
-    order = {"-": 0, "consistent J": 1, "printed J": 2}
-    keys = table[["panel", "objective"]].drop_duplicates()
-    keys = keys.sort_values("objective", key=lambda c: c.map(order), kind="stable")
-    return [
-        (panel.replace(" (", "\n(", 1), table[table["panel"] == panel])
-        for panel, _ in keys.itertuples(index=False)
-    ]
-
-
 def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
-    """One contour panel per study (batch size × epochs → mean final return), drawn from the
-    trials table with one colour scale for all panels, so that their regions compare directly.
+    """One contour panel per study (batch size × epochs → mean final return), one row per
+    protocol, drawn from the trials table with one colour scale for all panels, so that their
+    regions compare directly.
 
     The surface is matplotlib's linear interpolation over the Delaunay triangulation of the
     COMPLETE trials (``tricontourf``); trials are dots, filled white where the trial is
-    near-optimal (``pipelines.stats.near_optimal_threshold``), the share the claims count.
+    near-optimal against its own study's optimum (``pipelines.stats.near_optimal_threshold``;
+    the thesis code's Deep Sea has a slightly different one), the share the claims count.
     """
     import matplotlib
 
@@ -198,97 +270,117 @@ def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
 
     from pipelines.stats import near_optimal_threshold
 
-    panels = _panels_of(table)
+    protocols, objectives, studies = _grid(table)
+    # one env per row: its optimum, from any of its studies
+    optima = {p: next(_optimum(s[1]) for k, s in studies.items() if k[0] == p) for p in protocols}
     complete = table[table["state"] == "COMPLETE"]
-    optimum = float(table["optimal_return"].iloc[0]) if len(table) else np.nan
     values = complete["value"].to_numpy(dtype=float)
     low = float(np.nanmin(values)) if len(values) else 0.0
     high = float(np.nanmax(values)) if len(values) else 1.0
-    if np.isfinite(optimum):
-        high = max(high, optimum)
+    high = max([high, *(o for o in optima.values() if np.isfinite(o))])
     if high - low < 1e-9:
         low, high = low - 0.5, high + 0.5
     levels = np.linspace(low, high, 21)
     # filled contours leave out values lying exactly on the outer levels (a flat study at the
     # optimum drew nothing): widen the outer levels by a hair
     levels[0], levels[-1] = low - 1e-6 * (high - low), high + 1e-6 * (high - low)
-    threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
-    height = 4.9  # inches
+    height = 4.9  # inches per row
+    rows, columns = max(1, len(protocols)), max(1, len(objectives))
     fig, axes = plt.subplots(
-        1,
-        max(1, len(panels)),
-        figsize=(4.6 * max(1, len(panels)) + 1.2, height),
+        rows,
+        columns,
+        figsize=(4.6 * columns + 1.2, height * rows),
         squeeze=False,
         layout="constrained",  # sizes the colour bar with its ticks and label
     )
-    strip = (0.45 if note else 0.3) / height  # below the panels: caption, note, legend
+    # below the panels, in inches: the note, the caption (wrapped left of the legend), a margin
+    width = fig.get_size_inches()[0]
+    caption = textwrap.wrap(_caption(optima), int((width - 2.6) * 17))
+    note_height = 0.2 if note else 0.0
+    strip = (0.17 + note_height + 0.13 * len(caption)) / (height * rows)
     fig.get_layout_engine().set(rect=(0, strip, 1, 1 - strip))
-    filled = None
-    for ax, (panel_title, trials) in zip(axes[0], panels, strict=True):
-        done = trials[trials["state"] == "COMPLETE"].dropna(
-            subset=["algorithm.batch_size", "algorithm.epochs", "value"]
-        )
-        x = done["algorithm.batch_size"].to_numpy(dtype=float)
-        y = done["algorithm.epochs"].to_numpy(dtype=float)
-        z = done["value"].to_numpy(dtype=float)
-        seeds = int(done["seeds"].iloc[0]) if len(done) else 0
-        good = z >= threshold
-        if len(done) >= 3 and np.ptp(x) > 0 and np.ptp(y) > 0:
-            filled = ax.tricontourf(x, y, z, levels=levels, cmap="viridis", extend="neither")
-            ax.tricontour(x, y, z, levels=levels[::4], colors="k", linewidths=0.4, alpha=0.5)
-        else:
-            ax.text(
-                0.5,
-                0.5,
-                f"{len(done)} complete trials: too few to draw",
-                ha="center",
-                va="center",
-                transform=ax.transAxes,
-                fontsize=9,
-            )
-        ax.scatter(x[~good], y[~good], s=14, c="black", zorder=3, label="trial")
-        ax.scatter(
-            x[good],
-            y[good],
-            s=18,
-            c="white",
-            edgecolors="black",
-            zorder=3,
-            label="near-optimal trial",
-        )
-        share = f"{int(good.sum())}/{len(done)} near-optimal" if np.isfinite(threshold) else ""
-        ax.set_title(
-            f"{panel_title}\n{len(done)} trials × {seeds} seed{'s' if seeds != 1 else ''}, {share}",
-            fontsize=9,
-        )
-        ax.set_xlabel("batch size (env steps per batch)")
-        ax.set_ylabel("epochs of policy optimisation per batch")
-        ax.grid(alpha=0.3)
-        if len(done):  # pad the trials' range so that dots on its edge are drawn whole
-            for set_lim, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
-                pad = 0.04 * max(np.ptp(v), 1.0)
-                set_lim(v.min() - pad, v.max() + pad)
+    filled, drawn = None, []
+    for row, protocol in enumerate(protocols):
+        for column, objective in enumerate(objectives):
+            ax = axes[row][column]
+            if (protocol, objective) not in studies:
+                ax.set_visible(False)  # e.g. no consistent-J study of the thesis code
+                continue
+            panel_title, trials = studies[(protocol, objective)]
+            optimum = _optimum(trials)
+            threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
+            contours = _draw_panel(ax, panel_title, trials, levels, threshold)
+            filled = contours if contours is not None else filled
+            drawn.append(ax)
     if filled is not None:
-        bar = fig.colorbar(filled, ax=axes[0].tolist(), fraction=0.03, pad=0.02)
+        bar = fig.colorbar(filled, ax=drawn, fraction=0.03, pad=0.02)
         bar.set_ticks(np.linspace(low, high, 6))
         bar.ax.yaxis.set_major_formatter("{x:.3g}")
         bar.set_label("mean final return over seeds")
-        if np.isfinite(optimum):
+        for optimum in {o for o in optima.values() if np.isfinite(o)}:
             bar.ax.axhline(optimum, color="red", linewidth=2.5)
-            bar.ax.axhline(threshold, color="white", linewidth=1.5, linestyle="--")
-    handles, labels = axes[0][0].get_legend_handles_labels()  # below the panels, off the data
-    fig.legend(handles, labels, fontsize=7, loc="lower right", ncol=2, frameon=False)
+            bar.ax.axhline(
+                near_optimal_threshold(optimum), color="white", linewidth=1.5, linestyle="--"
+            )
+    if drawn:  # below the panels, off the data
+        handles, labels = drawn[0].get_legend_handles_labels()
+        fig.legend(handles, labels, fontsize=7, loc="lower right", ncol=2, frameon=False)
     fig.suptitle(title, fontsize=11)
-    caption = (
-        f"One colour scale for all panels. Colour bar: red line = optimal return "
-        f"({optimum:.3g}), dashed = near-optimal threshold ({threshold:.3g})."
-        if np.isfinite(optimum)
-        else "One colour scale for all panels."
+    inch = 1 / (height * rows)
+    fig.text(
+        0.01,
+        (0.05 + note_height) * inch,
+        "\n".join(caption),
+        fontsize=7,
+        color="dimgray",
+        va="bottom",
     )
-    fig.text(0.01, 0.05 if note else 0.01, caption, fontsize=7, color="dimgray", va="bottom")
     if note:
-        fig.text(0.01, 0.01, note, fontsize=8, color="firebrick", va="bottom")
+        fig.text(0.01, 0.05 * inch, note, fontsize=8, color="firebrick", va="bottom")
     return fig
+
+
+def _draw_panel(ax, title: str, trials: pd.DataFrame, levels: np.ndarray, threshold: float):  # noqa: ANN001
+    """One study's contour and trials in ``ax``; the filled contour set (None if too few)."""
+    done = trials[trials["state"] == "COMPLETE"].dropna(
+        subset=["algorithm.batch_size", "algorithm.epochs", "value"]
+    )
+    x = done["algorithm.batch_size"].to_numpy(dtype=float)
+    y = done["algorithm.epochs"].to_numpy(dtype=float)
+    z = done["value"].to_numpy(dtype=float)
+    seeds = int(done["seeds"].iloc[0]) if len(done) else 0
+    good = z >= threshold
+    filled = None
+    if len(done) >= 3 and np.ptp(x) > 0 and np.ptp(y) > 0:
+        filled = ax.tricontourf(x, y, z, levels=levels, cmap="viridis", extend="neither")
+        ax.tricontour(x, y, z, levels=levels[::4], colors="k", linewidths=0.4, alpha=0.5)
+    else:
+        ax.text(
+            0.5,
+            0.5,
+            f"{len(done)} complete trials: too few to draw",
+            ha="center",
+            va="center",
+            transform=ax.transAxes,
+            fontsize=9,
+        )
+    ax.scatter(x[~good], y[~good], s=14, c="black", zorder=3, label="trial")
+    ax.scatter(
+        x[good], y[good], s=18, c="white", edgecolors="black", zorder=3, label="near-optimal trial"
+    )
+    share = f"{int(good.sum())}/{len(done)} near-optimal" if np.isfinite(threshold) else ""
+    ax.set_title(
+        f"{title}\n{len(done)} trials × {seeds} seed{'s' if seeds != 1 else ''}, {share}",
+        fontsize=9,
+    )
+    ax.set_xlabel("batch size (env steps per batch)")
+    ax.set_ylabel("epochs of policy optimisation per batch")
+    ax.grid(alpha=0.3)
+    if len(done):  # pad the trials' range so that dots on its edge are drawn whole
+        for set_lim, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
+            pad = 0.04 * max(np.ptp(v), 1.0)
+            set_lim(v.min() - pad, v.max() + pad)
+    return filled
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -317,21 +409,14 @@ def main(argv: list[str] | None = None) -> int:
         f"hydra.sweeper.storage={storage(profile, fingerprint)}",
         "progress=false",
     ]
-    # the printed row: the pair's ADAPT preset, whose panels are the same (Counting has no
-    # algorithm.objective to override)
-    adapt_preset = f"experiment={ADAPT_PRESET.get(args.figure, args.figure)}"
-    variants = {"consistent J": base, "printed J": [adapt_preset, *base[1:], PRINTED]}
-    drawn = {objective: _panels(overrides) for objective, overrides in variants.items()}
     studies, commands, seen = [], [], set()
-    for objective, panels in drawn.items():
-        for panel in panels:
-            adapt = "adapt-" in panel.study_name
-            if not adapt and objective == "printed J":
-                continue  # Counting's study is the same for both rows
-            studies.append((panel.title, objective if adapt else "-", panel))
+    for protocol, objective, overrides in variants(args.figure, base):
+        for panel in _panels(overrides):
             if panel.study_name in seen:
-                continue
+                continue  # e.g. Counting's text study, the same for both objectives
             seen.add(panel.study_name)
+            adapt = "adapt-" in panel.study_name
+            studies.append((panel.title, objective if adapt else "-", protocol, panel))
             arguments = panel.command.split()[4:]  # after "python -m adapt.train --multirun"
             if complete_trials(panel) >= wanted_trials(arguments):
                 continue  # a finished study (e.g. the other figure of a pair ran it)
@@ -363,7 +448,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_mlflow:
         from adapt.tracking import TrackedRun
 
-        names = sorted({p.study_name for _, _, p in studies})
+        names = sorted({p.study_name for *_, p in studies})
         with TrackedRun(
             "figures",
             args.figure,

@@ -51,8 +51,13 @@ ENV_NAMES = {
     "CliffWalking-v1": "Cliff Walking",
     "Taxi-v4": "Taxi",
     "adapt/DeepSea-v0": "Deep Sea",
+    "adapt/DeepSeaThesisCode-v0": "Deep Sea (thesis code)",
     "adapt/RiverSwim-v0": "River Swim",
     "adapt/TemperatureControl-v0": "Temperature Control",
+}
+PROTOCOL_NAMES = {
+    "text": "text (bsuite Deep Sea, Algorithms 5/6)",
+    "thesis_code": "thesis code (its Deep Sea and algorithms)",
 }
 LINESTYLES = ("-", ":", "-.", (0, (1, 3)))
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
@@ -76,13 +81,19 @@ def format_value(column: str, value) -> str:
         return f"lr = {_number(value)}"
     if column == "total_timesteps":
         return f"{_number(value)} steps"
-    if column == "env.randomize_actions":
-        return "randomised action mapping" if value == "True" else "fixed mapping (thesis code)"
+    if column == "protocol.name":
+        return PROTOCOL_NAMES.get(value, f"protocol {value}")
     if column == "features.sine":
         return "cos-sin" if value == "True" else "cos"
     if column == "objective":
         return f"{value} J"
     return f"{column}={value}"
+
+
+def episode_steps(row: pd.Series) -> float:
+    """A Deep Sea episode's length in steps: N (bsuite's), N − 1 (the thesis code's)."""
+    n = float(row["n"])
+    return n - 1 if row["env.id"] == "adapt/DeepSeaThesisCode-v0" else n
 
 
 def kernel_name(row: pd.Series) -> str:
@@ -101,7 +112,7 @@ class FigureSpec:
     metric: str = "primary"  # primary | train/objective | eval/return
     xlabel: str = "Timesteps"
     ylabel: str = "Average reward"
-    per_episode: bool = False  # x in episodes (step / n): Deep Sea
+    per_episode: bool = False  # x in episodes (step / episode length): Deep Sea
     success: bool = False  # legend: runs ending near-optimal
     optimum: bool = True
     curve_name: Callable[[pd.Series], str] | None = None
@@ -112,11 +123,11 @@ def _offline(group: str, title: str, **kw) -> FigureSpec:
 
 
 def _deep_sea(group: str, title: str) -> FigureSpec:
-    """Deep Sea comparisons: one panel per action mapping, x in episodes, success shares."""
+    """Deep Sea comparisons: one panel per protocol, x in episodes, success shares."""
     return FigureSpec(
         group,
         title,
-        panels=("env.randomize_actions",),
+        panels=("protocol.name",),
         xlabel="Episodes",
         per_episode=True,
         success=True,
@@ -209,7 +220,7 @@ FIGURE_SPECS: dict[str, FigureSpec] = {
 #: values shown in this order (the thesis'), per column; others sort after them
 ORDER = {
     "env.id": ["FrozenLake-v1", "CliffWalking-v1", "Taxi-v4"],
-    "env.randomize_actions": ["True", "False"],
+    "protocol.name": list(PROTOCOL_NAMES),
     "features.sine": ["False", "True"],
     "label": list(LABELS),
 }
@@ -280,7 +291,7 @@ def curves_of(spec: FigureSpec, panel: pd.DataFrame) -> list[Curve]:
         key = key if isinstance(key, tuple) else (key,)
         steps, mean, low, high = aggregate(cell, metric)
         if spec.per_episode and len(steps):
-            steps = steps / float(cell["n"].iloc[0])
+            steps = steps / episode_steps(cell.iloc[0])
         first = cell.iloc[0]
         if spec.curve_name is not None:
             name = spec.curve_name(first)
@@ -388,7 +399,7 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
                 )
         title = ", ".join(format_value(c, v) for c, v in zip(spec.panels, panel_key, strict=True))
         env_names = {ENV_NAMES.get(e, e) for e in panel["env.id"].unique()}
-        if "env.id" not in spec.panels:
+        if not {"env.id", "protocol.name"} & set(spec.panels):  # the protocol names its env
             title = ", ".join([*sorted(env_names), title] if title else sorted(env_names))
         ax.set_title(title, fontsize=10)
         ax.set_xlabel(spec.xlabel)

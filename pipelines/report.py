@@ -15,13 +15,14 @@ import pandas as pd
 from pipelines.claims import (
     CLAIMS,
     INCONCLUSIVE,
-    MAPPINGS,
     NOT_RUN,
     OBJECTIVES,
+    PROTOCOLS,
     Claim,
     Result,
     Tables,
     objective_differences,
+    scope_name,
 )
 from pipelines.claims import __doc__ as RULES
 from pipelines.export import RESULTS
@@ -58,9 +59,9 @@ def evaluate(tables: Tables) -> dict[int, Result]:
 def verdict_text(claim: Claim, result: Result) -> str:
     if claim.evaluate is None:
         return f"**{INCONCLUSIVE}** (blocked: no data)"
-    verdicts = result.verdicts(by_mapping=claim.deep_sea)
-    if claim.number == 13:
-        return f"**{next(iter(verdicts.values()))}**"
+    verdicts = claim.verdicts(result)
+    if list(verdicts) == ["all"]:
+        return f"**{verdicts['all']}**"
     return "<br>".join(f"{scope}: **{v}**" for scope, v in verdicts.items())
 
 
@@ -92,43 +93,55 @@ def claims_table(results: dict[int, Result]) -> list[str]:
     return lines
 
 
-def mapping_section(results: dict[int, Result]) -> list[str]:
+def protocol_section(results: dict[int, Result]) -> list[str]:
+    text, code = PROTOCOLS["text"], PROTOCOLS["thesis_code"]
     lines = [
-        "## Deep Sea: randomised versus fixed action mapping",
+        "## Deep Sea: the thesis' text versus its code",
         "",
-        "Claims 6–8 with bsuite's randomised mapping (`env.randomize_actions=true`, the default) "
-        "and with the thesis code's fixed one (`false`: action 1 is 'right' everywhere).",
+        "The Deep Sea claims under `protocol=text` (the default: Algorithms 5/6 as the thesis "
+        "writes them, on bsuite's Deep Sea) and `protocol=thesis_code` (what the thesis' "
+        "published code does: its Deep Sea, Counting's accumulating pseudo-counts, ADAPT's "
+        "printed J on a trimmed 10,000-transition deque, 200-step episodes); README, "
+        '"Protocols". Claim 14 is about the thesis code alone (above).',
         "",
-        "| Claim | Objective | Randomised mapping | Fixed mapping | Verdict changes? |",
+        "| Claim | Objective | text | thesis code | Verdict changes? |",
         "| --- | --- | --- | --- | --- |",
     ]
     for claim in CLAIMS:
-        if not claim.deep_sea:
+        if not claim.by_protocol:
             continue
-        verdicts = results[claim.number].verdicts(by_mapping=True)
-        for objective in OBJECTIVES:
-            random = verdicts[f"{MAPPINGS['True']}, {objective} J"]
-            fixed = verdicts[f"{MAPPINGS['False']}, {objective} J"]
-            changes = "yes" if random != fixed else "no"
-            lines.append(
-                f"| {claim.number} | {objective} J | {random} | {fixed} | "
-                f"{'— (not run with both)' if NOT_RUN in (random, fixed) else changes} |"
-            )
+        verdicts = claim.verdicts(results[claim.number])
+        for objective in OBJECTIVES if claim.by_objective else ("all",):
+            a, b = verdicts[scope_name(text, objective)], verdicts[scope_name(code, objective)]
+            changes = "— (not run with both)" if NOT_RUN in (a, b) else "yes" if a != b else "no"
+            shown = f"{objective} J" if objective != "all" else "—"
+            lines.append(f"| {claim.number} | {shown} | {a} | {b} | {changes} |")
     return lines
+
+
+def _per_protocol(verdicts: dict[str, str], objective: str) -> str:
+    """An objective's verdict, or its verdict per protocol ("text: …; thesis code: …")."""
+    if f"{objective} J" in verdicts:
+        return verdicts[f"{objective} J"]
+    return "; ".join(
+        f"{p}: {verdicts[scope_name(p, objective)]}"
+        for p in PROTOCOLS.values()
+        if scope_name(p, objective) in verdicts
+    )
 
 
 def objectives_section(results: dict[int, Result], tables: Tables) -> list[str]:
     lines = [
         "## Printed versus consistent J (claim 13)",
         "",
-        "Verdicts of claims 1–12 under each ADAPT objective (checks not involving ADAPT count for "
+        "Verdicts of the claims under each ADAPT objective (checks not involving ADAPT count for "
         "both):",
         "",
         "| Claim | printed J | consistent J | Same? |",
         "| --- | --- | --- | --- |",
     ]
     for claim in CLAIMS:
-        if claim.number == 13:
+        if not claim.by_objective:
             continue
         result = results[claim.number]
         if claim.evaluate is None:
@@ -136,9 +149,8 @@ def objectives_section(results: dict[int, Result], tables: Tables) -> list[str]:
                 f"| {claim.number} | {INCONCLUSIVE} (no data) | {INCONCLUSIVE} (no data) | — |"
             )
             continue
-        verdicts = result.verdicts(by_mapping=claim.deep_sea)
-        printed = "; ".join(v for k, v in verdicts.items() if k.endswith("printed J"))
-        consistent = "; ".join(v for k, v in verdicts.items() if k.endswith("consistent J"))
+        verdicts = claim.verdicts(result)
+        printed, consistent = (_per_protocol(verdicts, o) for o in ("printed", "consistent"))
         lines.append(
             f"| {claim.number} | {printed} | {consistent} | "
             f"{'yes' if printed == consistent else 'no'} |"
@@ -196,7 +208,7 @@ def render(tables: Tables, params: dict) -> str:
     profile = params["profile"]
     results = evaluate(tables)
     counts = pd.Series(
-        [v for c in CLAIMS for v in results[c.number].verdicts(by_mapping=c.deep_sea).values()]
+        [v for c in CLAIMS for v in c.verdicts(results[c.number]).values()]
     ).value_counts()
     lines = [
         "# Claims report",
@@ -214,9 +226,7 @@ def render(tables: Tables, params: dict) -> str:
             "",
         ]
     lines += [
-        "Verdict counts (per claim × objective"
-        + (" × mapping" if any(c.deep_sea for c in CLAIMS) else "")
-        + "): "
+        "Verdict counts (one per claim and scope: objective, × protocol for Deep Sea): "
         + ", ".join(f"{k}: {v}" for k, v in counts.items()),
         "",
         "## How verdicts are decided",
@@ -230,7 +240,7 @@ def render(tables: Tables, params: dict) -> str:
         "",
         *claims_table(results),
         "",
-        *mapping_section(results),
+        *protocol_section(results),
         "",
         *objectives_section(results, tables),
         "",

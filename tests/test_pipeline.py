@@ -353,8 +353,61 @@ def test_draw_a_figure_from_a_table(tmp_path: Path) -> None:
 def test_every_figure_spec_points_at_a_run_group() -> None:
     groups = set(spec.load_params()["sweeps"])
     assert {s.group for s in plot.FIGURE_SPECS.values()} <= groups
-    assert plot.format_value("env.randomize_actions", "False") == "fixed mapping (thesis code)"
+    assert plot.format_value("protocol.name", "text") == "text (bsuite Deep Sea, Algorithms 5/6)"
+    assert plot.format_value("protocol.name", "thesis_code").startswith("thesis code")
     assert plot.natural_key("800") < plot.natural_key("10000")
+    assert plot.natural_key("text", ["protocol.name"]) < plot.natural_key(
+        "thesis_code", ["protocol.name"]
+    )
+
+
+def _deep_sea_record(run_id, seed, label, protocol, n=9):
+    """A Deep Sea run of ``label`` (adapt-printed, counting, ppo…) under ``protocol``."""
+    algorithm, _, objective = label.partition("-")
+    env = "adapt/DeepSea-v0" if protocol == "text" else "adapt/DeepSeaThesisCode-v0"
+    steps = 10_000 * (n if protocol == "text" else n - 1)
+    extra = {"env.id": env, "n": str(n), "total_timesteps": str(steps), "protocol.name": protocol}
+    return _record(run_id, seed, algorithm, objective or "None", offline=False, **extra)
+
+
+def test_deep_sea_figures_draw_one_panel_per_protocol_in_episodes() -> None:
+    """Both protocols' 10,000 episodes span the same x axis: N steps each under text, N − 1
+    under the thesis code."""
+    records, histories = [], {}
+    for protocol, optimum in (("text", 0.99), ("thesis_code", 0.99111)):
+        for seed in range(2):
+            record = _deep_sea_record(f"{protocol}{seed}", seed, "adapt-printed", protocol)
+            steps = int(record["params"]["total_timesteps"])
+            records.append(record)
+            histories[record["run_id"]] = {
+                "eval/exact_return": [(0, 0.0), (steps // 2, 0.5), (steps, optimum)],
+                "eval/optimal_return": [(0, optimum)],
+            }
+    curves = export.curves_table("fig4_27", records, histories)
+    fig = plot.draw(plot.FIGURE_SPECS["fig4_27"], curves)
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_title() for ax in axes] == [
+        plot.PROTOCOL_NAMES["text"],
+        plot.PROTOCOL_NAMES["thesis_code"],
+    ]
+    for ax in axes:
+        (line,) = [line for line in ax.get_lines() if line.get_linestyle() == "-"]
+        assert line.get_xdata()[-1] == pytest.approx(10_000)
+    texts = [t.get_text() for t in axes[1].get_legend().get_texts()]
+    assert "ADAPT (printed J) (n=2; 2/2 end optimal)" in texts and "optimal (0.991)" in texts
+
+
+def test_deep_sea_presets_sweep_the_protocol_with_10000_episodes_each() -> None:
+    jobs = spec.expand_jobs("fig4_27", [["experiment=fig4_27", "algorithm=counting", "seed=0"]])
+    by_protocol = {j.params["protocol.name"]: j.params for j in jobs}
+    assert set(by_protocol) == {"text", "thesis_code"}
+    assert by_protocol["text"]["env.id"] == "adapt/DeepSea-v0"
+    assert by_protocol["text"]["total_timesteps"] == "90000"  # 10,000 episodes of N = 9 steps
+    assert by_protocol["thesis_code"]["env.id"] == "adapt/DeepSeaThesisCode-v0"
+    assert by_protocol["thesis_code"]["total_timesteps"] == "80000"  # of N − 1 steps
+    for group in claims.DEEP_SEA_GROUPS:
+        preset = (ROOT / "conf" / "experiment" / f"{group}.yaml").read_text()
+        assert "randomize_actions" not in preset and "protocol: text,thesis_code" in preset
 
 
 # --- claim rules: each can come out every way -------------------------------------------------
@@ -417,6 +470,24 @@ def test_share_rules_for_contour_trials() -> None:
     assert claims.majority_outcome(binomial_ci(2, 3)) is None
 
 
+def _trial(figure, panel, objective, study, number, batch, epochs, value, optimum, **extra):
+    """One row of a contour figure's trials table (a COMPLETE trial of 3 seeds)."""
+    return {
+        "figure": figure,
+        "panel": panel,
+        "objective": objective,
+        **extra,
+        "study": study,
+        "number": number,
+        "state": "COMPLETE",
+        "algorithm.batch_size": batch,
+        "algorithm.epochs": epochs,
+        "value": value,
+        "seeds": 3,
+        "optimal_return": optimum,
+    }
+
+
 def _contour_trials() -> pd.DataFrame:
     """Three studies of 20 trials: 2, 18 and 0 of them near-optimal (optimum 0.744)."""
     rows = []
@@ -426,20 +497,10 @@ def _contour_trials() -> pd.DataFrame:
         ("ADAPT, printed J (x)", "printed J", 0),
     ):
         for number in range(20):
+            batch, epochs = 100 + 37 * (number % 5), 1 + 9 * (number // 5)
+            value = 0.74 if number < good else 0.1
             rows.append(
-                {
-                    "figure": "fig4_09",
-                    "panel": panel,
-                    "objective": objective,
-                    "study": panel,
-                    "number": number,
-                    "state": "COMPLETE",
-                    "algorithm.batch_size": 100 + 37 * (number % 5),
-                    "algorithm.epochs": 1 + 9 * (number // 5),
-                    "value": 0.74 if number < good else 0.1,
-                    "seeds": 3,
-                    "optimal_return": 0.744,
-                }
+                _trial("fig4_09", panel, objective, panel, number, batch, epochs, value, 0.744)
             )
     return pd.DataFrame(rows)
 
@@ -462,21 +523,8 @@ def test_temperature_batch_claim_follows_the_sign(tmp_path: Path, small_batches_
             small = batch < 3000
             low = small if small_batches_worse else not small
             value = (-30.0 if low else -15.0) + 0.1 * (number % 3)
-            rows.append(
-                {
-                    "figure": "fig4_39",
-                    "panel": f"ADAPT, {objective} (x)",
-                    "objective": objective,
-                    "study": f"fig4_39/{objective}",
-                    "number": number,
-                    "state": "COMPLETE",
-                    "algorithm.batch_size": batch,
-                    "algorithm.epochs": 50,
-                    "value": value,
-                    "seeds": 3,
-                    "optimal_return": -12.6,
-                }
-            )
+            panel, study = f"ADAPT, {objective} (x)", f"fig4_39/{objective}"
+            rows.append(_trial("fig4_39", panel, objective, study, number, batch, 50, value, -12.6))
     (tmp_path / "fig4_39").mkdir()
     pd.DataFrame(rows).to_csv(tmp_path / "fig4_39" / "trials.csv", index=False)
     result = claims.claim_contour_temperature(claims.Tables(tmp_path))
@@ -508,6 +556,61 @@ def test_contour_figure_shares_one_colour_scale() -> None:
     assert levels[0][-1] == pytest.approx(0.744, abs=1e-4)
 
 
+def test_contour_figure_draws_one_row_per_protocol_on_one_scale() -> None:
+    """Text: Counting, consistent J, printed J; thesis code: Counting and printed J below theirs.
+    Each panel counts near-optimal trials against its own study's optimum."""
+    from pipelines.contour import draw_contours
+
+    text = _contour_trials().assign(protocol="text")
+    code = text[text["objective"] != "consistent J"].assign(
+        protocol="thesis_code", optimal_return=0.8, study=lambda f: "code/" + f["study"]
+    )
+    code.loc[code["value"] > 0.5, "value"] = 0.70  # near-optimal for 0.744, not for 0.8
+    fig = draw_contours(pd.concat([text, code]), "Figure 4.21")
+    axes = [ax for ax in fig.axes if ax.get_title()]
+    titles = [ax.get_title().split("\n")[0] for ax in axes]
+    assert titles == [
+        "text: Counting",
+        "text: ADAPT, consistent J",
+        "text: ADAPT, printed J",
+        "thesis code: Counting",
+        "thesis code: ADAPT, printed J",
+    ]
+    assert [ax.get_title().split(", ")[-1] for ax in axes] == [
+        f"{k}/20 near-optimal" for k in (2, 18, 0, 0, 0)
+    ]
+    boxes = [ax.get_position() for ax in axes]
+    assert boxes[3].y1 < boxes[0].y0  # a second row
+    assert boxes[3].x0 == pytest.approx(boxes[0].x0) and boxes[4].x0 == pytest.approx(boxes[2].x0)
+    levels = {
+        tuple(c.levels) for ax in axes for c in ax.collections if hasattr(c, "levels") and c.filled
+    }
+    assert len(levels) == 1  # one colour scale, up to the higher optimum
+    assert max(next(iter(levels))) == pytest.approx(0.8, abs=1e-4)
+    caption = " ".join(t.get_text() for t in fig.texts)
+    assert "text 0.744, thesis code 0.8" in caption
+
+
+def test_contour_variants_add_the_thesis_code_for_deep_sea_only() -> None:
+    from pipelines.contour import THESIS_CODE, variants
+
+    base = ["experiment=fig4_14", "progress=false"]
+    deep_sea = variants("fig4_14", base)
+    assert [(p, o) for p, o, _ in deep_sea] == [
+        ("text", "consistent J"),
+        ("text", "printed J"),
+        ("thesis_code", "printed J"),
+    ]
+    assert deep_sea[2][2] == [
+        "experiment=fig4_15",
+        "progress=false",
+        "algorithm.objective=printed",
+        THESIS_CODE,
+    ]
+    for figure in ("fig4_09", "fig4_39"):
+        assert {p for p, _, _ in variants(figure, [f"experiment={figure}"])} == {"text"}
+
+
 @pytest.mark.parametrize(
     "objectives", [["consistent J", "printed J"], ["-", "consistent J", "printed J"]]
 )
@@ -534,7 +637,7 @@ def test_contour_figure_keeps_its_texts_inside_and_off_the_panels(objectives) ->
     assert legends and not any(lg.overlaps(panel) for lg in legends for panel in panels)
 
 
-def test_verdicts_per_objective_and_mapping() -> None:
+def test_verdicts_per_objective_and_protocol() -> None:
     assert claims.verdict([True, True]) == claims.REPRODUCED
     assert claims.verdict([True, False, None]) == claims.NOT_REPRODUCED
     assert claims.verdict([True, None]) == claims.INCONCLUSIVE
@@ -542,14 +645,21 @@ def test_verdicts_per_objective_and_mapping() -> None:
     result = claims.Result(
         [
             claims.Check("shared", True),
-            claims.Check("p", False, "printed", "fixed mapping"),
+            claims.Check("p", False, "printed", "thesis code"),
+            claims.Check("p", True, "printed", "text"),
             claims.Check("c", True, "consistent"),
         ]
     )
     assert result.verdicts() == {"printed J": "not reproduced", "consistent J": "reproduced"}
-    by_mapping = result.verdicts(by_mapping=True)
-    assert by_mapping["randomised mapping, printed J"] == "reproduced"
-    assert by_mapping["fixed mapping, printed J"] == "not reproduced"
+    by_protocol = result.verdicts(by_protocol=True)
+    assert by_protocol["text, printed J"] == "reproduced"
+    assert by_protocol["thesis code, printed J"] == "not reproduced"
+    assert by_protocol["thesis code, consistent J"] == "reproduced"
+    assert result.verdicts(by_protocol=True, by_objective=False) == {
+        "text": "reproduced",
+        "thesis code": "not reproduced",
+    }
+    assert result.verdicts(by_objective=False) == {"all": "not reproduced"}
 
 
 def _river_swim_tables(tmp_path: Path, adapt_final: float) -> claims.Tables:
@@ -568,20 +678,35 @@ def _river_swim_tables(tmp_path: Path, adapt_final: float) -> claims.Tables:
     return claims.Tables(tmp_path)
 
 
-def test_a_mapping_without_checks_is_not_run_not_a_changed_verdict() -> None:
-    """Claim 6's sweeps use the randomised mapping only: the fixed one has no verdict to change."""
+def test_a_protocol_without_checks_is_not_run_not_a_changed_verdict() -> None:
+    """A protocol no check used has no verdict to change."""
     result = claims.Result()
-    result.add("a sweep check", False, "all", claims.MAPPINGS["True"])
-    verdicts = result.verdicts(by_mapping=True)
-    assert verdicts["randomised mapping, consistent J"] == claims.NOT_REPRODUCED
-    assert verdicts["fixed mapping, consistent J"] == claims.NOT_RUN
+    result.add("a sweep check", False, "all", "text")
+    verdicts = result.verdicts(by_protocol=True)
+    assert verdicts["text, consistent J"] == claims.NOT_REPRODUCED
+    assert verdicts["thesis code, consistent J"] == claims.NOT_RUN
     assert result.verdicts() == {
         "printed J": claims.NOT_REPRODUCED,
         "consistent J": "not reproduced",
     }
-    rows = report.mapping_section({c.number: result for c in claims.CLAIMS})
+    rows = report.protocol_section({c.number: result for c in claims.CLAIMS})
     row = next(r for r in rows if r.startswith("| 6 | consistent J"))
     assert row.endswith("| not reproduced | not run | — (not run with both) |")
+
+
+def test_an_objective_one_protocol_has_no_check_of_is_not_run() -> None:
+    """Claim 6: the thesis code has no consistent-J sweep; its Counting checks alone must not
+    decide a 'thesis code, consistent J' verdict."""
+    result = claims.Result()
+    result.add("text, Counting", True, "all", "text")
+    result.add("text, ADAPT-consistent", True, "consistent", "text")
+    result.add("text, ADAPT-printed", True, "printed", "text")
+    result.add("thesis code, Counting", True, "all", "thesis code")
+    result.add("thesis code, ADAPT-printed", False, "printed", "thesis code")
+    verdicts = result.verdicts(by_protocol=True)
+    assert verdicts["thesis code, consistent J"] == claims.NOT_RUN
+    assert verdicts["thesis code, printed J"] == claims.NOT_REPRODUCED
+    assert verdicts["text, consistent J"] == verdicts["text, printed J"] == claims.REPRODUCED
 
 
 def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
@@ -594,6 +719,185 @@ def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
     assert missing.verdicts() == {"printed J": "inconclusive", "consistent J": "inconclusive"}
 
 
+@pytest.mark.parametrize(
+    ("k", "n", "expected"),
+    [(0, 10, False), (1, 10, None), (3, 10, True), (5, 10, True), (9, 10, None), (10, 10, False)],
+)
+def test_inconsistently_rule(k, n, expected) -> None:
+    """ "Learns, albeit inconsistently": neither every run nor none; 0/n and n/n contradict it."""
+    assert claims.inconsistent_outcome(binomial_ci(k, n)) is expected
+    assert claims.inconsistent_outcome(binomial_ci(0, 0)) is None
+
+
+#: the thesis' Deep Sea success counts out of 10 (§4.2.1; unstated ones: 5)
+THESIS_WINS = {
+    "fig4_27": {"adapt-printed": 10, "adapt-consistent": 10, "ppo": 10},
+    "fig4_28": {"adapt-printed": 10, "adapt-consistent": 10, "counting": 0},
+    "fig4_31": {"a2c": 0, "reinforce": 0, "counting": 0},
+    "fig4_32": {"adapt-printed": 6, "adapt-consistent": 6, "ppo": 4, "a2c": 0, "reinforce": 0}
+    | {"counting": 0},
+}
+DEEP_SEA_LABELS = ("adapt-printed", "adapt-consistent", "counting", "ppo", "a2c", "reinforce")
+
+
+def _deep_sea_tables(root: Path, wins) -> claims.Tables:
+    """Runs tables of the four Deep Sea groups, 10 seeds per label × protocol; ``wins(group,
+    label, protocol)`` runs of each end at the optimum, the others at 0."""
+    for group, n in claims.DEEP_SEA_GROUPS.items():
+        records, histories = [], {}
+        for protocol in claims.PROTOCOLS:
+            optimum = 0.99 if protocol == "text" else 1 - (n - 1) * 0.01 / n
+            for label in DEEP_SEA_LABELS:
+                k = wins(group, label, protocol)
+                for seed in range(10):
+                    run_id = f"{label}-{protocol}-{seed}"
+                    records.append(_deep_sea_record(run_id, seed, label, protocol, n))
+                    final = optimum if seed < k else 0.0
+                    histories[run_id] = _history([0.0, final / 2, final], optimum, False)
+        curves = export.curves_table(group, records, histories)
+        export.write_tables(curves, root / group)
+    return claims.Tables(root)
+
+
+def _thesis(group: str, label: str, protocol: str) -> int:
+    if protocol == "thesis_code" and label == "adapt-printed" and group == "fig4_31":
+        return 5  # "albeit inconsistently" (claim 14)
+    return THESIS_WINS[group].get(label, 5)
+
+
+def test_deep_sea_claims_are_decided_per_protocol(tmp_path: Path) -> None:
+    """Claims 7 and 8 reproduced under both protocols when the runs do what the thesis says;
+    claim 14 (its code) too; claim 13 (the printed J cannot learn) then fails under both."""
+    tables = _deep_sea_tables(tmp_path, _thesis)
+    scopes = ("text, printed J", "text, consistent J", "thesis code, printed J")
+    for number in (7, 8):
+        claim = next(c for c in claims.CLAIMS if c.number == number)
+        verdicts = claim.verdicts(claim.evaluate(tables))
+        assert verdicts == {s: claims.REPRODUCED for s in (*scopes, "thesis code, consistent J")}
+    objectives = claims.claim_objectives(tables)
+    assert objectives.verdicts(by_protocol=True, by_objective=False) == {
+        "text": claims.NOT_REPRODUCED,
+        "thesis code": claims.NOT_REPRODUCED,
+    }
+    code = claims.claim_thesis_code(tables)
+    assert code.verdicts(by_objective=False) == {"all": claims.REPRODUCED}
+    assert [c.text.split(":")[0] for c in code.checks] == [
+        f"N={n}, thesis code" for n in (9, 10, 11, 12)
+    ]
+    assert "N=11, thesis code: ADAPT-printed ends optimal, albeit inconsistently? 5/10 end " in (
+        code.checks[2].text
+    )
+    assert code.seeds == set(range(10))
+
+
+def test_deep_sea_claims_fail_where_the_runs_do(tmp_path: Path) -> None:
+    """The printed J never learns (claim 13 holds, claims 7, 8 and 14 fail for it); the thesis
+    code's Counting learns N = 10 (claim 7 fails under thesis code only)."""
+
+    def wins(group: str, label: str, protocol: str) -> int:
+        if label == "adapt-printed":
+            return 0
+        if (group, label, protocol) == ("fig4_28", "counting", "thesis_code"):
+            return 10
+        return _thesis(group, label, protocol)
+
+    tables = _deep_sea_tables(tmp_path, wins)
+    claim7 = claims.claim_deep_sea_small(tables).verdicts(by_protocol=True)
+    assert claim7 == {
+        "text, printed J": claims.NOT_REPRODUCED,
+        "text, consistent J": claims.REPRODUCED,
+        "thesis code, printed J": claims.NOT_REPRODUCED,
+        "thesis code, consistent J": claims.NOT_REPRODUCED,
+    }
+    claim8 = claims.claim_deep_sea_large(tables).verdicts(by_protocol=True)
+    assert claim8["text, printed J"] == claims.NOT_REPRODUCED
+    assert claim8["thesis code, consistent J"] == claims.REPRODUCED
+    objectives = claims.claim_objectives(tables)
+    assert set(objectives.verdicts(by_protocol=True, by_objective=False).values()) == {
+        claims.REPRODUCED
+    }
+    code = claims.claim_thesis_code(tables)
+    assert code.verdicts(by_objective=False) == {"all": claims.NOT_REPRODUCED}
+    assert all(c.outcome is False for c in code.checks)  # 0/10 contradicts every one of them
+    results = {c.number: claims.Result() for c in claims.CLAIMS}
+    results[7] = claims.claim_deep_sea_small(tables)
+    rows = report.protocol_section(results)
+    assert "| 7 | consistent J | reproduced | not reproduced | yes |" in rows
+    assert "| 7 | printed J | not reproduced | not reproduced | no |" in rows
+
+
+def test_objective_differences_name_the_protocol_not_what_follows_it(tmp_path: Path) -> None:
+    """Deep Sea conditions are the protocols; their env id and budget add nothing."""
+    tables = _deep_sea_tables(tmp_path, _thesis)
+    diffs = claims.objective_differences(tables, ["fig4_27", "fig4_31"])
+    assert diffs["condition"].tolist() == ["protocol.name=text", "protocol.name=thesis_code"] * 2
+    assert not diffs["differ"].any()  # both objectives' runs end alike here
+
+
+def test_thesis_code_claim_needs_all_four_groups(tmp_path: Path) -> None:
+    tables = _deep_sea_tables(tmp_path, _thesis)
+    shutil.rmtree(tmp_path / "fig4_31")
+    code = claims.claim_thesis_code(claims.Tables(tmp_path))
+    assert code.verdicts(by_objective=False) == {"all": claims.INCONCLUSIVE}
+    assert code.missing == ["no table results/fig4_31/"]
+    assert tables.runs("fig4_27") is not None
+
+
+def _deep_sea_trials(holds: bool) -> pd.DataFrame:
+    """Claim 6's studies (text: Counting, ADAPT both J; thesis code: Counting, ADAPT printed),
+    40 trials each. ``holds``: more epochs and batches of 3,000–4,000 do better, Counting is
+    rarely near-optimal and ADAPT mostly; else every trial is at the optimum."""
+    rows = []
+    for protocol, studies in claims.CONTOUR_STUDIES.items():
+        optimum = 0.99 if protocol == "text" else 0.991
+        for panel, objective in studies:
+            for number in range(40):
+                batch = (1000, 2000, 3200, 3800, 4800)[number % 5]
+                epochs = (10, 30, 60, 90)[number // 5 % 4]
+                inside, many = 3000 <= batch <= 4000, epochs >= 60
+                good = (inside and many) if panel == "Counting" else (inside or many)
+                value = optimum if good or not holds else 0.3 + 0.001 * epochs
+                title = f"{panel}, {objective} (x)" if panel == "ADAPT" else panel
+                study = f"{protocol}/{panel}/{objective}"
+                row = (title, objective, study, number, batch, epochs, value, optimum)
+                rows.append(_trial("fig4_21", *row, protocol=protocol))
+    return pd.DataFrame(rows)
+
+
+@pytest.mark.parametrize("holds", [True, False])
+def test_deep_sea_contour_claim_per_protocol(tmp_path: Path, holds: bool) -> None:
+    """Claim 6 on text and thesis-code studies; the thesis code has no consistent-J study."""
+    figures = {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}
+    for figure in figures:
+        (tmp_path / figure).mkdir()
+        _deep_sea_trials(holds).to_csv(tmp_path / figure / "trials.csv", index=False)
+    result = claims.claim_contour_deep_sea(claims.Tables(tmp_path))
+    expected = claims.REPRODUCED if holds else claims.NOT_REPRODUCED
+    assert result.verdicts(by_protocol=True) == {
+        "text, printed J": expected,
+        "text, consistent J": expected,
+        "thesis code, printed J": expected,
+        "thesis code, consistent J": claims.NOT_RUN,
+    }
+    assert {c.protocol for c in result.checks} == {"text", "thesis code"}
+    assert len(result.checks) == 3 * 2 + 1 + 2 + (2 * 2 + 1 + 1)
+    assert result.trials == "40 complete trials × 3 seed(s) per study"
+
+
+def test_deep_sea_contour_claim_reads_tables_without_a_protocol_column(tmp_path: Path) -> None:
+    """Trials tables written before the protocol column are the text protocol's."""
+    trials = _deep_sea_trials(True)
+    trials = trials[trials["protocol"] == "text"].drop(columns="protocol")
+    for figure in {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}:
+        (tmp_path / figure).mkdir()
+        trials.to_csv(tmp_path / figure / "trials.csv", index=False)
+    result = claims.claim_contour_deep_sea(claims.Tables(tmp_path))
+    verdicts = result.verdicts(by_protocol=True)
+    assert verdicts["text, consistent J"] == verdicts["text, printed J"] == claims.REPRODUCED
+    assert verdicts["thesis code, printed J"] == claims.NOT_RUN  # no thesis-code studies
+    assert result.missing == ["no thesis code studies in the trials tables"]
+
+
 def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
     tables = _river_swim_tables(tmp_path, adapt_final=1.0)
     params = spec.load_params() | {"profile": "smoke"}
@@ -603,7 +907,7 @@ def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
         line for line in text.splitlines() if line.startswith("| ") and line[2:4].strip().isdigit()
     ]
     numbers = [int(line.split("|")[1]) for line in rows if "Thesis" not in line]
-    assert sorted(set(numbers)) == list(range(1, 14))
+    assert sorted(set(numbers)) == list(range(1, 15))
     assert "Fig. 4.34" in text and "**reproduced**" in text
     full = report.render(tables, params | {"profile": "full"})
     assert "not evidence" not in full

@@ -1,6 +1,7 @@
 # @package _global_
 # Figure 4.22: ADAPT (N=7) (lr=0.01) -- Deep Sea, thesis §4.2.1; 10,000 episodes
-# (10,000·N steps). python -m adapt.train --multirun experiment=fig4_22 [n=...] [algorithm.objective=printed]
+# (10,000·N steps; protocol=thesis_code: the thesis code's Deep Sea, 10,000·(N-1) steps, and its
+# ADAPT with the printed J). python -m adapt.train --multirun experiment=fig4_22 [n=...] [algorithm.objective=printed | protocol=thesis_code]
 defaults:
   - _sweep
   - override /env: deepsea

@@ -7,6 +7,11 @@ form against its formula to 1e-9 in float64.
 Notation (thesis §3.2.1): features φ(x, a) ∈ R^K, data rows X_i = φ(x_i, a_i),
 Y_i = Σ_b π(b|x'_i) φ(x'_i, b) (zero when the step terminated), R_i = r_i;
 C_λ = XᵀX + λI, D = XᵀY, E = XᵀR, W = mean over episode starts of Σ_b π(b|x_0) φ(x_0, b).
+
+Ridge scaling: λ is added to XᵀX unscaled, as in the thesis' closed forms M̂ = (XᵀX + λI)⁻¹XᵀY
+and ŵ = (XᵀX + λI)⁻¹XᵀR. The objective §3.2.1 writes beside them carries a 1/m factor,
+(1/m)Σᵢ‖M̂φ(xᵢ, aᵢ) − yᵢ‖² + λ‖M̂‖², whose minimiser is (XᵀX + mλI)⁻¹XᵀY instead: we follow
+the printed closed form, so the same λ weighs relatively less as the data grow (m = rows of X).
 """
 
 from __future__ import annotations
@@ -29,7 +34,15 @@ def discounted_return(initial: Tensor, p_pi: Tensor, r_pi: Tensor, gamma: float)
 def ridge_statistics(
     x: Tensor, y: Tensor, rewards: Tensor, ridge: float
 ) -> tuple[Tensor, Tensor, Tensor]:
-    """C_λ = XᵀX + λI, D = XᵀY, E = XᵀR (thesis §3.2.1)."""
+    """C_λ = XᵀX + λI, D = XᵀY, E = XᵀR (thesis §3.2.1).
+
+    Args:
+        x, y, rewards: the data rows X (m, K), Y (m, K) and R (m,).
+        ridge: λ, added to XᵀX as it is: C_λ = XᵀX + λI, the thesis' printed closed form
+            (XᵀX + λI)⁻¹XᵀY. The 1/m-scaled objective §3.2.1 writes next to it,
+            (1/m)Σᵢ‖M̂φ(xᵢ, aᵢ) − yᵢ‖² + λ‖M̂‖², would give (XᵀX + mλI)⁻¹XᵀY, i.e. C_{mλ};
+            pass ``ridge = m·λ`` for that reading.
+    """
     eye = torch.eye(x.shape[1], dtype=x.dtype, device=x.device)
     return x.T @ x + ridge * eye, x.T @ y, x.T @ rewards
 
@@ -103,7 +116,8 @@ def tabular_return(
 
     With ``model = TabularModel.from_counts(counts, ridge=λ)`` this is also ADAPT's
     *consistent* objective with one-hot features: C_λ is diagonal and D factors through
-    the state space, so the |S||A| system reduces to one |S|×|S| solve.
+    the state space, so the |S||A| system reduces to one |S|×|S| solve. λ is unscaled here
+    too (denominators N(s,a) + λ, not N(s,a) + mλ; see the module's "Ridge scaling").
     """
     reward = torch.as_tensor(model.reward, dtype=pi.dtype)
     initial = torch.as_tensor(model.initial, dtype=pi.dtype)
@@ -132,7 +146,8 @@ def tabular_printed_objective(
     With C_λ = diag(N(s,a) + λ), ŵ = r̃ and W(s,a) = v̂(s)π(a|s), solving (C_λ − γD)z = C_λW
     gives z(s,a) = W(s,a) + γΣ_s' P̃(s'|s,a)Z(s'), Z = (I − γP̃_π)⁻¹W_π with
     W_π(s) = v̂(s)Σ_a π(a|s)². Hence J = ŵᵀW + γ gᵀZ with g = :func:`printed_reward_flow`.
-    ``model`` must come from ``TabularModel.from_counts(counts, ridge=λ)`` (no pseudo-counts).
+    ``model`` must come from ``TabularModel.from_counts(counts, ridge=λ)`` (no pseudo-counts;
+    λ unscaled, see the module's "Ridge scaling").
     """
     if model.uniform is not None:
         raise ValueError("the printed one-hot objective takes a model without pseudo-counts")

@@ -13,10 +13,11 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from adapt.algorithms.base import NumericalError, TrainingCallback
+from adapt.algorithms.base import Agent, NumericalError, TrainingCallback
 from adapt.algorithms.reinforce import Reinforce, discounted_returns
 from adapt.algorithms.sb3 import StableBaselinesAgent
 from adapt.data import Transitions
+from adapt.tabular import TabularModel, optimal_return, policy_return
 
 torch.set_num_threads(1)
 
@@ -88,6 +89,25 @@ def frozen_lake() -> gym.Env:
 
 def sgd(lr: float):
     return partial(torch.optim.SGD, lr=lr)
+
+
+FROZEN_LAKE = TabularModel.from_env(frozen_lake())
+FROZEN_LAKE_OPTIMUM = optimal_return(FROZEN_LAKE, 100)  # 1.0: the goal within the time limit
+
+
+def greedy_exact_return(agent: Agent) -> float:
+    """Exact return on the deterministic 4x4 FrozenLake of the agent's greedy policy."""
+    greedy = agent.action_probabilities(np.arange(16)).argmax(axis=1)
+    return policy_return(FROZEN_LAKE, 100, np.eye(4)[greedy])
+
+
+def optimal_actions(model: TabularModel, gamma: float = 0.9) -> np.ndarray:
+    """Greedy actions of the discounted optimal values: a shortest path to the goal."""
+    matrix, values = model.transition_matrix(), np.zeros(model.n_states)
+    for _ in range(500):
+        q = model.reward + gamma * (matrix @ values).reshape(model.n_states, model.n_actions)
+        values = q.max(axis=1)
+    return q.argmax(axis=1)
 
 
 # ---------------------------------------------------------------- REINFORCE
@@ -202,11 +222,22 @@ def test_reinforce_callbacks():
     assert recorder.episode_steps == [250, 500, 750, 1000]
     assert recorder.progress[-1] == (1000, 1000)
     assert len(recorder.returns) == len(recorder.objectives) == agent.num_episodes > 0
-    assert set(recorder.returns) <= {0.0, 1.0}
     assert agent.num_timesteps == 1000
     # a second call continues the count (and the running episode)
     agent.learn(1500, recorder)
     assert recorder.checkpoints[4:] == [(1250, False), (1500, True)]
+
+
+def test_reinforce_reports_the_undiscounted_return_of_every_finished_episode() -> None:
+    """TwoStep's four episodes return 1.3, −0.2, 1.0 or 3.0 (γ = 0.99 would give 1.29, …)."""
+    agent = Reinforce(TwoStep(), optimizer=sgd(0.01), seed=0, eval_every=100)
+    recorder = Recorder()
+    agent.learn(401, recorder)  # 200 episodes and the first step of the next
+    episode_returns = {R0[a] + R1[a][b] for a, b in itertools.product(range(2), range(2))}
+    assert agent.num_episodes == len(recorder.returns) == 200
+    assert set(recorder.returns) <= episode_returns
+    assert len(set(recorder.returns)) > 1
+    assert recorder.episode_steps == [100, 200, 300, 400, 401]
 
 
 def test_reinforce_raises_on_a_degenerate_policy():
@@ -222,8 +253,14 @@ def test_evaluate_policy_accepts_reinforce():
     vec_env = DummyVecEnv([lambda: Monitor(Bandit((0.0, 1.0)))] * 2)  # vectorised observations
     mean, std = evaluate_policy(agent, vec_env, n_eval_episodes=10, deterministic=True)
     assert (mean, std) == (1.0, 0.0)
-    mean, _ = evaluate_policy(Reinforce(frozen_lake()), Monitor(frozen_lake()), n_eval_episodes=5)
-    assert 0.0 <= mean <= 1.0
+    # single (unvectorised) env: the greedy mean is the exact return of the greedy table
+    agent = Reinforce(frozen_lake())
+    uniform_mean, _ = evaluate_policy(agent, Monitor(frozen_lake()), n_eval_episodes=3)
+    assert uniform_mean == greedy_exact_return(agent) == 0.0  # argmax of ties: LEFT, forever
+    with torch.no_grad():  # a squaremax table whose greedy policy is a shortest path
+        agent.policy.theta[torch.arange(16), torch.as_tensor(optimal_actions(FROZEN_LAKE))] = 3.0
+    mean, std = evaluate_policy(agent, Monitor(frozen_lake()), n_eval_episodes=3)
+    assert (mean, std) == (FROZEN_LAKE_OPTIMUM, 0.0) == (1.0, 0.0)
 
 
 # ---------------------------------------------------------------- stable-baselines3
@@ -247,7 +284,7 @@ def test_sb3_ppo_trains_with_callbacks():
     assert recorder.checkpoints == [(k, False) for k in (100, 200, 300, 400)] + [(500, True)]
     assert recorder.episode_steps[-1] == 500
     assert recorder.progress[-1] == (500, 500)
-    assert len(recorder.returns) > 0 and set(recorder.returns) <= {0.0, 1.0}
+    assert len(recorder.returns) > 0
 
     probs = agent.action_probabilities(np.arange(16))
     assert probs.shape == (16, 4)
@@ -257,7 +294,7 @@ def test_sb3_ppo_trains_with_callbacks():
     actions, _ = agent.predict(np.arange(16), deterministic=True)
     np.testing.assert_array_equal(actions, probs.argmax(axis=1))
     mean, _ = evaluate_policy(agent, Monitor(frozen_lake()), n_eval_episodes=2)
-    assert 0.0 <= mean <= 1.0
+    assert mean == greedy_exact_return(agent)  # deterministic env: sampled = exact
 
 
 def test_sb3_learn_writes_no_log_folder(tmp_path, monkeypatch):
@@ -295,4 +332,4 @@ def test_sb3_solves_deterministic_frozen_lake(algorithm, budget):
     agent = StableBaselinesAgent(f"stable_baselines3.{algorithm}", frozen_lake(), seed=0)
     agent.learn(budget)
     mean, _ = evaluate_policy(agent, Monitor(frozen_lake()), n_eval_episodes=1, deterministic=True)
-    assert mean == 1.0
+    assert mean == greedy_exact_return(agent) == FROZEN_LAKE_OPTIMUM == 1.0

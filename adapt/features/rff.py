@@ -41,10 +41,14 @@ class RandomFourierFeatures(Features):
 
     Args:
         observation_space, action_space: a Box (or Discrete, encoded as its index) and Discrete.
-        num_features: D, the length of φ (even when ``sine`` is on: D/2 frequencies).
+        num_features: D, the length of φ; with ``sine`` D/2 frequencies, so D must be even
+            (an odd D raises ``ValueError``). The scale √(2/D) makes φ(z)ᵀφ(z) = 1 = k(z, z)
+            exactly for cos-sin, in expectation for cosine-only.
         kernel: ``gaussian``, ``laplace`` or ``cauchy`` (see :func:`sample_frequencies`).
         sine: the cosine-sine variant (thesis "gaussian2") instead of cosine-only ("gaussian1").
-        bandwidth: kernel length scale, in the units of the observation.
+        bandwidth: kernel length scale ℓ, in the units of the observation: ω = ω₀/ℓ, so
+            ``gaussian`` approximates exp(−‖z − z'‖²/(2ℓ²)). It scales the one-hot action part
+            of z too: two actions at the same x are √2 apart (kernel exp(−1/ℓ²) for gaussian).
         seed: seed of the frequencies and phases, independent of the run seed.
         max_transitions: the most transitions ADAPT keeps for its K×K fit when
             ``algorithm.buffer_size`` is null (memory stays bounded).
@@ -61,6 +65,10 @@ class RandomFourierFeatures(Features):
         seed: int = 0,
         max_transitions: int = 100_000,
     ) -> None:
+        if sine and num_features % 2:
+            raise ValueError(
+                f"features.num_features={num_features}: must be even with features.sine=true"
+            )
         self.n_actions = int(action_space.n)
         self.obs_dim = int(np.prod(observation_space.shape)) if observation_space.shape else 1
         self.dim = num_features

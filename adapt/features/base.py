@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import torch
@@ -11,10 +11,19 @@ import torch
 from adapt import objectives
 from adapt.data import TransitionBuffer, Transitions
 
-if TYPE_CHECKING:
-    from adapt.policies import SoftmaxPolicy
-
 Tensor = torch.Tensor
+
+
+class Policy(Protocol):
+    """What a fitted model reads of a policy (e.g. :class:`adapt.policies.SoftmaxPolicy`)."""
+
+    def probs(self, obs: np.ndarray) -> Tensor:
+        """π(·|x) for each observation: shape (m, |A|)."""
+        ...
+
+    def table(self) -> Tensor:
+        """π as an (|S|, |A|) table (tabular features only)."""
+        ...
 
 
 class Features(ABC):
@@ -54,10 +63,10 @@ class RidgeFit(ABC):
     """ADAPT's fitted model; both objectives of ``algorithm.objective`` are methods."""
 
     @abstractmethod
-    def printed(self, policy: SoftmaxPolicy) -> Tensor: ...
+    def printed(self, policy: Policy) -> Tensor: ...
 
     @abstractmethod
-    def consistent(self, policy: SoftmaxPolicy) -> Tensor: ...
+    def consistent(self, policy: Policy) -> Tensor: ...
 
 
 class DenseRidgeFit(RidgeFit):
@@ -77,19 +86,19 @@ class DenseRidgeFit(RidgeFit):
         self.start_obs = data.start_obs
         self._reward_weights: Tensor | None = None
 
-    def _d_and_w(self, policy: SoftmaxPolicy) -> tuple[Tensor, Tensor]:
+    def _d_and_w(self, policy: Policy) -> tuple[Tensor, Tensor]:
         next_obs = self.data.next_obs
         y = self.live * self.features.mean_embedding(policy.probs(next_obs), next_obs)
         w = self.features.mean_embedding(policy.probs(self.start_obs), self.start_obs).mean(0)
         return self.x.T @ y, w
 
-    def printed(self, policy: SoftmaxPolicy) -> Tensor:
+    def printed(self, policy: Policy) -> Tensor:
         d, w = self._d_and_w(policy)
         if self._reward_weights is None:  # C_λ⁻¹E does not change within a batch
             self._reward_weights = torch.linalg.solve(self.c, self.e)
         return objectives.printed_objective(self.c, d, self.e, w, self.gamma,
                                             self._reward_weights)
 
-    def consistent(self, policy: SoftmaxPolicy) -> Tensor:
+    def consistent(self, policy: Policy) -> Tensor:
         d, w = self._d_and_w(policy)
         return objectives.consistent_objective(self.c, d, self.e, w, self.gamma)

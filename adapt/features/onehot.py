@@ -2,19 +2,14 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import gymnasium as gym
 import numpy as np
 import torch
 
 from adapt import objectives
 from adapt.data import TransitionBuffer, Transitions
-from adapt.features.base import DenseRidgeFit, Features, RidgeFit
+from adapt.features.base import DenseRidgeFit, Features, Policy, RidgeFit
 from adapt.tabular import TabularModel, TransitionCounts
-
-if TYPE_CHECKING:
-    from adapt.policies import SoftmaxPolicy
 
 Tensor = torch.Tensor
 
@@ -142,10 +137,10 @@ class TabularRidgeFit(RidgeFit):
         self.reward_flow = objectives.printed_reward_flow(self.model)
         self.gamma = gamma
 
-    def printed(self, policy: SoftmaxPolicy) -> Tensor:
+    def printed(self, policy: Policy) -> Tensor:
         return objectives.tabular_printed_objective(
             self.model, policy.table(), self.gamma, self.reward_flow
         )
 
-    def consistent(self, policy: SoftmaxPolicy) -> Tensor:
+    def consistent(self, policy: Policy) -> Tensor:
         return objectives.tabular_return(self.model, policy.table(), self.gamma)

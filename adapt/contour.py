@@ -20,7 +20,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from adapt.config import CONF_DIR, ConfigError, check_group_choices
-from adapt.sweep import resolve_storage, study_name_for
+from adapt.studies import parent_attr, resolve_storage, study_name_for
 from adapt.tracking import PROJECT_ROOT
 
 PARAMS = ("algorithm.batch_size", "algorithm.epochs")
@@ -206,21 +206,17 @@ def draw_for_sweep(compose: Compose, overrides: Sequence[str], folder: str | Pat
 
 def _log_to_parent(panel: Panel, png: Path) -> str | None:
     """Log ``png`` to the study's MLflow parent run in the current store; its run id."""
-    import hashlib
-
     import optuna
 
-    from adapt.sweep import PARENT_ATTR
-    from adapt.tracking import client, tracking_uri
+    from adapt.tracking import log_run_artifact, tracking_uri
 
     try:
         study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
     except KeyError:
         return None
-    key = f"{PARENT_ATTR}:{hashlib.sha1(tracking_uri().encode()).hexdigest()[:10]}"
-    run_id = study.user_attrs.get(key)
+    run_id = study.user_attrs.get(parent_attr(tracking_uri()))
     if run_id:
-        client().log_artifact(run_id, str(png))
+        log_run_artifact(run_id, png)
     return run_id
 
 

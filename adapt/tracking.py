@@ -216,3 +216,54 @@ def set_run_tags(
     """Add (or overwrite) tags of an existing run, whatever its status."""
     mlflow_client = mlflow_client or client()
     mlflow_client.log_batch(run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+
+
+# --- Sweeps (hydra_plugins/adapt_sweeper, adapt.contour): parent and trial runs by run id ---
+
+
+def study_runs(experiment: str, study_name: str, number: int | None = None) -> list:
+    """MLflow runs (trial and seed runs) tagged with this study [and trial number]."""
+    mlflow_client = client()
+    found = mlflow_client.get_experiment_by_name(experiment)
+    if found is None:
+        return []
+    query = f"tags.`optuna.study` = '{study_name}'"
+    if number is not None:
+        query += f" and tags.`optuna.trial` = '{number}'"
+    return mlflow_client.search_runs([found.experiment_id], query, max_results=5000)
+
+
+def kill_running(runs: list, reason: str) -> None:
+    """End the RUNNING ones of ``runs`` KILLED, with ``reason`` as their ``error`` tag."""
+    mlflow_client = client()
+    for run in runs:
+        if run.info.status == "RUNNING":
+            mlflow_client.set_tag(run.info.run_id, "error", reason[:5000])
+            mlflow_client.set_terminated(run.info.run_id, status="KILLED")
+
+
+def run_exists(run_id: str) -> bool:
+    """Whether run ``run_id`` is in the current store and not deleted."""
+    try:
+        return client().get_run(run_id).info.lifecycle_stage != "deleted"
+    except Exception:  # deleted for good, or another store under the same URI
+        return False
+
+
+def set_run_status(run_id: str, status: str) -> None:
+    """Mark a run RUNNING again (a resumed sweep) or end it with ``status``."""
+    if status == "RUNNING":
+        client().update_run(run_id, status="RUNNING")
+    else:
+        client().set_terminated(run_id, status=status)
+
+
+def log_run_metrics(run_id: str, metrics: Mapping[str, float], step: int) -> None:
+    """Log ``metrics`` at ``step`` to run ``run_id`` in one batch."""
+    stamp = int(time.time() * 1000)
+    items = [Metric(k, float(v), stamp, int(step)) for k, v in metrics.items()]
+    client().log_batch(run_id, metrics=items)
+
+
+def log_run_artifact(run_id: str, path: str | Path) -> None:
+    client().log_artifact(run_id, str(path))

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import copy
 import csv
+import math
+import os
 import signal
 import sys
 import tempfile
@@ -174,13 +177,72 @@ def run_tracked(
     return final, monitor.history, tracked.run_id
 
 
+def run_trial(cfg: DictConfig) -> float:
+    """One Optuna trial of a sweep (the job the sweeper launches, README "Sweeps"):
+    ``sweep.seeds`` single runs, tracked as children of the trial's run, itself a child of the
+    sweep's parent run; returns the mean final ``eval/exact_return`` (tabular envs) or
+    ``eval/return``."""
+    validate(cfg)
+    meta = cfg.sweep
+    seeds = int(OmegaConf.select(cfg, "sweep.seeds", default=3))
+    swept = [str(k) for k in (meta.get("swept") or [])]
+    values = {k: OmegaConf.select(cfg, k) for k in swept}
+    _, tags = describe(cfg)
+    tags.pop("seed", None)
+    study_tags = {"optuna.study": str(meta.study), "optuna.trial": str(meta.trial)}
+    trial_tags = {
+        **tags,
+        "sweep.role": "trial",
+        **study_tags,
+        "seeds": ",".join(str(cfg.seed + i) for i in range(seeds)),
+    }
+    label = " ".join(f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values.items())
+    params = flatten(OmegaConf.to_container(cfg, resolve=True))
+    finals, means, metric = [], [], "eval/return"
+    with TrackedRun(
+        cfg.experiment_name,
+        f"trial{int(meta.trial):03d} {label}",
+        tags=trial_tags,
+        params=params,
+        parent_run_id=str(meta.parent_run_id),
+    ) as tracked:
+        for i in range(seeds):
+            seed_cfg = copy.deepcopy(cfg)
+            seed_cfg.seed = int(cfg.seed) + i
+            seed_tags = {"sweep.role": "seed", **study_tags}
+            final, history, _ = run_tracked(seed_cfg, parent_run_id=tracked.run_id, tags=seed_tags)
+            metric = "eval/exact_return" if "eval/exact_return" in final else "eval/return"
+            value = final.get(metric)
+            if value is None or not math.isfinite(value):
+                raise NumericalError(f"seed {seed_cfg.seed}: final {metric} is {value}")
+            curve = [(int(row["step"]), float(row[metric])) for row in history if metric in row]
+            for step, point in curve:
+                tracked.log_metric(f"seed{i}/{metric}", point, step)
+            finals.append(float(value))
+            means.append(float(np.mean([p for _, p in curve])))
+            tracked.log_metric(f"seed{i}/final", value, 0)
+            tracked.log_metric(f"seed{i}/mean_over_training", means[-1], 0)
+        objective = float(np.mean(finals))
+        tracked.log_metric("objective", objective, 0)
+        tracked.log_metric("objective/std", float(np.std(finals)), 0)
+        tracked.log_metric("objective/mean_over_training", float(np.mean(means)), 0)
+        tracked.set_tags(
+            {
+                "objective_metric": metric,
+                "torch_threads": str(torch.get_num_threads()),
+                "worker_pid": str(os.getpid()),
+            }
+        )
+    return objective
+
+
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 def main(cfg: DictConfig) -> float | None:
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     if OmegaConf.select(cfg, "sweep.trial") is not None:
-        from adapt.sweep import run_trial
+        from adapt.train import run_trial as trial  # the module's, also when run as __main__
 
-        return run_trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
+        return trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
     try:
         final = run(cfg)
     except (ConfigError, NumericalError) as error:

@@ -28,7 +28,7 @@ from optuna.trial import TrialState
 
 from adapt import train
 from adapt.config import CONF_DIR
-from adapt.sweep import resolve_storage, sqlite_lock, study_name_for
+from adapt.studies import resolve_storage, sqlite_lock, study_name_for
 from adapt.tracking import PROJECT_ROOT
 
 optuna.logging.set_verbosity(optuna.logging.ERROR)
@@ -545,7 +545,7 @@ def test_two_processes_share_one_study(tmp_path, tracking_uri) -> None:
     assert len(set(params_of(complete))) == 6
     others = [t for t in study.trials if t.state != TrialState.COMPLETE]
     assert all("skipped" in t.user_attrs and not t.params for t in others)  # unrun claims only
-    owners = Counter(t.system_attrs["adapt:owner"]["pid"] for t in complete)
+    owners = Counter(t.user_attrs["adapt:owner"]["pid"] for t in complete)
     assert len(owners) == 2  # both processes ran trials
     check_tracking(sweep, study, seeds=1)
 

@@ -1,19 +1,25 @@
 """Structured config of ``hydra/sweeper=adapt_optuna``, registered in Hydra's ConfigStore.
 
-It extends the Optuna sweeper's own config (``hydra/sweeper=optuna``) with the options of the
-resumable sweep; the samplers are the plugin's (``hydra/sweeper/sampler=tpe|random|...``).
-No ``from __future__ import annotations``: OmegaConf reads these annotations at run time.
+The samplers are the Optuna sweeper plugin's public ConfigStore entries
+(``hydra/sweeper/sampler=tpe|random|cmaes|...``). No ``from __future__ import annotations``:
+OmegaConf reads these annotations at run time.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
+import hydra_plugins.hydra_optuna_sweeper.config  # noqa: F401  (registers the sampler configs)
 from hydra.core.config_store import ConfigStore
-from hydra_plugins.hydra_optuna_sweeper.config import OptunaSweeperConf
+from omegaconf import MISSING
 
 
 @dataclass
-class AdaptOptunaSweeperConf(OptunaSweeperConf):
+class AdaptOptunaSweeperConf:
     _target_: str = "hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper"
+    defaults: list[Any] = field(default_factory=lambda: [{"sampler": "tpe"}])
+
+    # an Optuna sampler config (``_target_`` and its arguments); ``seed`` seeds every trial's
+    sampler: Any = MISSING
 
     # the thesis maximises the average reward
     direction: str = "maximize"
@@ -32,6 +38,9 @@ class AdaptOptunaSweeperConf(OptunaSweeperConf):
 
     # stop the sweep when more than this fraction of one batch fails (1.0: never stop)
     max_failure_rate: float = 1.0
+
+    # the search space, in Hydra's sweep syntax: key -> "int(interval(1, 100))", "choice(a,b)"
+    params: dict[str, str] | None = None
 
     # seconds between heartbeats of running trials; a RUNNING trial without a heartbeat for
     # grace_period seconds (null: 3 x heartbeat_interval) belongs to a dead sweep: FAIL

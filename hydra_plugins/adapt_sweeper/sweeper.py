@@ -1,34 +1,38 @@
-"""The Hydra plugin class; the work is done by :class:`adapt.sweep.ResumableOptunaSweep`.
+"""The Hydra plugin class, on Hydra's public :class:`hydra.plugins.sweeper.Sweeper` interface.
 
-Heavy imports (optuna, mlflow, torch) happen in ``setup``/``sweep`` only, because Hydra imports
-every plugin module whenever any app starts.
+Light on purpose: Hydra imports every plugin module whenever any app starts; the work (and
+optuna, mlflow, torch) is in :mod:`hydra_plugins.adapt_sweeper._loop`, imported by ``sweep``.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
-from hydra_plugins.hydra_optuna_sweeper.optuna_sweeper import OptunaSweeper
 from omegaconf import DictConfig
 
 
-class AdaptOptunaSweeper(OptunaSweeper):
-    """``OptunaSweeper`` with resume, stale-trial recovery, no repeated trials and MLflow runs."""
+class AdaptOptunaSweeper(Sweeper):
+    """Optuna sweeps with resume, stale-trial recovery, no repeated trials and MLflow runs."""
 
-    def __init__(
-        self, heartbeat_interval: int, grace_period: int | None, **optuna_kwargs: Any
-    ) -> None:
-        from adapt.sweep import ResumableOptunaSweep
-
-        self.sweeper = ResumableOptunaSweep(
-            heartbeat_interval=heartbeat_interval, grace_period=grace_period, **optuna_kwargs
-        )
+    def __init__(self, **options: Any) -> None:
+        # ``sampler`` arrives instantiated by Hydra; each trial builds its own from the config
+        options.pop("sampler", None)
+        self.options = options
 
     def setup(
         self, *, hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig
     ) -> None:
-        self.sweeper.setup(hydra_context=hydra_context, task_function=task_function, config=config)
+        from hydra.core.plugins import Plugins
+
+        self.config = config
+        self.hydra_context = hydra_context
+        self.launcher = Plugins.instance().instantiate_launcher(
+            hydra_context=hydra_context, task_function=task_function, config=config
+        )
 
     def sweep(self, arguments: list[str]) -> None:
-        return self.sweeper.sweep(arguments)
+        from hydra_plugins.adapt_sweeper._loop import run_sweep
+
+        run_sweep(self.config, self.hydra_context, self.launcher, self.options, arguments)

@@ -10,6 +10,7 @@ params equal a job's is that job's run.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -107,14 +108,23 @@ def _hydra():
 
 
 def sweep_overrides(preset_params: dict[str, Any], arguments: list[str]) -> list[list[str]]:
-    """The jobs' override lists, exactly as Hydra's BasicSweeper builds them: the preset's
-    ``hydra.sweeper.params`` first, then the command line (a later value of a key wins)."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    """The jobs' override lists, exactly as Hydra's basic sweeper builds them: the preset's
+    ``hydra.sweeper.params`` first, then the command line (a later value of a key takes its
+    place, the key keeps its first position); the cartesian product of the keys' values, the
+    first key varying slowest."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     merged = [f"{key}={value}" for key, value in preset_params.items()] + list(arguments)
-    parsed = OverridesParser.create().parse_overrides(merged)
-    return BasicSweeper.split_arguments(parsed, None)[0]
+    values: dict[str, list[str]] = {}
+    for override in OverridesParser.create().parse_overrides(merged):
+        key = override.get_key_element()
+        if not override.is_sweep_override():
+            values[key] = [f"{key}={override.get_value_element_as_str()}"]
+        elif override.is_discrete_sweep():
+            values[key] = [f"{key}={v}" for v in override.sweep_string_iterator()]
+        else:
+            raise ValueError(f"{override.input_line}: the basic sweeper cannot expand this sweep")
+    return [list(job) for job in itertools.product(*values.values())]
 
 
 def expand_jobs(group: str, sweeps_arguments: list[list[str]]) -> list[Job]:

@@ -184,6 +184,28 @@ def test_sweep_overrides_follow_the_basic_sweeper() -> None:
     assert ["seed=0", "env=a", "experiment=x", "algorithm.lr=0.1"] in jobs
 
 
+def test_sweep_overrides_equal_the_basic_sweepers_old_output() -> None:
+    """Literal output of ``BasicSweeper.split_arguments`` (hydra 1.3.8), which spec.py used."""
+    jobs = spec.sweep_overrides(
+        {"algorithm.batch_size": "choice(100,200)"},
+        ["experiment=x", "seed=range(0,4,2)", "+extra=1", "~foo", "n=5,7", "a=1", "a=2,3"],
+    )
+    first = ["algorithm.batch_size=100", "experiment=x", "seed=0", "+extra=1", "~foo=null"]
+    assert jobs[:3] == [[*first, "n=5", "a=2"], [*first, "n=5", "a=3"], [*first, "n=7", "a=2"]]
+    assert len(jobs) == 16 and jobs[-1][0] == "algorithm.batch_size=200"
+    assert jobs[-1][2:] == ["seed=2", "+extra=1", "~foo=null", "n=7", "a=3"]
+    assert spec.sweep_overrides({}, ["a=1", "b=x,y", "a=2,3", "c='q r',\"s\""]) == [
+        ["a=2", "b=x", "c='q r'"],
+        ["a=2", "b=x", 'c="s"'],
+        ["a=2", "b=y", "c='q r'"],
+        ["a=2", "b=y", 'c="s"'],
+        ["a=3", "b=x", "c='q r'"],
+        ["a=3", "b=x", 'c="s"'],
+        ["a=3", "b=y", "c='q r'"],
+        ["a=3", "b=y", 'c="s"'],
+    ]
+
+
 def test_group_spec_from_params() -> None:
     params = {
         "profile": "smoke",

@@ -96,7 +96,7 @@ stages:
         - figures/${key}.pdf:
             cache: false
 
-  # The Optuna contour figures (issue 3's sweeps: adapt/sweep.py, adapt/contour.py): the studies
+  # The Optuna contour figures (issue 3's sweeps: hydra_plugins/adapt_sweeper, adapt/contour.py): the studies
   # of the preset's panels (both ADAPT objectives), `python -m adapt.contour`, and the trials table.
   # a, b: the presets of the figure's two panels (Counting, ADAPT; one preset for 4.9, 4.29, 4.30,
   # 4.39); env selects the profile's overrides <profile>.contour_<env> in params.yaml.

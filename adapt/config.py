@@ -108,7 +108,7 @@ SCHEMA: dict[str, Rule] = {
 }
 
 
-#: Rules of the Optuna sweeper's own options (``hydra.sweeper.<key>``, adapt/sweep.py).
+#: Rules of the Optuna sweeper's own options (``hydra.sweeper.<key>``, hydra_plugins/adapt_sweeper).
 SWEEPER_SCHEMA: dict[str, Rule] = {
     "n_trials": integer(1),
     "n_jobs": integer(1, optional=True),

@@ -1,7 +1,8 @@
 """``python -m pipelines.contour <figure>``: a contour figure (4.9, 4.14–4.25, 4.29, 4.30, 4.39).
 
-The sweeps are issue 3's (``adapt.sweep``, the ``adapt_optuna`` sweeper); this stage
-runs them through their CLIs for the profile of ``params.yaml`` and collects the results:
+The sweeps are issue 3's (the ``adapt_optuna`` sweeper of ``hydra_plugins/adapt_sweeper``);
+this stage runs them through their CLIs for the profile of ``params.yaml`` and collects the
+results:
 
 1. for every panel of the preset (``sweep.panels``: e.g. Counting N=5 and ADAPT N=5), and for the
    ADAPT panels once per objective (consistent, then ``algorithm.objective=printed``), the

@@ -708,3 +708,119 @@ def test_storage_urls_become_absolute(tmp_path, monkeypatch) -> None:
     assert resolve_storage("postgresql://u:secret@db/optuna").startswith("postgresql://")
     monkeypatch.setenv("ADAPT_SWEEP_STORAGE", f"sqlite:///{tmp_path / 'env.db'}")
     assert resolve_storage(None) == f"sqlite:///{tmp_path / 'env.db'}"
+
+
+# --------------------------------------------------------------------------- public API only
+
+#: private uses of optuna, hydra and the Optuna sweeper plugin the sweeper must not make
+PRIVATE_API = {
+    "the plugin's _impl": r"hydra_optuna_sweeper\._impl|\b_impl\b",
+    "hydra._internal": r"hydra\._internal",
+    "a study's storage": r"\._storage\b",
+    "a trial's id": r"\._trial_id\b",
+    "system attrs": r"system_attr",
+    "optuna's private helpers": r"\._get_\w+\(",
+}
+#: and in the sweeper's own code: no swapping of a sampler's random state
+SWEEPER_PRIVATE_API = {"a sampler's RandomState": r"RandomState\(|setattr\("}
+
+
+def test_no_private_optuna_or_hydra_api_in_the_tree() -> None:
+    import re
+
+    code = [
+        *(PROJECT_ROOT / "hydra_plugins").rglob("*.py"),
+        *(PROJECT_ROOT / "adapt").rglob("*.py"),
+        *(PROJECT_ROOT / "pipelines").rglob("*.py"),
+    ]
+    sweeper = PROJECT_ROOT / "hydra_plugins" / "adapt_sweeper"
+    found = [
+        f"{path.relative_to(PROJECT_ROOT)}:{number}: {what}: {line.strip()}"
+        for path in code
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        for what, pattern in (
+            {**PRIVATE_API, **SWEEPER_PRIVATE_API} if sweeper in path.parents else PRIVATE_API
+        ).items()
+        if re.search(pattern, line)
+    ]
+    assert not found, "\n".join(found)
+
+
+def _imports(path: Path) -> set[str]:
+    import ast
+
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+    return names
+
+
+def test_core_modules_import_nothing_of_the_orchestration() -> None:
+    orchestration = ("hydra_plugins", "adapt.studies", "adapt.contour", "adapt.train", "pipelines")
+    core = ["envs", "features", "algorithms"]
+    core_files = [p for d in core for p in (PROJECT_ROOT / "adapt" / d).rglob("*.py")] + [
+        PROJECT_ROOT / "adapt" / f"{m}.py"
+        for m in ("objectives", "data", "evaluation", "tabular", "sparse", "policies")
+    ]
+    for path in core_files:
+        bad = {n for n in _imports(path) if n.startswith(orchestration)}
+        assert not bad, f"{path.relative_to(PROJECT_ROOT)} imports {sorted(bad)}"
+    # the trial runs in adapt.train, which the sweeper reaches only as the launched task
+    train_imports = _imports(PROJECT_ROOT / "adapt" / "train.py")
+    assert not {n for n in train_imports if n.startswith(("hydra_plugins", "adapt.contour"))}
+    for module in ("contour", "studies"):
+        assert not {
+            n
+            for n in _imports(PROJECT_ROOT / "adapt" / f"{module}.py")
+            if n.startswith("hydra_plugins")
+        }
+
+
+def test_sweep_syntax_becomes_optuna_distributions() -> None:
+    from optuna.distributions import (
+        CategoricalDistribution,
+        DiscreteUniformDistribution,
+        IntLogUniformDistribution,
+        IntUniformDistribution,
+        LogUniformDistribution,
+        UniformDistribution,
+    )
+
+    from hydra_plugins.adapt_sweeper import _space
+
+    space, fixed = _space.parse(
+        [
+            "a=int(interval(1, 100))",
+            "b=interval(0.5, 1.5)",
+            "c=tag(log, interval(1e-4, 1e-1))",
+            "d=tag(log, int(interval(2, 64)))",
+            "e=range(10, 50, 10)",
+            "f=range(0, 1, 0.25)",
+            "g=choice(adam, sgd)",
+            "h=x,y",
+            "experiment=fig4_15",
+            "i=int(interval(1, 5))",
+            "i=3",
+        ]
+    )
+    assert space == {
+        "a": IntUniformDistribution(1, 100),
+        "b": UniformDistribution(0.5, 1.5),
+        "c": LogUniformDistribution(1e-4, 1e-1),
+        "d": IntLogUniformDistribution(2, 64),
+        "e": IntUniformDistribution(10, 50, step=10),
+        "f": DiscreteUniformDistribution(0, 1, 0.25),
+        "g": CategoricalDistribution(["adam", "sgd"]),
+        "h": CategoricalDistribution(["x", "y"]),
+    }
+    assert fixed == {"experiment": "fig4_15", "i": "3"}
+    assert _space.describe(space["a"]) == "int(interval(1, 100))"
+    assert _space.describe(space["c"]) == "tag(log, float(interval(0.0001, 0.1)))"
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    trial = study.ask()
+    for name, dist in space.items():
+        _space.suggest(trial, name, dist)
+    assert study.trials[0].distributions == space  # suggest_* records the same distributions

@@ -116,9 +116,7 @@ class Settler:
     it FINISHED (user attr ``recovered``), else FAIL (user attr ``fail_reason``); their MLflow
     runs still RUNNING end KILLED."""
 
-    def __init__(
-        self, storage: optuna.storages.RDBStorage, experiment: str, grace: float
-    ) -> None:
+    def __init__(self, storage: optuna.storages.RDBStorage, experiment: str, grace: float) -> None:
         self.storage = storage
         self.experiment = experiment
         self.grace = grace

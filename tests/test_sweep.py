@@ -413,6 +413,88 @@ def test_failing_trials_are_recorded_and_the_sweep_goes_on(
     assert len(sweep.study().get_trials(states=(TrialState.COMPLETE,))) == 4
 
 
+def test_max_failure_rate_stops_the_sweep(monkeypatch, capsys, tmp_path, tracking_uri) -> None:
+    def broken(cfg, **kwargs):
+        raise RuntimeError(f"boom in trial {cfg.sweep.trial}")
+
+    monkeypatch.setattr(train, "run_tracked", broken)
+    sweep = Sweep(tmp_path, tracking_uri)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stop:
+        in_process_sweep(
+            monkeypatch, sweep, *TINY, "hydra.sweeper.max_failure_rate=0.5", n_trials=3
+        )
+    assert stop.value.code == 1
+    assert "error: 1 of 1 trials failed (hydra.sweeper.max_failure_rate=0.5)" in (
+        capsys.readouterr().err
+    )
+    (trial,) = sweep.study().trials
+    assert (
+        trial.state == TrialState.FAIL
+        and trial.user_attrs["error"] == "RuntimeError: boom in trial 0"
+    )
+
+
+def test_stale_trials_are_told_fail_or_their_finished_value(tmp_path, tracking_uri) -> None:
+    """A dead sweep's RUNNING trials: FAIL with ``fail_reason`` (their MLflow runs KILLED), or
+    COMPLETE with the objective of their FINISHED trial run (``recovered``); a trial of another
+    host fails once its heartbeat is older than the grace period."""
+    from adapt.tracking import TrackedRun
+    from hydra_plugins.adapt_sweeper._owners import HEARTBEAT_ATTR, OWNER_ATTR, current_owner
+    from hydra_plugins.adapt_sweeper._study import Settler, open_storage
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    gone = {**current_owner(), "pid": dead.pid}
+    storage = open_storage(f"sqlite:///{tmp_path / 'optuna.db'}")
+    study = optuna.create_study(study_name="s", storage=storage, direction="maximize")
+    trials = [study.ask() for _ in range(4)]
+    for trial in trials[:2]:
+        trial.set_user_attr(OWNER_ATTR, gone)
+    elsewhere = {"host": "another-host", "pid": 1, "started": 0.0}
+    trials[2].set_user_attr(OWNER_ATTR, elsewhere)
+    trials[2].set_user_attr(HEARTBEAT_ATTR, time.time() - 100)
+    trials[3].set_user_attr(OWNER_ATTR, elsewhere)
+    trials[3].set_user_attr(HEARTBEAT_ATTR, time.time())  # alive over there
+    tags = {"optuna.study": "s", "sweep.role": "trial"}
+    with TrackedRun("stale", "finished", tags={**tags, "optuna.trial": "0"}) as run:
+        run.log_metric("objective", 0.25, 0)
+    killed = TrackedRun("stale", "killed", tags={**tags, "optuna.trial": "1"})
+    Settler(storage, "stale", grace=30).settle_stale(
+        optuna.load_study(study_name="s", storage=storage)
+    )
+    after = optuna.load_study(study_name="s", storage=storage).get_trials()
+    states = [t.state for t in after]
+    assert states == [TrialState.COMPLETE, TrialState.FAIL, TrialState.FAIL, TrialState.RUNNING]
+    first, second, third, _ = after
+    assert first.value == 0.25 and first.user_attrs["recovered"] == run.run_id
+    assert f"its sweep process {dead.pid}" in second.user_attrs["fail_reason"]
+    assert "is gone" in second.user_attrs["fail_reason"]
+    assert "no heartbeat for over 30" in third.user_attrs["fail_reason"]
+    assert MlflowClient(tracking_uri).get_run(killed.run_id).info.status == "KILLED"
+
+
+def test_no_repeated_proposal_and_trial_k_has_its_own_seed() -> None:
+    from optuna.distributions import IntUniformDistribution
+    from optuna.samplers import RandomSampler
+
+    from hydra_plugins.adapt_sweeper._sampler import TrialSeededSampler
+
+    space = {"a": IntUniformDistribution(0, 9), "b": IntUniformDistribution(0, 9)}
+
+    def proposals(n: int, seed: int = 0) -> list[tuple]:
+        sampler = TrialSeededSampler(lambda s: RandomSampler(seed=s), list(space), seed)
+        study = optuna.create_study(sampler=sampler)
+        for _ in range(n):
+            trial = study.ask(fixed_distributions=space)
+            study.tell(trial, 0.0)
+        return params_of(study.trials)
+
+    many = proposals(40)  # 100 points: 40 independent draws would repeat some (p > 0.999)
+    assert len(set(many)) == 40
+    assert proposals(5) == many[:5] and proposals(5, seed=1) != many[:5]
+
+
 @pytest.mark.slow
 def test_a_fixed_sampler_seed_proposes_new_points_after_resume(
     monkeypatch, tmp_path, tracking_uri

@@ -149,7 +149,8 @@ class Settler:
                 return "COMPLETE"
             self._set_user_attr(study, number, held, "fail_reason", reason)
             study.tell(number, state=TrialState.FAIL)
-        except RuntimeError:  # another sweep process settled it first
+        except RuntimeError as error:  # another sweep process settled it first
+            log.info("trial %d: %s", number, error)
             return "settled elsewhere"
         kill_running(runs, f"trial marked FAIL: {reason}")
         log.warning("trial %d marked FAIL: %s", number, reason)

@@ -99,9 +99,9 @@ stages:
         - figures/${key}.pdf:
             cache: false
 
-  # The Optuna contour figures (issue 3's sweeps: adapt/sweep.py, adapt/contour.py): the studies
-  # of the preset's panels (both ADAPT objectives; for Deep Sea also Counting and ADAPT-printed
-  # under protocol=thesis_code), `python -m adapt.contour`, and the trials table.
+  # The Optuna contour figures (issue 3's sweeps: hydra_plugins/adapt_sweeper, adapt/contour.py):
+  # the studies of the preset's panels (both ADAPT objectives; for Deep Sea also Counting and
+  # ADAPT-printed under protocol=thesis_code), `python -m adapt.contour`, and the trials table.
   # a, b: the presets of the figure's two panels (Counting, ADAPT; one preset for 4.9, 4.29, 4.30,
   # 4.39); env selects the profile's overrides <profile>.contour_<env> in params.yaml.
   contour:

@@ -28,7 +28,7 @@ from optuna.trial import TrialState
 
 from adapt import train
 from adapt.config import CONF_DIR
-from adapt.sweep import resolve_storage, sqlite_lock, study_name_for
+from adapt.studies import resolve_storage, sqlite_lock, study_name_for
 from adapt.tracking import PROJECT_ROOT
 
 optuna.logging.set_verbosity(optuna.logging.ERROR)
@@ -413,6 +413,88 @@ def test_failing_trials_are_recorded_and_the_sweep_goes_on(
     assert len(sweep.study().get_trials(states=(TrialState.COMPLETE,))) == 4
 
 
+def test_max_failure_rate_stops_the_sweep(monkeypatch, capsys, tmp_path, tracking_uri) -> None:
+    def broken(cfg, **kwargs):
+        raise RuntimeError(f"boom in trial {cfg.sweep.trial}")
+
+    monkeypatch.setattr(train, "run_tracked", broken)
+    sweep = Sweep(tmp_path, tracking_uri)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stop:
+        in_process_sweep(
+            monkeypatch, sweep, *TINY, "hydra.sweeper.max_failure_rate=0.5", n_trials=3
+        )
+    assert stop.value.code == 1
+    assert "error: 1 of 1 trials failed (hydra.sweeper.max_failure_rate=0.5)" in (
+        capsys.readouterr().err
+    )
+    (trial,) = sweep.study().trials
+    assert (
+        trial.state == TrialState.FAIL
+        and trial.user_attrs["error"] == "RuntimeError: boom in trial 0"
+    )
+
+
+def test_stale_trials_are_told_fail_or_their_finished_value(tmp_path, tracking_uri) -> None:
+    """A dead sweep's RUNNING trials: FAIL with ``fail_reason`` (their MLflow runs KILLED), or
+    COMPLETE with the objective of their FINISHED trial run (``recovered``); a trial of another
+    host fails once its heartbeat is older than the grace period."""
+    from adapt.tracking import TrackedRun
+    from hydra_plugins.adapt_sweeper._owners import HEARTBEAT_ATTR, OWNER_ATTR, current_owner
+    from hydra_plugins.adapt_sweeper._study import Settler, open_storage
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    gone = {**current_owner(), "pid": dead.pid}
+    storage = open_storage(f"sqlite:///{tmp_path / 'optuna.db'}")
+    study = optuna.create_study(study_name="s", storage=storage, direction="maximize")
+    trials = [study.ask() for _ in range(4)]
+    for trial in trials[:2]:
+        trial.set_user_attr(OWNER_ATTR, gone)
+    elsewhere = {"host": "another-host", "pid": 1, "started": 0.0}
+    trials[2].set_user_attr(OWNER_ATTR, elsewhere)
+    trials[2].set_user_attr(HEARTBEAT_ATTR, time.time() - 100)
+    trials[3].set_user_attr(OWNER_ATTR, elsewhere)
+    trials[3].set_user_attr(HEARTBEAT_ATTR, time.time())  # alive over there
+    tags = {"optuna.study": "s", "sweep.role": "trial"}
+    with TrackedRun("stale", "finished", tags={**tags, "optuna.trial": "0"}) as run:
+        run.log_metric("objective", 0.25, 0)
+    killed = TrackedRun("stale", "killed", tags={**tags, "optuna.trial": "1"})
+    Settler(storage, "stale", grace=30).settle_stale(
+        optuna.load_study(study_name="s", storage=storage)
+    )
+    after = optuna.load_study(study_name="s", storage=storage).get_trials()
+    states = [t.state for t in after]
+    assert states == [TrialState.COMPLETE, TrialState.FAIL, TrialState.FAIL, TrialState.RUNNING]
+    first, second, third, _ = after
+    assert first.value == 0.25 and first.user_attrs["recovered"] == run.run_id
+    assert f"its sweep process {dead.pid}" in second.user_attrs["fail_reason"]
+    assert "is gone" in second.user_attrs["fail_reason"]
+    assert "no heartbeat for over 30" in third.user_attrs["fail_reason"]
+    assert MlflowClient(tracking_uri).get_run(killed.run_id).info.status == "KILLED"
+
+
+def test_no_repeated_proposal_and_trial_k_has_its_own_seed() -> None:
+    from optuna.distributions import IntUniformDistribution
+    from optuna.samplers import RandomSampler
+
+    from hydra_plugins.adapt_sweeper._sampler import TrialSeededSampler
+
+    space = {"a": IntUniformDistribution(0, 9), "b": IntUniformDistribution(0, 9)}
+
+    def proposals(n: int, seed: int = 0) -> list[tuple]:
+        sampler = TrialSeededSampler(lambda s: RandomSampler(seed=s), list(space), seed)
+        study = optuna.create_study(sampler=sampler)
+        for _ in range(n):
+            trial = study.ask(fixed_distributions=space)
+            study.tell(trial, 0.0)
+        return params_of(study.trials)
+
+    many = proposals(40)  # 100 points: 40 independent draws would repeat some (p > 0.999)
+    assert len(set(many)) == 40
+    assert proposals(5) == many[:5] and proposals(5, seed=1) != many[:5]
+
+
 @pytest.mark.slow
 def test_a_fixed_sampler_seed_proposes_new_points_after_resume(
     monkeypatch, tmp_path, tracking_uri
@@ -545,7 +627,7 @@ def test_two_processes_share_one_study(tmp_path, tracking_uri) -> None:
     assert len(set(params_of(complete))) == 6
     others = [t for t in study.trials if t.state != TrialState.COMPLETE]
     assert all("skipped" in t.user_attrs and not t.params for t in others)  # unrun claims only
-    owners = Counter(t.system_attrs["adapt:owner"]["pid"] for t in complete)
+    owners = Counter(t.user_attrs["adapt:owner"]["pid"] for t in complete)
     assert len(owners) == 2  # both processes ran trials
     check_tracking(sweep, study, seeds=1)
 
@@ -708,3 +790,119 @@ def test_storage_urls_become_absolute(tmp_path, monkeypatch) -> None:
     assert resolve_storage("postgresql://u:secret@db/optuna").startswith("postgresql://")
     monkeypatch.setenv("ADAPT_SWEEP_STORAGE", f"sqlite:///{tmp_path / 'env.db'}")
     assert resolve_storage(None) == f"sqlite:///{tmp_path / 'env.db'}"
+
+
+# --------------------------------------------------------------------------- public API only
+
+#: private uses of optuna, hydra and the Optuna sweeper plugin the sweeper must not make
+PRIVATE_API = {
+    "the plugin's _impl": r"hydra_optuna_sweeper\._impl|\b_impl\b",
+    "hydra._internal": r"hydra\._internal",
+    "a study's storage": r"\._storage\b",
+    "a trial's id": r"\._trial_id\b",
+    "system attrs": r"system_attr",
+    "optuna's private helpers": r"\._get_\w+\(",
+}
+#: and in the sweeper's own code: no swapping of a sampler's random state
+SWEEPER_PRIVATE_API = {"a sampler's RandomState": r"RandomState\(|setattr\("}
+
+
+def test_no_private_optuna_or_hydra_api_in_the_tree() -> None:
+    import re
+
+    code = [
+        *(PROJECT_ROOT / "hydra_plugins").rglob("*.py"),
+        *(PROJECT_ROOT / "adapt").rglob("*.py"),
+        *(PROJECT_ROOT / "pipelines").rglob("*.py"),
+    ]
+    sweeper = PROJECT_ROOT / "hydra_plugins" / "adapt_sweeper"
+    found = [
+        f"{path.relative_to(PROJECT_ROOT)}:{number}: {what}: {line.strip()}"
+        for path in code
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        for what, pattern in (
+            {**PRIVATE_API, **SWEEPER_PRIVATE_API} if sweeper in path.parents else PRIVATE_API
+        ).items()
+        if re.search(pattern, line)
+    ]
+    assert not found, "\n".join(found)
+
+
+def _imports(path: Path) -> set[str]:
+    import ast
+
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+    return names
+
+
+def test_core_modules_import_nothing_of_the_orchestration() -> None:
+    orchestration = ("hydra_plugins", "adapt.studies", "adapt.contour", "adapt.train", "pipelines")
+    core = ["envs", "features", "algorithms"]
+    core_files = [p for d in core for p in (PROJECT_ROOT / "adapt" / d).rglob("*.py")] + [
+        PROJECT_ROOT / "adapt" / f"{m}.py"
+        for m in ("objectives", "data", "evaluation", "tabular", "sparse", "policies")
+    ]
+    for path in core_files:
+        bad = {n for n in _imports(path) if n.startswith(orchestration)}
+        assert not bad, f"{path.relative_to(PROJECT_ROOT)} imports {sorted(bad)}"
+    # the trial runs in adapt.train, which the sweeper reaches only as the launched task
+    train_imports = _imports(PROJECT_ROOT / "adapt" / "train.py")
+    assert not {n for n in train_imports if n.startswith(("hydra_plugins", "adapt.contour"))}
+    for module in ("contour", "studies"):
+        assert not {
+            n
+            for n in _imports(PROJECT_ROOT / "adapt" / f"{module}.py")
+            if n.startswith("hydra_plugins")
+        }
+
+
+def test_sweep_syntax_becomes_optuna_distributions() -> None:
+    from optuna.distributions import (
+        CategoricalDistribution,
+        DiscreteUniformDistribution,
+        IntLogUniformDistribution,
+        IntUniformDistribution,
+        LogUniformDistribution,
+        UniformDistribution,
+    )
+
+    from hydra_plugins.adapt_sweeper import _space
+
+    space, fixed = _space.parse(
+        [
+            "a=int(interval(1, 100))",
+            "b=interval(0.5, 1.5)",
+            "c=tag(log, interval(1e-4, 1e-1))",
+            "d=tag(log, int(interval(2, 64)))",
+            "e=range(10, 50, 10)",
+            "f=range(0, 1, 0.25)",
+            "g=choice(adam, sgd)",
+            "h=x,y",
+            "experiment=fig4_15",
+            "i=int(interval(1, 5))",
+            "i=3",
+        ]
+    )
+    assert space == {
+        "a": IntUniformDistribution(1, 100),
+        "b": UniformDistribution(0.5, 1.5),
+        "c": LogUniformDistribution(1e-4, 1e-1),
+        "d": IntLogUniformDistribution(2, 64),
+        "e": IntUniformDistribution(10, 50, step=10),
+        "f": DiscreteUniformDistribution(0, 1, 0.25),
+        "g": CategoricalDistribution(["adam", "sgd"]),
+        "h": CategoricalDistribution(["x", "y"]),
+    }
+    assert fixed == {"experiment": "fig4_15", "i": "3"}
+    assert _space.describe(space["a"]) == "int(interval(1, 100))"
+    assert _space.describe(space["c"]) == "tag(log, float(interval(0.0001, 0.1)))"
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    trial = study.ask()
+    for name, dist in space.items():
+        _space.suggest(trial, name, dist)
+    assert study.trials[0].distributions == space  # suggest_* records the same distributions

@@ -5,6 +5,7 @@ from __future__ import annotations
 import inspect
 import itertools
 import math
+import sys
 import warnings
 from collections import deque
 from pathlib import Path
@@ -12,6 +13,7 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 import pytest
+from absl import logging as absl_logging
 from bsuite.environments import deep_sea  # the test dependency bsuite==0.3.6 (dev extra)
 from gymnasium.envs.toy_text.frozen_lake import MAPS, generate_random_map
 from gymnasium.utils.env_checker import check_env
@@ -40,6 +42,11 @@ STOCHASTIC_ENVS = [
 ]
 # warnings check_env is expected to give: wrapped env, and the (specified) infinite Box bounds
 ALLOWED_WARNINGS = ("different from the unwrapped version", "infinity")
+
+# bsuite imports absl, whose log handler holds the sys.stderr of import time (pytest's capture
+# file) and closes it when any later logging.config.dictConfig (Hydra's) shuts handlers down,
+# which killed the rest of the test session; point it at the real stderr, which it never closes.
+absl_logging.get_absl_handler().python_handler.setStream(sys.__stderr__)
 
 
 def rollout(env: gymnasium.Env, actions, seed: int) -> list:

@@ -33,15 +33,15 @@ stages:
       cmd: sh pipelines/py -m pipelines.run ${item}
       deps:
         - adapt
-        - conf/train.yaml
-        - conf/algorithm
-        - conf/env
-        - conf/features
-        - conf/optimizer
-        - conf/protocol
-        - conf/protocol_env
-        - conf/protocol_algorithm
-        - conf/experiment/${item}.yaml
+        - adapt/conf/train.yaml
+        - adapt/conf/algorithm
+        - adapt/conf/env
+        - adapt/conf/features
+        - adapt/conf/optimizer
+        - adapt/conf/protocol
+        - adapt/conf/protocol_env
+        - adapt/conf/protocol_algorithm
+        - adapt/conf/experiment/${item}.yaml
         - pipelines/py
         - pipelines/spec.py
         - pipelines/run.py
@@ -127,17 +127,17 @@ stages:
       deps:
         - adapt
         - hydra_plugins
-        - conf/train.yaml
-        - conf/algorithm
-        - conf/env
-        - conf/features
-        - conf/optimizer
-        - conf/protocol
-        - conf/protocol_env
-        - conf/protocol_algorithm
-        - conf/experiment/_sweep.yaml
-        - conf/experiment/${item.a}.yaml
-        - conf/experiment/${item.b}.yaml
+        - adapt/conf/train.yaml
+        - adapt/conf/algorithm
+        - adapt/conf/env
+        - adapt/conf/features
+        - adapt/conf/optimizer
+        - adapt/conf/protocol
+        - adapt/conf/protocol_env
+        - adapt/conf/protocol_algorithm
+        - adapt/conf/experiment/_sweep.yaml
+        - adapt/conf/experiment/${item.a}.yaml
+        - adapt/conf/experiment/${item.b}.yaml
         - pipelines/py
         - pipelines/contour.py
         - pipelines/export.py

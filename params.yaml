@@ -2,7 +2,7 @@
 #
 # Each run group <g> (one MLflow experiment, one results/<g>/ folder) is run as
 #   python -m adapt.train --multirun experiment=<g> <sweep> <profile overrides> progress=false
-# once per entry of sweeps.<g>; conf/experiment/<g>.yaml holds what the sweeps share (env, budget,
+# once per entry of sweeps.<g>; adapt/conf/experiment/<g>.yaml holds what the sweeps share (env, budget,
 # the thesis' seeds as hydra.sweeper.params). `python -m pipelines.run <g> --dry-run` prints the
 # commands. A stage depends on profile, sweeps.<g> and <profile>.<g> only, so editing one group
 # re-runs only that group's stages (and the report).
@@ -108,7 +108,7 @@ smoke:
   fig4_35: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
   fig4_37: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
   fig4_40: seed=0,1 eval.episodes=5 total_timesteps=10000
-  # contour figures (conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
+  # contour figures (adapt/conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
   contour_frozenlake: hydra.sweeper.n_trials=3 sweep.seeds=1
   # Deep Sea: text and thesis_code studies alike get 500·N steps
   contour_deepsea: hydra.sweeper.n_trials=3 sweep.seeds=1 total_timesteps='${adapt.mul:${n},500}'

@@ -19,7 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 
 import adapt.envs  # noqa: F401  (registers the adapt/ ids checked by env.id)
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+CONF_DIR = Path(__file__).resolve().parent / "conf"  # shipped with the package
 
 
 class ConfigError(ValueError):
@@ -169,7 +169,7 @@ def validate_spaces(cfg: DictConfig, env: gym.Env) -> None:
 
 
 def check_group_choices(argv: Sequence[str]) -> None:
-    """Reject ``group=option`` overrides naming no file in ``conf/<group>/``, in one line.
+    """Reject ``group=option`` overrides naming no file in ``adapt/conf/<group>/``, in one line.
 
     Hydra itself reports a missing option over several lines; sweep syntax and Hydra's own
     groups (``hydra/launcher=joblib``, from its plugins) are left to Hydra.

@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from adapt.config import CONF_DIR, ConfigError, check_group_choices
 from adapt.studies import parent_attr, resolve_storage, study_name_for
-from adapt.tracking import PROJECT_ROOT
+from adapt.tracking import home
 
 PARAMS = ("algorithm.batch_size", "algorithm.epochs")
 AXIS_LABELS = {
@@ -227,7 +227,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "overrides", nargs="*", help="the sweep's overrides, e.g. experiment=fig4_15 n=5"
     )
-    parser.add_argument("--out", type=Path, default=PROJECT_ROOT / "contours", help="folder")
+    parser.add_argument("--out", type=Path, default=None, help="folder (default: <home>/contours)")
     args = parser.parse_args(argv)
     try:
         check_group_choices(args.overrides)
@@ -243,7 +243,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
-    png = draw(panels, args.out / file_name(panels[own].study_name))
+    out = args.out if args.out is not None else home() / "contours"
+    png = draw(panels, out / file_name(panels[own].study_name))
     run_id = _log_to_parent(panels[own], png)
     print(png if run_id is None else f"{png} (logged to MLflow run {run_id})")
     return 0

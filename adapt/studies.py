@@ -13,7 +13,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from adapt.config import ConfigError
-from adapt.tracking import PROJECT_ROOT, sqlite_lock  # noqa: F401  (re-exported)
+from adapt.tracking import home, sqlite_lock  # noqa: F401  (re-exported)
 
 STORAGE_ENV = "ADAPT_SWEEP_STORAGE"
 #: study user attr prefix of the study's MLflow parent run id (one per tracking store)
@@ -25,8 +25,8 @@ class SweepError(ConfigError):
 
 
 def default_storage() -> str:
-    """``$ADAPT_SWEEP_STORAGE`` or SQLite at ``<project root>/optuna.db``."""
-    return os.environ.get(STORAGE_ENV) or f"sqlite:///{PROJECT_ROOT / 'optuna.db'}"
+    """``$ADAPT_SWEEP_STORAGE`` or SQLite at ``<home>/optuna.db`` (:func:`adapt.tracking.home`)."""
+    return os.environ.get(STORAGE_ENV) or f"sqlite:///{home() / 'optuna.db'}"
 
 
 def resolve_storage(storage: str | None) -> str:

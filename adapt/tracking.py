@@ -1,7 +1,8 @@
 """The one module that talks to MLflow.
 
 Every run of every job lands in one store: ``MLFLOW_TRACKING_URI`` if set, otherwise
-``sqlite:///<project root>/mlflow.db``; a SQLite store keeps its artifacts beside it, in
+``sqlite:///<home>/mlflow.db`` (:func:`home`: ``$ADAPT_HOME``, else the checkout holding the
+package, else the current folder); a SQLite store keeps its artifacts beside it, in
 ``mlartifacts/`` of the store's folder.
 Metrics are buffered and written with ``log_batch``; the buffer is flushed at the end of
 every run, however it ends, so an interrupted run keeps everything it measured.
@@ -23,13 +24,31 @@ from mlflow.entities import Metric, Param, RunStatus, RunTag
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 
-PROJECT_ROOT = Path(__file__).resolve().parents[1]
+HOME_ENV = "ADAPT_HOME"
+
+
+def _checkout() -> Path | None:
+    """The source checkout holding the package (editable install), or None (installed)."""
+    root = Path(__file__).resolve().parents[1]
+    return root if (root / "pyproject.toml").is_file() and (root / "dvc.yaml").is_file() else None
+
+
+#: the checkout, or (installed package) the folder the process started in
+PROJECT_ROOT = _checkout() or Path.cwd()
 MAX_PARAMS_PER_BATCH = 100
 MAX_METRICS_PER_BATCH = 1000
 
 
+def home() -> Path:
+    """Folder of the default stores (``mlflow.db``, ``mlartifacts/``, ``optuna.db``):
+    ``$ADAPT_HOME``, else the checkout (editable install), else the current folder (installed)."""
+    if os.environ.get(HOME_ENV):
+        return Path(os.environ[HOME_ENV]).expanduser().resolve()
+    return _checkout() or Path.cwd().resolve()
+
+
 def tracking_uri() -> str:
-    return os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{PROJECT_ROOT / 'mlflow.db'}"
+    return os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{home() / 'mlflow.db'}"
 
 
 @contextmanager
@@ -75,10 +94,13 @@ def ensure_experiment(name: str) -> str:
 
 
 def git_commit() -> str:
+    """HEAD of the checkout holding the package; ``unknown`` for an installed package."""
+    if _checkout() is None:
+        return "unknown"
     try:
         return subprocess.run(
             ["git", "rev-parse", "HEAD"],
-            cwd=PROJECT_ROOT,
+            cwd=_checkout(),
             capture_output=True,
             text=True,
             check=True,

@@ -236,7 +236,7 @@ def run_trial(cfg: DictConfig) -> float:
     return objective
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="train")
+@hydra.main(version_base="1.3", config_path="conf", config_name="train")
 def main(cfg: DictConfig) -> float | None:
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     if OmegaConf.select(cfg, "sweep.trial") is not None:

@@ -180,7 +180,7 @@ def bench_c() -> list[dict]:
         table = np.full((n_states, n_actions), 1 / n_actions)
         plain_steps, batched_steps = 20_000, 400_000
         plain = median_time(partial(thesis_loop, env, plain_steps, theta), 3)
-        collector = TabularVectorCollector(env, seed=0, n_envs=64)  # conf/algorithm default
+        collector = TabularVectorCollector(env, seed=0, n_envs=64)  # adapt/conf/algorithm default
         batched = median_time(partial(collector.collect, batched_steps, partial(_table, table)), 3)
         ratio = (batched_steps / batched) / (plain_steps / plain)
         rows.append(
@@ -200,8 +200,9 @@ def _train(*overrides: str) -> float:
     from hydra import compose, initialize_config_dir
 
     from adapt import train
+    from adapt.config import CONF_DIR
 
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(
             "train", overrides=["progress=false", "experiment_name=benchmarks", *overrides]
         )

@@ -18,7 +18,7 @@ results:
    Counting, ADAPT printed J) on one colour scale.
 
 FrozenLake (4.9) and Temperature (4.39) are drawn under ``protocol=text`` only: the protocol's
-env specialisation is Deep Sea's alone (``conf/protocol_env/``).
+env specialisation is Deep Sea's alone (``adapt/conf/protocol_env/``).
 
 Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
 profiles never share a study, and a change of the code starts new studies (as the run stages re-run
@@ -110,10 +110,10 @@ def _panels(overrides: list[str]):
     """adapt.contour's panels (label, study, the sweep command) for these overrides."""
     from hydra import compose, initialize_config_dir
 
-    import adapt.config  # noqa: F401  (resolvers)
+    from adapt.config import CONF_DIR  # also registers the resolvers
     from adapt.contour import panels_for
 
-    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         panels, _ = panels_for(
             lambda o: compose("train", overrides=list(o), return_hydra_config=True), overrides
         )
@@ -125,11 +125,11 @@ def optimal_return(overrides: list[str]) -> float:
     from hydra import compose, initialize_config_dir
     from hydra.utils import instantiate
 
-    import adapt.config  # noqa: F401
     import adapt.envs  # noqa: F401
+    from adapt.config import CONF_DIR
     from adapt.evaluation import Evaluator
 
-    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose("train", overrides=[o for o in overrides if not o.startswith("hydra.")])
     evaluator = Evaluator(instantiate(cfg.env), cfg.eval.episodes, cfg.eval.max_steps, seed=0)
     value = evaluator.optimal_return
@@ -151,9 +151,9 @@ def wanted_trials(overrides: list[str]) -> int:
     """The sweep's ``hydra.sweeper.n_trials`` (the preset's unless overridden)."""
     from hydra import compose, initialize_config_dir
 
-    import adapt.config  # noqa: F401
+    from adapt.config import CONF_DIR
 
-    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose("train", overrides=overrides, return_hydra_config=True)
     return int(cfg.hydra.sweeper.n_trials)
 

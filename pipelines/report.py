@@ -192,8 +192,8 @@ def profile_section(params: dict) -> list[str]:
         f"## Profile `{profile}`",
         "",
         "Each group runs `python -m adapt.train --multirun experiment=<group> <sweep> <overrides>` "
-        "for each sweep of `params.yaml`; the presets `conf/experiment/<group>.yaml` hold the "
-        "thesis' settings (the full profile adds nothing to them). Overrides of this profile:",
+        "for each sweep of `params.yaml`; the presets `adapt/conf/experiment/<group>.yaml` hold "
+        "the thesis' settings (the full profile adds nothing to them). Overrides of this profile:",
         "",
         "| Group | Overrides |",
         "| --- | --- |",

@@ -98,13 +98,13 @@ class GroupSpec:
 
 
 def _hydra():
-    """Hydra's compose API on the project's conf/ (registers the adapt.* resolvers first)."""
+    """Hydra's compose API on the project's adapt/conf/ (registers the adapt.* resolvers first)."""
     from hydra import compose, initialize_config_dir
 
-    import adapt.config  # noqa: F401  (resolvers)
     import adapt.envs  # noqa: F401  (env registration, used by resolvers)
+    from adapt.config import CONF_DIR  # also registers the resolvers
 
-    return compose, initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3")
+    return compose, initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
 
 
 def sweep_overrides(preset_params: dict[str, Any], arguments: list[str]) -> list[list[str]]:

@@ -7,7 +7,6 @@ import itertools
 import math
 import warnings
 from collections import deque
-from pathlib import Path
 
 import gymnasium
 import numpy as np
@@ -17,6 +16,7 @@ from gymnasium.envs.toy_text.frozen_lake import MAPS, generate_random_map
 from gymnasium.utils.env_checker import check_env
 from omegaconf import OmegaConf
 
+from adapt.config import CONF_DIR
 from adapt.envs import (
     DeepSeaEnv,
     DeepSeaThesisCodeEnv,
@@ -338,7 +338,7 @@ def test_deepsea_episodes_equal_bsuite(randomize: bool, mapping_seed: int) -> No
 
 def test_deepsea_default_mapping_is_bsuite_experiment() -> None:
     default = inspect.signature(DeepSeaEnv).parameters["mapping_seed"].default
-    conf = OmegaConf.load(Path(__file__).parents[1] / "conf" / "env" / "deepsea.yaml")
+    conf = OmegaConf.load(CONF_DIR / "env" / "deepsea.yaml")
     assert default == conf.env.mapping_seed == 42 and conf.env.randomize_actions is True
     theirs = bsuite_deep_sea(10, True, 42)
     np.testing.assert_array_equal(DeepSeaEnv(size=10).action_mapping, theirs._action_mapping)

@@ -16,7 +16,7 @@ from adapt.evaluation import Evaluator, RunMonitor, evaluation_horizon
 from adapt.tabular import TabularModel, policy_return
 from tests.helpers import compose_train
 
-MAX_STEPS = 500  # conf/train.yaml: eval.max_steps
+MAX_STEPS = 500  # adapt/conf/train.yaml: eval.max_steps
 
 
 class TableAgent(Agent):

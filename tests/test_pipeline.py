@@ -22,6 +22,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
+from adapt.config import CONF_DIR
 from pipelines import claims, export, plot, report, run, spec
 from pipelines.stats import (
     Estimate,
@@ -428,7 +429,7 @@ def test_deep_sea_presets_sweep_the_protocol_with_10000_episodes_each() -> None:
     assert by_protocol["thesis_code"]["env.id"] == "adapt/DeepSeaThesisCode-v0"
     assert by_protocol["thesis_code"]["total_timesteps"] == "80000"  # of N − 1 steps
     for group in claims.DEEP_SEA_GROUPS:
-        preset = (ROOT / "conf" / "experiment" / f"{group}.yaml").read_text()
+        preset = (CONF_DIR / "experiment" / f"{group}.yaml").read_text()
         assert "randomize_actions" not in preset and "protocol: text,thesis_code" in preset
 
 

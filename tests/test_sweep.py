@@ -277,7 +277,7 @@ def in_process_sweep(monkeypatch, sweep: Sweep, *overrides: str, **kwargs) -> No
     monkeypatch.setenv("ADAPT_SWEEP_STORAGE", sweep.storage)
     monkeypatch.setattr(sys, "argv", ["adapt.train", *sweep.command(*overrides, **kwargs)[3:]])
     GlobalHydra.instance().clear()
-    try:  # as __main__, so that hydra.main finds conf/ next to the file
+    try:  # as __main__, so that hydra.main finds adapt/conf/ next to the file
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # adapt.train already imported
             runpy.run_module("adapt.train", run_name="__main__")

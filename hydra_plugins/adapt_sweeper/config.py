@@ -24,7 +24,7 @@ class AdaptOptunaSweeperConf:
     # the thesis maximises the average reward
     direction: str = "maximize"
 
-    # SQLAlchemy URL; null: $ADAPT_SWEEP_STORAGE or sqlite:///<project root>/optuna.db
+    # SQLAlchemy URL; null: $ADAPT_SWEEP_STORAGE or sqlite:///<home>/optuna.db (adapt.tracking.home)
     storage: str | None = None
 
     # null: <experiment_name>/<algorithm>-<objective>/<env>-n<N> of the composed trial config

@@ -1,0 +1,188 @@
+"""The interface every agent shares (stable-baselines3 style) and the model-based PG loop."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from adapt.data import make_collector
+from adapt.features.base import Features
+from adapt.policies import SoftmaxPolicy
+
+Tensor = torch.Tensor
+Objective = Callable[[SoftmaxPolicy], Tensor]
+
+
+class NumericalError(RuntimeError):
+    """A singular system or a non-finite objective/gradient during training."""
+
+
+class TrainingCallback:
+    """Hooks an agent calls while learning; the default does nothing.
+
+    ``step`` is the x-axis of the curves: env steps online, epochs in exploitation-only mode.
+    """
+
+    def on_objective(self, value: float) -> None: ...
+
+    def on_episodes(self, step: int, returns: list[float]) -> None: ...
+
+    def on_checkpoint(self, step: int, final: bool = False) -> None: ...
+
+    def on_progress(self, done: int, total: int) -> None: ...
+
+
+class Agent(ABC):
+    """``learn(total_timesteps)`` and ``predict(obs, deterministic)`` as in stable-baselines3,
+    so SB3 tools such as ``evaluate_policy`` accept our agents too."""
+
+    #: curves are per epoch (exploitation-only) instead of per env step
+    per_epoch: bool = False
+
+    @abstractmethod
+    def learn(self, total_timesteps: int, callback: TrainingCallback | None = None) -> Agent: ...
+
+    @abstractmethod
+    def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
+        """π(·|x) for a batch of observations, as a numpy array (m, |A|)."""
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, None]:
+        probs = self.action_probabilities(np.asarray(observation))
+        if deterministic:
+            return probs.argmax(axis=1), None
+        cumulative = probs.cumsum(axis=1)
+        draws = np.random.random((len(probs), 1)) * cumulative[:, -1:]
+        return (draws > cumulative).sum(axis=1).clip(max=probs.shape[1] - 1), None
+
+
+def ascend(optimizer: torch.optim.Optimizer, objective: Callable[[], Tensor], params) -> float:
+    """One gradient-ascent step on J; raises :class:`NumericalError` on a non-finite J or ∇J."""
+    optimizer.zero_grad()
+    try:
+        value = objective()
+    except torch.linalg.LinAlgError as error:
+        raise NumericalError(f"singular linear system in the objective: {error}") from error
+    if not torch.isfinite(value):
+        raise NumericalError(f"objective is {value.item()}")
+    (-value).backward()
+    for p in params:
+        if p.grad is not None and not torch.isfinite(p.grad).all():
+            raise NumericalError("gradient of the objective is not finite")
+    optimizer.step()
+    return float(value.item())
+
+
+class ModelBasedPolicyGradient(Agent):
+    """Algorithms 5 and 6: alternate data collection, model fitting and K epochs of ascent on J.
+
+    Online: batches of ``batch_size`` env steps, ``epochs`` ascent steps after each.
+    Exploitation-only (``offline=True``, thesis §4.1): one dataset of ``total_timesteps``
+    steps collected by the initial (uniform) policy, then ``epochs`` ascent steps on it.
+    Every batch starts fresh episodes and runs them one after another under the batch's
+    policy, cut at ``batch_size`` steps (Algorithms 5/6, line 4); they are simulated side by
+    side over the env's transition table where it has one (``n_envs=1``: the env's own
+    ``step``, one transition at a time).
+
+    Args (the ``protocol`` config group sets the thesis code's values, README "Protocols"):
+        buffer_size: fit on the most recent transitions only; ``None``: all data so far.
+        buffer_trim_excess: after the most-recent window, also drop as many of the oldest as
+            the running total exceeds ``buffer_size`` (the thesis code's deque, which keeps
+            ``buffer_size − batch_size`` transitions once full).
+        max_episode_steps: cap every collected episode at this many steps and ignore the env's
+            truncation (the thesis code: 200); ``None``: the env's own time limit.
+        absorbing_terminal: a terminal step contributes its reward but no continuation (the
+            model's terminal state is absorbing with reward 0); ``False``: its next state is
+            recorded like any other (the thesis code, which ignores the done flag in the model).
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        features: Features,
+        optimizer: Callable[..., torch.optim.Optimizer],
+        batch_size: int,
+        epochs: int,
+        gamma: float,
+        temperature: float,
+        offline: bool = False,
+        seed: int = 0,
+        buffer_size: int | None = None,
+        n_envs: int = 64,
+        buffer_trim_excess: bool = False,
+        max_episode_steps: int | None = None,
+        absorbing_terminal: bool = True,
+    ) -> None:
+        self.env = env
+        self.features = features
+        self.batch_size = batch_size
+        self.epochs = epochs
+        self.gamma = gamma
+        self.offline = offline
+        self.per_epoch = offline
+        self.policy = SoftmaxPolicy(features, temperature)
+        self.optimizer = optimizer(self.policy.parameters())
+        self.collector = make_collector(env, seed, n_envs, max_episode_steps)
+        self.dataset = features.dataset(buffer_size, trim_excess=buffer_trim_excess)
+        self.absorbing_terminal = absorbing_terminal
+        self.num_timesteps = 0
+        self.num_batches = 0
+
+    @abstractmethod
+    def fit(self, dataset) -> Objective:
+        """The model of the data so far (``features.dataset``), as the objective J(π) to ascend."""
+
+    def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return self.policy.probs(obs).numpy()
+
+    def _sampler(self) -> Callable[[np.ndarray], np.ndarray]:
+        if self.features.tabular:
+            table = self.action_probabilities(np.arange(self.features.n_states))
+            return lambda obs: table[np.asarray(obs, dtype=np.int64).reshape(-1)]
+        return self.action_probabilities
+
+    def _collect(self, n_steps: int) -> None:
+        batch = self.collector.collect(n_steps, self._sampler())
+        if not self.absorbing_terminal:
+            batch = replace(batch, terminated=np.zeros_like(batch.terminated))
+        self.dataset.add(batch)
+        self.num_timesteps += n_steps
+        self.num_batches += 1
+
+    def _ascend(self, objective: Objective) -> float:
+        return ascend(self.optimizer, lambda: objective(self.policy), self.policy.parameters())
+
+    def learn(
+        self, total_timesteps: int, callback: TrainingCallback | None = None
+    ) -> ModelBasedPolicyGradient:
+        callback = callback or TrainingCallback()
+        if self.offline:
+            self._collect(total_timesteps)
+            callback.on_episodes(0, self.collector.pop_episode_returns())
+            objective = self.fit(self.dataset)
+            for epoch in range(1, self.epochs + 1):
+                callback.on_objective(self._ascend(objective))
+                callback.on_checkpoint(epoch, final=epoch == self.epochs)
+                callback.on_progress(epoch, self.epochs)
+            return self
+        while self.num_timesteps < total_timesteps:
+            self._collect(min(self.batch_size, total_timesteps - self.num_timesteps))
+            callback.on_episodes(self.num_timesteps, self.collector.pop_episode_returns())
+            objective = self.fit(self.dataset)
+            for _ in range(self.epochs):
+                callback.on_objective(self._ascend(objective))
+            callback.on_checkpoint(self.num_timesteps, final=self.num_timesteps >= total_timesteps)
+            callback.on_progress(self.num_timesteps, total_timesteps)
+        return self

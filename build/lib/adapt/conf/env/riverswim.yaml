@@ -1,0 +1,13 @@
+# @package _global_
+# River Swim (thesis §4.2.2): 200,000 steps, 20-step episodes
+n: 6
+total_timesteps: 200000
+env:
+  _target_: gymnasium.make
+  id: adapt/RiverSwim-v0
+  n_states: ${n}
+  p_right_success: 0.35
+  p_right_stay: 0.6
+  p_right_back: 0.05
+  reward_left: 0.005
+  reward_right: 1.0

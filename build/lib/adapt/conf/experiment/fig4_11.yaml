@@ -1,0 +1,28 @@
+# @package _global_
+# Figure 4.11 (thesis §4.2, Appendix A.4): online comparison on CliffWalking — ADAPT (both objectives),
+# Counting, REINFORCE-squaremax, PPO and A2C; 10 runs. The thesis does not state the budget ("set
+# to be challenging to learn optimally"); we use 20,000 env steps, where PPO and A2C at their
+# library defaults are not yet optimal. Greedy evaluation after every ADAPT/Counting batch and
+# every eval.every=2000 steps for the others.
+# This preset holds what the five share; each algorithm's A.4 settings are one sweep of
+# params.yaml (sweeps.fig4_11), e.g. the thesis' ADAPT runs:
+#   python -m adapt.train --multirun experiment=fig4_11 algorithm=adapt 'algorithm.objective=printed,consistent' \
+#       optimizer.lr=0.1 algorithm.batch_size=1000 algorithm.epochs=40
+#   python -m adapt.train --multirun experiment=fig4_11 algorithm=counting optimizer.lr=0.1 algorithm.batch_size=1000 algorithm.epochs=40
+#   python -m adapt.train --multirun experiment=fig4_11 algorithm=reinforce optimizer.lr=0.01
+#   python -m adapt.train --multirun experiment=fig4_11 algorithm=ppo      # and algorithm=a2c
+defaults:
+  - override /env: cliffwalking
+  - override /features: onehot
+  - override /optimizer: adam
+
+experiment_name: fig4_11
+progress: false
+total_timesteps: 20000
+eval:
+  every: 2000
+
+hydra:
+  sweeper:
+    params:
+      seed: range(10)

@@ -1,0 +1,28 @@
+# @package _global_
+# Figure 4.12 (thesis §4.2, Appendix A.4): online comparison on Taxi — ADAPT (both objectives),
+# Counting, REINFORCE-squaremax, PPO and A2C; 10 runs. The thesis does not state the budget ("set
+# to be challenging to learn optimally"); we use 75,000 env steps, where PPO and A2C at their
+# library defaults are not yet optimal. Greedy evaluation after every ADAPT/Counting batch and
+# every eval.every=5000 steps for the others.
+# This preset holds what the five share; each algorithm's A.4 settings are one sweep of
+# params.yaml (sweeps.fig4_12), e.g. the thesis' ADAPT runs:
+#   python -m adapt.train --multirun experiment=fig4_12 algorithm=adapt 'algorithm.objective=printed,consistent' \
+#       optimizer.lr=0.1 algorithm.batch_size=4000 algorithm.epochs=40
+#   python -m adapt.train --multirun experiment=fig4_12 algorithm=counting optimizer.lr=0.1 algorithm.batch_size=4000 algorithm.epochs=40
+#   python -m adapt.train --multirun experiment=fig4_12 algorithm=reinforce optimizer.lr=0.01
+#   python -m adapt.train --multirun experiment=fig4_12 algorithm=ppo      # and algorithm=a2c
+defaults:
+  - override /env: taxi
+  - override /features: onehot
+  - override /optimizer: adam
+
+experiment_name: fig4_12
+progress: false
+total_timesteps: 75000
+eval:
+  every: 5000
+
+hydra:
+  sweeper:
+    params:
+      seed: range(10)

@@ -1,0 +1,31 @@
+# @package _global_
+# Figure 4.32 (thesis §4.2.1, Appendix A.6): Deep Sea N=12, 10,000 episodes, 10 runs: ADAPT (both
+# objectives), Counting, REINFORCE-squaremax, PPO and A2C, under both protocols (README,
+# "Protocols"): protocol=text (Algorithms 5/6 on bsuite's Deep Sea, 10,000·N steps, the env's
+# default) and protocol=thesis_code (the thesis code's Deep Sea and algorithms, 10,000·(N-1)
+# steps, set by conf/protocol_env/thesis_code_deepsea.yaml; its ADAPT is the printed J only).
+# Greedy evaluation after every ADAPT/Counting batch and every 2,400 steps for the others (200
+# episodes under text, 218+ under thesis_code).
+# This preset holds what the five share; each algorithm's settings are one sweep of params.yaml
+# (sweeps.fig4_32), e.g. the thesis' ADAPT runs:
+#   python -m adapt.train --multirun experiment=fig4_32 algorithm=adapt 'algorithm.objective=printed,consistent' \
+#       optimizer.lr=0.001 algorithm.batch_size=4335 algorithm.epochs=62
+#   python -m adapt.train --multirun experiment=fig4_32 algorithm=counting optimizer.lr=0.001 algorithm.batch_size=4335 algorithm.epochs=62
+#   python -m adapt.train --multirun experiment=fig4_32 algorithm=reinforce optimizer.lr=0.001
+#   python -m adapt.train --multirun experiment=fig4_32 algorithm=ppo      # and algorithm=a2c
+defaults:
+  - override /env: deepsea
+  - override /features: onehot
+  - override /optimizer: adam
+
+experiment_name: fig4_32
+progress: false
+n: 12
+eval:
+  every: 2400
+
+hydra:
+  sweeper:
+    params:
+      protocol: text,thesis_code
+      seed: range(10)

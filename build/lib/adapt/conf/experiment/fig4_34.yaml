@@ -1,0 +1,23 @@
+# @package _global_
+# Figure 4.34 (thesis §4.2.2, Appendix A.7): River Swim (6 states), 200,000 steps, 5 runs:
+# ADAPT (both objectives) and Counting (lr 0.001, batches of 1,019 steps, 45 epochs per batch),
+# REINFORCE-squaremax (lr 0.001), PPO and A2C (library defaults). Greedy evaluation after every
+# ADAPT/Counting batch and every 5,000 steps for the others.
+# Each algorithm's settings are one sweep of params.yaml (sweeps.fig4_34), e.g.
+#   python -m adapt.train --multirun experiment=fig4_34 algorithm=adapt 'algorithm.objective=printed,consistent' \
+#       optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45
+defaults:
+  - override /env: riverswim
+  - override /features: onehot
+  - override /optimizer: adam
+
+experiment_name: fig4_34
+progress: false
+total_timesteps: 200000
+eval:
+  every: 5000
+
+hydra:
+  sweeper:
+    params:
+      seed: range(5)

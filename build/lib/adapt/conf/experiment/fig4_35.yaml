@@ -1,0 +1,36 @@
+# @package _global_
+# Figures 4.35 (J per epoch) and 4.36 (reward per epoch) (thesis §4.3.2, Appendix A.8):
+# Temperature Control, exploitation-only: 10,000 steps from the uniform policy, then 100 epochs at
+# lr 0.01 (Adam), for the six RFF variants — gaussian / laplace / cauchy frequencies, cosine-only
+# ("gaussian1") or cosine-sine ("gaussian2") — with 30 features; both ADAPT objectives; 10 runs
+# (the captions; the text says five). The sampled greedy return is evaluated every epoch. Each
+# run draws its own random features (features.seed = seed).
+#   python -m adapt.train --multirun experiment=fig4_35
+defaults:
+  - override /env: temperature
+  - override /algorithm: adapt
+  - override /features: rff
+  - override /optimizer: adam
+
+experiment_name: fig4_35
+progress: false
+total_timesteps: 10000
+algorithm:
+  offline: true
+  epochs: 100
+  gamma: 0.99
+optimizer:
+  lr: 0.01
+features:
+  num_features: 30
+  seed: ${seed}
+eval:
+  every_epochs: 1
+
+hydra:
+  sweeper:
+    params:
+      features.kernel: gaussian,laplace,cauchy
+      features.sine: false,true
+      algorithm.objective: printed,consistent
+      seed: range(10)

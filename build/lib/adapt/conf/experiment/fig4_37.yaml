@@ -1,0 +1,33 @@
+# @package _global_
+# Figures 4.37 (J per epoch) and 4.38 (reward per epoch) (thesis §4.3.2, Appendix A.9):
+# Temperature Control, exploitation-only, learning-rate sensitivity of ADAPT with the cosine-sine
+# Gaussian RFF ("gaussian2", 30 features): 10,000 steps, then 100 epochs at lr 0.001, 0.01, 0.1
+# and 1 (Adam); both objectives; 5 runs. The sampled greedy return is evaluated every epoch.
+#   python -m adapt.train --multirun experiment=fig4_37
+defaults:
+  - override /env: temperature
+  - override /algorithm: adapt
+  - override /features: rff
+  - override /optimizer: adam
+
+experiment_name: fig4_37
+progress: false
+total_timesteps: 10000
+algorithm:
+  offline: true
+  epochs: 100
+  gamma: 0.99
+features:
+  num_features: 30
+  kernel: gaussian
+  sine: true
+  seed: ${seed}
+eval:
+  every_epochs: 1
+
+hydra:
+  sweeper:
+    params:
+      optimizer.lr: 0.001,0.01,0.1,1.0
+      algorithm.objective: printed,consistent
+      seed: range(5)

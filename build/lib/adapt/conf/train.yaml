@@ -1,0 +1,31 @@
+# python -m adapt.train env=<env> n=<size> algorithm=<alg> features=<f> optimizer=<opt> protocol=<p> seed=<s>
+defaults:
+  - _self_
+  - env: deepsea
+  - algorithm: adapt
+  - features: onehot
+  - optimizer: adam
+  - protocol: text
+  - experiment: null
+  # the protocol's specialisations (Hydra's "specializing configuration" pattern)
+  - optional protocol_env: ${protocol}_${env}
+  - optional protocol_algorithm: ${protocol}_${algorithm}
+
+seed: 0
+# size of the chosen env (Deep Sea N, River Swim states, FrozenLake side); set by sized envs
+n: null
+total_timesteps: 100000
+experiment_name: adapt
+threads: 1
+progress: true
+
+eval:
+  every: 1000        # env steps between evaluations (PPO, A2C, REINFORCE); ADAPT/Counting: each batch
+  episodes: 10
+  max_steps: 500
+  every_epochs: 10   # exploitation-only: sampled eval/return every this many epochs
+  seed: 1000000      # evaluation episodes use seeds eval.seed + seed*eval.episodes + i
+
+hydra:
+  job:
+    chdir: false

@@ -1,0 +1,315 @@
+"""The one module that talks to MLflow.
+
+Every run of every job lands in one store: ``MLFLOW_TRACKING_URI`` if set, otherwise
+``sqlite:///<home>/mlflow.db`` (:func:`home`: ``$ADAPT_HOME``, else the checkout holding the
+package, else the current folder); a SQLite store keeps its artifacts beside it, in
+``mlartifacts/`` of the store's folder.
+Metrics are buffered and written with ``log_batch``; the buffer is flushed at the end of
+every run, however it ends, so an interrupted run keeps everything it measured.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import tempfile
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from mlflow.entities import Metric, Param, RunStatus, RunTag
+from mlflow.exceptions import MlflowException
+from mlflow.tracking import MlflowClient
+
+HOME_ENV = "ADAPT_HOME"
+
+
+def _checkout() -> Path | None:
+    """The source checkout holding the package (editable install), or None (installed)."""
+    root = Path(__file__).resolve().parents[1]
+    return root if (root / "pyproject.toml").is_file() and (root / "dvc.yaml").is_file() else None
+
+
+#: the checkout, or (installed package) the folder the process started in
+PROJECT_ROOT = _checkout() or Path.cwd()
+MAX_PARAMS_PER_BATCH = 100
+MAX_METRICS_PER_BATCH = 1000
+
+
+def home() -> Path:
+    """Folder of the default stores (``mlflow.db``, ``mlartifacts/``, ``optuna.db``): ``$ADAPT_HOME``,
+    else the checkout (editable install), else the current folder (installed package)."""
+    if os.environ.get(HOME_ENV):
+        return Path(os.environ[HOME_ENV]).expanduser().resolve()
+    return _checkout() or Path.cwd().resolve()
+
+
+def tracking_uri() -> str:
+    return os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{home() / 'mlflow.db'}"
+
+
+@contextmanager
+def sqlite_lock(url: str) -> Iterator[None]:
+    """Serialise first use of a SQLite store (MLflow's or Optuna's) by processes started
+    together: both create their schema on first use, and two creators race (alembic's
+    "Online migration expected to match one row" error)."""
+    if not url.startswith("sqlite:///"):
+        yield
+        return
+    from filelock import FileLock
+
+    digest = hashlib.sha1(url.encode()).hexdigest()[:16]
+    with FileLock(str(Path(tempfile.gettempdir()) / f"adapt-{digest}.lock"), timeout=300):
+        yield
+
+
+def client() -> MlflowClient:
+    """A client of the project's store (built under :func:`sqlite_lock`: building it creates a
+    new store's schema)."""
+    uri = tracking_uri()
+    with sqlite_lock(uri):
+        return MlflowClient(tracking_uri=uri)
+
+
+def ensure_experiment(name: str) -> str:
+    """The id of experiment ``name``, created if missing (safe when workers race to create it)."""
+    mlflow_client = client()
+    experiment = mlflow_client.get_experiment_by_name(name)
+    if experiment is not None:
+        return experiment.experiment_id
+    location = None
+    uri = tracking_uri()
+    if uri.startswith("sqlite:///"):  # artifacts beside their store, never in another folder
+        location = (Path(uri.removeprefix("sqlite:///")).resolve().parent / "mlartifacts").as_uri()
+    try:
+        return mlflow_client.create_experiment(name, artifact_location=location)
+    except MlflowException:
+        experiment = mlflow_client.get_experiment_by_name(name)
+        if experiment is None:
+            raise
+        return experiment.experiment_id
+
+
+def git_commit() -> str:
+    """HEAD of the checkout holding the package; ``unknown`` for an installed package."""
+    if _checkout() is None:
+        return "unknown"
+    try:
+        return subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=_checkout(),
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def flatten(config: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
+    """Nested mapping → {"a.b.c": "value"} for MLflow params."""
+    flat: dict[str, str] = {}
+    for key, value in config.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, f"{name}."))
+        else:
+            flat[name] = str(value)
+    return flat
+
+
+class TrackedRun:
+    """An MLflow run as a context manager: FINISHED, FAILED (exception) or KILLED (Ctrl-C).
+
+    Args:
+        experiment: experiment name (created on first use).
+        run_name: what the run is, e.g. ``adapt-consistent/deepsea-n10/seed0``.
+        tags, params: logged when the run starts.
+        parent_run_id: makes this a child run (sweeps).
+    """
+
+    def __init__(
+        self,
+        experiment: str,
+        run_name: str,
+        tags: Mapping[str, str] | None = None,
+        params: Mapping[str, str] | None = None,
+        parent_run_id: str | None = None,
+        flush_seconds: float = 5.0,
+    ) -> None:
+        self.client = client()
+        self.experiment_id = ensure_experiment(experiment)
+        all_tags = {"mlflow.source.git.commit": git_commit(), **(tags or {})}
+        if parent_run_id:
+            all_tags["mlflow.parentRunId"] = parent_run_id
+        self.run = self.client.create_run(self.experiment_id, run_name=run_name, tags=all_tags)
+        self.run_id = self.run.info.run_id
+        items = [Param(k, v) for k, v in (params or {}).items()]
+        for i in range(0, len(items), MAX_PARAMS_PER_BATCH):
+            self.client.log_batch(self.run_id, params=items[i : i + MAX_PARAMS_PER_BATCH])
+        self._metrics: list[Metric] = []
+        self._flush_seconds = flush_seconds
+        self._last_flush = time.monotonic()
+
+    def log_metric(self, key: str, value: float, step: int) -> None:
+        self._metrics.append(Metric(key, float(value), int(time.time() * 1000), int(step)))
+        if (
+            len(self._metrics) >= MAX_METRICS_PER_BATCH
+            or time.monotonic() - self._last_flush > self._flush_seconds
+        ):
+            self.flush()
+
+    def flush(self) -> None:
+        while self._metrics:
+            chunk, self._metrics = (
+                self._metrics[:MAX_METRICS_PER_BATCH],
+                self._metrics[MAX_METRICS_PER_BATCH:],
+            )
+            self.client.log_batch(self.run_id, metrics=chunk)
+        self._last_flush = time.monotonic()
+
+    def set_tags(self, tags: Mapping[str, str]) -> None:
+        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+
+    def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
+        self.client.log_artifact(self.run_id, str(path), artifact_path)
+
+    def end(self, status: str = "FINISHED") -> None:
+        self.flush()
+        self.client.set_terminated(self.run_id, status=status)
+
+    def __enter__(self) -> TrackedRun:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.end(RunStatus.to_string(RunStatus.FINISHED))
+            return
+        status = RunStatus.KILLED if issubclass(exc_type, KeyboardInterrupt) else RunStatus.FAILED
+        try:
+            self.set_tags({"error": f"{exc_type.__name__}: {exc}"[:5000]})
+        finally:
+            self.end(RunStatus.to_string(status))
+
+
+# --- Queries for the DVC pipeline (pipelines/): runs by experiment, metric histories, tags ---
+
+
+def experiment_runs(experiment: str, mlflow_client: MlflowClient | None = None) -> list[dict]:
+    """Every (non-deleted) run of experiment ``experiment``, oldest first, as plain dicts.
+
+    Keys: ``run_id``, ``run_name``, ``status`` (FINISHED, FAILED, KILLED, RUNNING),
+    ``start_time``/``end_time`` (ms), ``params``, ``tags`` and ``metrics`` (latest values).
+    An experiment that does not exist has no runs.
+    """
+    from mlflow.entities import ViewType
+
+    mlflow_client = mlflow_client or client()
+    found = mlflow_client.get_experiment_by_name(experiment)
+    if found is None:
+        return []
+    runs, token = [], None
+    while True:
+        page = mlflow_client.search_runs(
+            [found.experiment_id],
+            run_view_type=ViewType.ACTIVE_ONLY,
+            max_results=1000,
+            order_by=["attributes.start_time ASC"],
+            page_token=token,
+        )
+        runs.extend(page)
+        token = page.token
+        if not token:
+            break
+    return [
+        {
+            "run_id": run.info.run_id,
+            "run_name": run.info.run_name,
+            "status": run.info.status,
+            "start_time": run.info.start_time,
+            "end_time": run.info.end_time,
+            "params": dict(run.data.params),
+            "tags": dict(run.data.tags),
+            "metrics": dict(run.data.metrics),
+        }
+        for run in runs
+    ]
+
+
+def metric_histories(
+    run_id: str, keys: list[str] | tuple[str, ...], mlflow_client: MlflowClient | None = None
+) -> dict[str, list[tuple[int, float]]]:
+    """``{key: [(step, value), ...]}`` sorted by step (the last value logged at a step wins)."""
+    mlflow_client = mlflow_client or client()
+    histories = {}
+    for key in keys:
+        by_step: dict[int, tuple[int, float]] = {}
+        for metric in mlflow_client.get_metric_history(run_id, key):
+            previous = by_step.get(metric.step)
+            if previous is None or metric.timestamp >= previous[0]:
+                by_step[metric.step] = (metric.timestamp, metric.value)
+        histories[key] = [(step, value) for step, (_, value) in sorted(by_step.items())]
+    return histories
+
+
+def set_run_tags(
+    run_id: str, tags: Mapping[str, Any], mlflow_client: MlflowClient | None = None
+) -> None:
+    """Add (or overwrite) tags of an existing run, whatever its status."""
+    mlflow_client = mlflow_client or client()
+    mlflow_client.log_batch(run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+
+
+# --- Sweeps (hydra_plugins/adapt_sweeper, adapt.contour): parent and trial runs by run id ---
+
+
+def study_runs(experiment: str, study_name: str, number: int | None = None) -> list:
+    """MLflow runs (trial and seed runs) tagged with this study [and trial number]."""
+    mlflow_client = client()
+    found = mlflow_client.get_experiment_by_name(experiment)
+    if found is None:
+        return []
+    query = f"tags.`optuna.study` = '{study_name}'"
+    if number is not None:
+        query += f" and tags.`optuna.trial` = '{number}'"
+    return mlflow_client.search_runs([found.experiment_id], query, max_results=5000)
+
+
+def kill_running(runs: list, reason: str) -> None:
+    """End the RUNNING ones of ``runs`` KILLED, with ``reason`` as their ``error`` tag."""
+    mlflow_client = client()
+    for run in runs:
+        if run.info.status == "RUNNING":
+            mlflow_client.set_tag(run.info.run_id, "error", reason[:5000])
+            mlflow_client.set_terminated(run.info.run_id, status="KILLED")
+
+
+def run_exists(run_id: str) -> bool:
+    """Whether run ``run_id`` is in the current store and not deleted."""
+    try:
+        return client().get_run(run_id).info.lifecycle_stage != "deleted"
+    except Exception:  # deleted for good, or another store under the same URI
+        return False
+
+
+def set_run_status(run_id: str, status: str) -> None:
+    """Mark a run RUNNING again (a resumed sweep) or end it with ``status``."""
+    if status == "RUNNING":
+        client().update_run(run_id, status="RUNNING")
+    else:
+        client().set_terminated(run_id, status=status)
+
+
+def log_run_metrics(run_id: str, metrics: Mapping[str, float], step: int) -> None:
+    """Log ``metrics`` at ``step`` to run ``run_id`` in one batch."""
+    stamp = int(time.time() * 1000)
+    items = [Metric(k, float(v), stamp, int(step)) for k, v in metrics.items()]
+    client().log_batch(run_id, metrics=items)
+
+
+def log_run_artifact(run_id: str, path: str | Path) -> None:
+    client().log_artifact(run_id, str(path))

@@ -1,0 +1,265 @@
+"""``python -m adapt.train env=<env> n=<size> algorithm=<alg> ...``: one run, tracked in MLflow."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import math
+import os
+import signal
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import hydra
+import numpy as np
+import torch
+from hydra.core.hydra_config import HydraConfig
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+import adapt.envs  # noqa: F401  (registers the adapt/ envs)
+from adapt.algorithms.base import NumericalError
+from adapt.config import ConfigError, check_group_choices, validate, validate_spaces
+from adapt.evaluation import Evaluator, RunMonitor
+from adapt.tracking import TrackedRun, flatten
+
+
+def _choices() -> dict[str, str]:
+    if not HydraConfig.initialized():
+        return {}
+    return {k: v for k, v in HydraConfig.get().runtime.choices.items() if v is not None}
+
+
+def describe(
+    cfg: DictConfig, choices: dict[str, str] | None = None
+) -> tuple[str, dict[str, str]]:
+    """Run name (``adapt-consistent/deepsea-n10/seed0``; other protocols than ``text`` add
+    theirs: ``counting/deepsea-n9/thesis_code/seed0``) and tags from the composed config.
+
+    ``choices`` are the config-group choices (default: those of the running Hydra job).
+    """
+    choices = _choices() if choices is None else choices
+    algorithm = choices.get("algorithm", cfg.algorithm._target_.rsplit(".", 1)[-1].lower())
+    objective = cfg.algorithm.get("objective")
+    algorithm_label = f"{algorithm}-{objective}" if objective else algorithm
+    env_label = choices.get("env", "env")
+    if env_label == "gym":
+        env_label = str(cfg.env.id)
+    if cfg.get("n") is not None:
+        env_label += f"-n{cfg.n}"
+    if cfg.algorithm.get("perfect_model"):
+        algorithm_label += "-truemodel"
+    if cfg.algorithm.get("offline"):
+        algorithm_label += "-offline"
+    protocol = str(OmegaConf.select(cfg, "protocol.name", default="text"))
+    where = env_label if protocol == "text" else f"{env_label}/{protocol}"
+    tags = {
+        "env": env_label,
+        "env_id": str(cfg.env.id),
+        "algorithm": algorithm,
+        "features": choices.get("features", "-"),
+        "optimizer": choices.get("optimizer", "-"),
+        "seed": str(cfg.seed),
+        "objective": str(objective) if objective else "-",
+        "mode": "exploitation-only" if cfg.algorithm.get("offline") else "online",
+        "protocol": protocol,
+    }
+    if "experiment" in choices:
+        tags["experiment"] = choices["experiment"]
+    return f"{algorithm_label}/{where}/seed{cfg.seed}", tags
+
+
+def _write_curve(
+    history: list[dict[str, float]], folder: Path, title: str, x_label: str, optimum: float | None
+) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = sorted({k for row in history for k in row if k != "step"})
+    csv_path = folder / "learning_curve.csv"
+    with csv_path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["step", *keys])
+        writer.writeheader()
+        writer.writerows(history)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for key in keys:
+        points = [(row["step"], row[key]) for row in history if key in row]
+        if points:
+            ax.plot(*zip(*points, strict=True), label=key, marker="." if len(points) < 50 else None)
+    if optimum is not None:
+        ax.axhline(optimum, linestyle="--", color="gray", label="optimal return")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel("return")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    png_path = folder / "learning_curve.png"
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+    return [csv_path, png_path]
+
+
+def _raise_keyboard_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+def run(cfg: DictConfig) -> dict[str, float]:
+    """Validate, build, train and track one run; returns the final evaluation metrics."""
+    return run_tracked(cfg)[0]
+
+
+def run_tracked(
+    cfg: DictConfig, parent_run_id: str | None = None, tags: dict[str, str] | None = None
+) -> tuple[dict[str, float], list[dict[str, float]], str]:
+    """:func:`run`, optionally as a child of ``parent_run_id`` (sweeps) with extra ``tags``.
+
+    Returns the final evaluation metrics, the evaluation history (one row per checkpoint,
+    with its ``step``) and the MLflow run id.
+    """
+    validate(cfg)
+    torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    np.random.seed(cfg.seed)
+    env = instantiate(cfg.env)
+    validate_spaces(cfg, env)
+    eval_env = instantiate(cfg.env)
+    features = instantiate(
+        cfg.features, observation_space=env.observation_space, action_space=env.action_space
+    )
+    optimizer = instantiate(cfg.optimizer)
+    agent = instantiate(
+        cfg.algorithm, env=env, features=features, optimizer=optimizer, seed=cfg.seed
+    )
+    evaluator = Evaluator(
+        eval_env,
+        cfg.eval.episodes,
+        cfg.eval.max_steps,
+        seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes,
+    )
+    run_name, run_tags = describe(cfg)
+    run_tags.update(tags or {})
+    params = flatten(OmegaConf.to_container(cfg, resolve=True))
+    with TrackedRun(
+        cfg.experiment_name, run_name, tags=run_tags, params=params, parent_run_id=parent_run_id
+    ) as tracked:
+        monitor = RunMonitor(
+            evaluator,
+            tracked.log_metric,
+            per_epoch=agent.per_epoch,
+            every_epochs=cfg.eval.every_epochs,
+            progress=cfg.progress,
+            description=run_name,
+        ).watch(agent)
+        if evaluator.optimal_return is not None:
+            tracked.log_metric("eval/optimal_return", evaluator.optimal_return, 0)
+        try:
+            monitor.on_checkpoint(0)  # the initial policy, the first point of every curve
+            agent.learn(cfg.total_timesteps, callback=monitor)
+        finally:
+            monitor.close()
+            with tempfile.TemporaryDirectory() as folder:
+                config_path = Path(folder) / "config.yaml"
+                config_path.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+                tracked.log_artifact(config_path)
+                if monitor.history:
+                    x_label = "epoch" if agent.per_epoch else "env steps"
+                    for path in _write_curve(
+                        monitor.history, Path(folder), run_name, x_label, evaluator.optimal_return
+                    ):
+                        tracked.log_artifact(path)
+        last = monitor.history[-1] if monitor.history else {}
+        final = {k: v for k, v in last.items() if k.startswith("eval/")}
+        tracked.set_tags({"run_id": tracked.run_id})
+    return final, monitor.history, tracked.run_id
+
+
+def run_trial(cfg: DictConfig) -> float:
+    """One Optuna trial of a sweep (the job the sweeper launches, README "Sweeps"):
+    ``sweep.seeds`` single runs, tracked as children of the trial's run, itself a child of the
+    sweep's parent run; returns the mean final ``eval/exact_return`` (tabular envs) or
+    ``eval/return``."""
+    validate(cfg)
+    meta = cfg.sweep
+    seeds = int(OmegaConf.select(cfg, "sweep.seeds", default=3))
+    swept = [str(k) for k in (meta.get("swept") or [])]
+    values = {k: OmegaConf.select(cfg, k) for k in swept}
+    _, tags = describe(cfg)
+    tags.pop("seed", None)
+    study_tags = {"optuna.study": str(meta.study), "optuna.trial": str(meta.trial)}
+    trial_tags = {
+        **tags,
+        "sweep.role": "trial",
+        **study_tags,
+        "seeds": ",".join(str(cfg.seed + i) for i in range(seeds)),
+    }
+    label = " ".join(f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values.items())
+    params = flatten(OmegaConf.to_container(cfg, resolve=True))
+    finals, means, metric = [], [], "eval/return"
+    with TrackedRun(
+        cfg.experiment_name,
+        f"trial{int(meta.trial):03d} {label}",
+        tags=trial_tags,
+        params=params,
+        parent_run_id=str(meta.parent_run_id),
+    ) as tracked:
+        for i in range(seeds):
+            seed_cfg = copy.deepcopy(cfg)
+            seed_cfg.seed = int(cfg.seed) + i
+            seed_tags = {"sweep.role": "seed", **study_tags}
+            final, history, _ = run_tracked(seed_cfg, parent_run_id=tracked.run_id, tags=seed_tags)
+            metric = "eval/exact_return" if "eval/exact_return" in final else "eval/return"
+            value = final.get(metric)
+            if value is None or not math.isfinite(value):
+                raise NumericalError(f"seed {seed_cfg.seed}: final {metric} is {value}")
+            curve = [(int(row["step"]), float(row[metric])) for row in history if metric in row]
+            for step, point in curve:
+                tracked.log_metric(f"seed{i}/{metric}", point, step)
+            finals.append(float(value))
+            means.append(float(np.mean([p for _, p in curve])))
+            tracked.log_metric(f"seed{i}/final", value, 0)
+            tracked.log_metric(f"seed{i}/mean_over_training", means[-1], 0)
+        objective = float(np.mean(finals))
+        tracked.log_metric("objective", objective, 0)
+        tracked.log_metric("objective/std", float(np.std(finals)), 0)
+        tracked.log_metric("objective/mean_over_training", float(np.mean(means)), 0)
+        tracked.set_tags(
+            {
+                "objective_metric": metric,
+                "torch_threads": str(torch.get_num_threads()),
+                "worker_pid": str(os.getpid()),
+            }
+        )
+    return objective
+
+
+@hydra.main(version_base="1.3", config_path="conf", config_name="train")
+def main(cfg: DictConfig) -> float | None:
+    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+    if OmegaConf.select(cfg, "sweep.trial") is not None:
+        from adapt.train import run_trial as trial  # the module's, also when run as __main__
+
+        return trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
+    try:
+        final = run(cfg)
+    except (ConfigError, NumericalError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2 if isinstance(error, ConfigError) else 1)
+    print(" ".join(f"{k}={v:.4f}" for k, v in final.items()))
+    return final.get("eval/exact_return", final.get("eval/return"))
+
+
+def cli() -> None:
+    try:
+        check_group_choices(sys.argv[1:])
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2)
+    main()
+
+
+if __name__ == "__main__":
+    cli()

@@ -1,0 +1,133 @@
+"""A sampler seeded per trial, which never proposes a taken parameter set (README, "Sweeps").
+
+Each trial gets a fresh sampler built from the sampler config with a seed derived from
+``sampler.seed`` and the trial number, so trial k's random start-up proposal is the same
+whether the study ran in one go, resumed, in batches or shared; no private sampler state.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import optuna
+from optuna.distributions import BaseDistribution
+from optuna.samplers import BaseSampler, RandomSampler
+from optuna.trial import FrozenTrial, TrialState
+
+log = logging.getLogger(__name__)
+
+#: builds a sampler from its config with the given seed (None: unseeded)
+SamplerFactory = Callable[[int | None], BaseSampler]
+TAKEN_STATES = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+
+
+def derived_seed(*parts: int) -> int:
+    """A 32-bit seed from integers (numpy's SeedSequence)."""
+    return int(np.random.SeedSequence([abs(int(p)) for p in parts]).generate_state(1)[0])
+
+
+class TrialSeededSampler(BaseSampler):
+    """Delegates trial k to ``factory(derived_seed(seed, k))``; a complete proposal equal to the
+    parameters of a COMPLETE, RUNNING or WAITING trial is drawn again from a sampler with another
+    derived seed (a random one after half of ``max_draws``)."""
+
+    def __init__(
+        self,
+        factory: SamplerFactory,
+        names: Sequence[str],
+        seed: int | None,
+        max_draws: int = 50,
+    ) -> None:
+        self.factory = factory
+        self.names = list(names)
+        self.seed = seed
+        self.max_draws = max_draws
+        self.repeats_avoided = 0
+        self._shared = factory(None) if seed is None else None
+        self._by_trial: dict[int, BaseSampler] = {}
+        #: the delegate's class name (for the MLflow parent run's tags)
+        self.kind = type(self._shared or factory(seed)).__name__
+
+    def _for(self, number: int) -> BaseSampler:
+        if self._shared is not None:
+            return self._shared
+        if number not in self._by_trial:
+            self._by_trial[number] = self.factory(derived_seed(self.seed or 0, number))
+        return self._by_trial[number]
+
+    def _redraw(self, number: int, draw: int) -> BaseSampler:
+        seed = derived_seed(self.seed or 0, number, draw + 1)
+        if draw < self.max_draws // 2:
+            return self.factory(seed)
+        return RandomSampler(seed=seed)
+
+    def _taken(self, study: optuna.Study, trial: FrozenTrial) -> set[tuple]:
+        return {
+            tuple(other.params[n] for n in self.names)
+            for other in study.get_trials(deepcopy=False, states=TAKEN_STATES)
+            if other.number != trial.number and all(n in other.params for n in self.names)
+        }
+
+    def infer_relative_search_space(
+        self, study: optuna.Study, trial: FrozenTrial
+    ) -> dict[str, BaseDistribution]:
+        return self._for(trial.number).infer_relative_search_space(study, trial)
+
+    def sample_relative(
+        self, study: optuna.Study, trial: FrozenTrial, search_space: dict[str, BaseDistribution]
+    ) -> dict[str, Any]:
+        params = self._for(trial.number).sample_relative(study, trial, search_space)
+        if not all(n in params for n in self.names):
+            return params
+        taken = self._taken(study, trial)
+        for draw in range(self.max_draws):
+            if tuple(params[n] for n in self.names) not in taken:
+                break
+            self.repeats_avoided += 1
+            params = self._redraw(trial.number, draw).sample_relative(study, trial, search_space)
+        return params
+
+    def sample_independent(
+        self,
+        study: optuna.Study,
+        trial: FrozenTrial,
+        param_name: str,
+        param_distribution: BaseDistribution,
+    ) -> Any:
+        sampler = self._for(trial.number)
+        value = sampler.sample_independent(study, trial, param_name, param_distribution)
+        others = [n for n in self.names if n != param_name]
+        if param_name not in self.names or not all(n in trial.params for n in others):
+            return value
+        taken = self._taken(study, trial)
+
+        def key(v: Any) -> tuple:
+            return tuple(v if n == param_name else trial.params[n] for n in self.names)
+
+        for draw in range(self.max_draws):
+            if key(value) not in taken:
+                return value
+            self.repeats_avoided += 1
+            sampler = self._redraw(trial.number, draw)
+            value = sampler.sample_independent(study, trial, param_name, param_distribution)
+        log.warning(
+            "trial %d repeats %s: the search space looks exhausted", trial.number, key(value)
+        )
+        return value
+
+    def after_trial(
+        self,
+        study: optuna.Study,
+        trial: FrozenTrial,
+        state: TrialState,
+        values: Sequence[float] | None,
+    ) -> None:
+        self._for(trial.number).after_trial(study, trial, state, values)
+        if self._shared is None:
+            self._by_trial.pop(trial.number, None)
+
+    def reseed_rng(self) -> None:
+        """Nothing to do: every trial's sampler is seeded from its number."""

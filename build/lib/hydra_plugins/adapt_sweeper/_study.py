@@ -1,0 +1,165 @@
+"""Opening a study (and refusing a changed config), claiming places, settling stale trials."""
+
+from __future__ import annotations
+
+import copy
+import logging
+import math
+import time
+from collections.abc import Iterable
+from typing import Any
+
+import optuna
+from omegaconf import DictConfig, OmegaConf, open_dict
+from optuna.samplers import BaseSampler
+from optuna.trial import TrialState
+
+from adapt.studies import SweepError, redact
+from adapt.tracking import flatten, kill_running, study_runs
+from hydra_plugins.adapt_sweeper._owners import stale_reason
+
+log = logging.getLogger(__name__)
+
+CONFIG_ATTR = "adapt:config"
+SPACE_ATTR = "adapt:search_space"
+CREATED_ATTR = "adapt:created"
+LIVE_STATES = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+#: root keys that do not change a trial's result, left out of the study's recorded config
+NEUTRAL_KEYS = (
+    "progress",
+    "threads",
+    "sweep.trial",
+    "sweep.study",
+    "sweep.parent_run_id",
+    "sweep.swept",
+    "sweep.panels",
+)
+
+
+def without_hydra(cfg: DictConfig) -> DictConfig:
+    """A copy of a composed config without its ``hydra`` node (whose job keys are unset)."""
+    body = copy.deepcopy(cfg)
+    with open_dict(body):
+        body.pop("hydra", None)
+    return body
+
+
+def study_config(job_cfg: DictConfig, swept: Iterable[str]) -> dict[str, str]:
+    """The trial config a study's results depend on: everything but the swept keys."""
+    flat = flatten(OmegaConf.to_container(without_hydra(job_cfg), resolve=True))
+    drop = set(swept) | set(NEUTRAL_KEYS)
+    return {k: v for k, v in flat.items() if k not in drop}
+
+
+def open_storage(url: str) -> optuna.storages.RDBStorage:
+    engine_kwargs: dict[str, Any] = {}
+    if url.startswith("sqlite"):
+        engine_kwargs["connect_args"] = {"timeout": 120}
+    return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
+
+
+def open_study(
+    name: str,
+    storage: optuna.storages.RDBStorage,
+    url: str,
+    direction: str,
+    sampler: BaseSampler,
+    recorded: dict[str, str],
+    space: dict[str, str],
+) -> tuple[optuna.Study, bool]:
+    """The study ``name`` (created with its config if new) and whether it was created; a
+    different direction, search space or trial config of an existing one is a SweepError."""
+    try:
+        study = optuna.create_study(
+            study_name=name, storage=storage, sampler=sampler, direction=direction
+        )
+    except optuna.exceptions.DuplicatedStudyError:
+        study = optuna.load_study(study_name=name, storage=storage, sampler=sampler)
+    else:
+        study.set_user_attr(CONFIG_ATTR, recorded)
+        study.set_user_attr(SPACE_ATTR, space)
+        study.set_user_attr(CREATED_ATTR, time.time())
+        return study, True
+    where = f"study {name} in {redact(url)}"
+    wanted = optuna.study.StudyDirection[direction.upper()]
+    if study.direction not in (wanted, optuna.study.StudyDirection.NOT_SET):
+        raise SweepError(
+            f"hydra.sweeper.direction={direction}: {where} "
+            f"{study.direction.name.lower()}s its objective"
+        )
+    old_space = study.user_attrs.get(SPACE_ATTR)
+    if old_space is not None and old_space != space:
+        raise SweepError(
+            f"hydra.sweeper.params: {where} searched {old_space}, this sweep {space}; "
+            "name another study (hydra.sweeper.study_name=...)"
+        )
+    old = study.user_attrs.get(CONFIG_ATTR) or {}
+    differ = [k for k in sorted(set(old) & set(recorded)) if old[k] != recorded[k]]
+    if differ:
+        shown = ", ".join(f"{k}={old[k]} (now {recorded[k]})" for k in differ[:3])
+        raise SweepError(
+            f"{where} was run with {shown}; re-run with its settings or name another "
+            "study (hydra.sweeper.study_name=...)"
+        )
+    return study, False
+
+
+def claimed(study: optuna.Study, number: int, n_trials: int) -> bool:
+    """Whether trial ``number`` is among the first ``n_trials`` live (COMPLETE, RUNNING or
+    WAITING) trials of the study."""
+    ahead = [t for t in study.get_trials(deepcopy=False, states=LIVE_STATES) if t.number < number]
+    return len(ahead) < n_trials
+
+
+class Settler:
+    """Ends trials nobody runs any more: COMPLETE with the objective of their MLflow trial run if
+    it FINISHED (user attr ``recovered``), else FAIL (user attr ``fail_reason``); their MLflow
+    runs still RUNNING end KILLED."""
+
+    def __init__(self, storage: optuna.storages.RDBStorage, experiment: str, grace: float) -> None:
+        self.storage = storage
+        self.experiment = experiment
+        self.grace = grace
+
+    def _set_user_attr(
+        self, study: optuna.Study, number: int, held: optuna.Trial | None, key: str, value: Any
+    ) -> None:
+        if held is not None:
+            held.set_user_attr(key, value)
+            return
+        # a trial of another process: the storage's public API addresses it by number
+        study_id = self.storage.get_study_id_from_name(study.study_name)
+        trial_id = self.storage.get_trial_id_from_study_id_trial_number(study_id, number)
+        self.storage.set_trial_user_attr(trial_id, key, value)
+
+    def settle(
+        self, study: optuna.Study, number: int, reason: str, held: optuna.Trial | None = None
+    ) -> str:
+        """Settle RUNNING trial ``number`` (``held``: its Trial, if this process asked it)."""
+        runs = study_runs(self.experiment, study.study_name, number)
+        trial_run = next((r for r in runs if r.data.tags.get("sweep.role") == "trial"), None)
+        value = None
+        if trial_run is not None and trial_run.info.status == "FINISHED":
+            value = trial_run.data.metrics.get("objective")
+        try:
+            if value is not None and math.isfinite(value):
+                self._set_user_attr(study, number, held, "recovered", trial_run.info.run_id)
+                study.tell(number, value)
+                log.info("trial %d finished before %s: COMPLETE (%.4f)", number, reason, value)
+                return "COMPLETE"
+            self._set_user_attr(study, number, held, "fail_reason", reason)
+            study.tell(number, state=TrialState.FAIL)
+        except RuntimeError as error:  # another sweep process settled it first
+            log.info("trial %d: %s", number, error)
+            return "settled elsewhere"
+        kill_running(runs, f"trial marked FAIL: {reason}")
+        log.warning("trial %d marked FAIL: %s", number, reason)
+        return "FAIL"
+
+    def settle_stale(self, study: optuna.Study) -> None:
+        """Settle every RUNNING trial whose sweep process is gone."""
+        now = time.time()
+        for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+            reason = stale_reason(trial, self.grace, now)
+            if reason:
+                self.settle(study, trial.number, reason)

@@ -31,8 +31,18 @@ stages:
       - fig4_40
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
-      deps:
-        - adapt
+      deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
+        - adapt/envs
+        - adapt/features
+        - adapt/algorithms
+        - adapt/data.py
+        - adapt/evaluation.py
+        - adapt/objectives.py
+        - adapt/policies.py
+        - adapt/runner.py
+        - adapt/sparse.py
+        - adapt/tabular.py
+        - pyproject.toml
         - adapt/conf/train.yaml
         - adapt/conf/algorithm
         - adapt/conf/env
@@ -47,7 +57,6 @@ stages:
         - pipelines/run.py
         - pipelines/export.py
         - pipelines/stats.py
-        - pyproject.toml
       params:
         - profile
         - sweeps.${item}

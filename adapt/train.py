@@ -3,26 +3,22 @@
 from __future__ import annotations
 
 import copy
-import csv
 import math
 import os
 import signal
 import sys
-import tempfile
-from pathlib import Path
 from typing import Any
 
 import hydra
 import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
-from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 import adapt.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.algorithms.base import NumericalError
-from adapt.config import ConfigError, check_group_choices, validate, validate_spaces
-from adapt.evaluation import Evaluator, RunMonitor
+from adapt.config import ConfigError, check_group_choices, validate
+from adapt.runner import execute
 from adapt.tracking import TrackedRun, flatten
 
 
@@ -71,38 +67,6 @@ def describe(
     return f"{algorithm_label}/{where}/seed{cfg.seed}", tags
 
 
-def _write_curve(
-    history: list[dict[str, float]], folder: Path, title: str, x_label: str, optimum: float | None
-) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    keys = sorted({k for row in history for k in row if k != "step"})
-    csv_path = folder / "learning_curve.csv"
-    with csv_path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=["step", *keys])
-        writer.writeheader()
-        writer.writerows(history)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for key in keys:
-        points = [(row["step"], row[key]) for row in history if key in row]
-        if points:
-            ax.plot(*zip(*points, strict=True), label=key, marker="." if len(points) < 50 else None)
-    if optimum is not None:
-        ax.axhline(optimum, linestyle="--", color="gray", label="optimal return")
-    ax.set_xlabel(x_label)
-    ax.set_ylabel("return")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    png_path = folder / "learning_curve.png"
-    fig.savefig(png_path, dpi=120)
-    plt.close(fig)
-    return [csv_path, png_path]
-
-
 def _raise_keyboard_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
@@ -118,63 +82,12 @@ def run_tracked(
     """:func:`run`, optionally as a child of ``parent_run_id`` (sweeps) with extra ``tags``.
 
     Returns the final evaluation metrics, the evaluation history (one row per checkpoint,
-    with its ``step``) and the MLflow run id.
+    with its ``step``) and the MLflow run id (:func:`adapt.runner.execute`).
     """
     validate(cfg)
-    torch.set_num_threads(cfg.threads)
-    torch.manual_seed(cfg.seed)
-    np.random.seed(cfg.seed)
-    env = instantiate(cfg.env)
-    validate_spaces(cfg, env)
-    eval_env = instantiate(cfg.env)
-    features = instantiate(
-        cfg.features, observation_space=env.observation_space, action_space=env.action_space
-    )
-    optimizer = instantiate(cfg.optimizer)
-    agent = instantiate(
-        cfg.algorithm, env=env, features=features, optimizer=optimizer, seed=cfg.seed
-    )
-    evaluator = Evaluator(
-        eval_env,
-        cfg.eval.episodes,
-        cfg.eval.max_steps,
-        seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes,
-    )
     run_name, run_tags = describe(cfg)
     run_tags.update(tags or {})
-    params = flatten(OmegaConf.to_container(cfg, resolve=True))
-    with TrackedRun(
-        cfg.experiment_name, run_name, tags=run_tags, params=params, parent_run_id=parent_run_id
-    ) as tracked:
-        monitor = RunMonitor(
-            evaluator,
-            tracked.log_metric,
-            per_epoch=agent.per_epoch,
-            every_epochs=cfg.eval.every_epochs,
-            progress=cfg.progress,
-            description=run_name,
-        ).watch(agent)
-        if evaluator.optimal_return is not None:
-            tracked.log_metric("eval/optimal_return", evaluator.optimal_return, 0)
-        try:
-            monitor.on_checkpoint(0)  # the initial policy, the first point of every curve
-            agent.learn(cfg.total_timesteps, callback=monitor)
-        finally:
-            monitor.close()
-            with tempfile.TemporaryDirectory() as folder:
-                config_path = Path(folder) / "config.yaml"
-                config_path.write_text(OmegaConf.to_yaml(cfg, resolve=True))
-                tracked.log_artifact(config_path)
-                if monitor.history:
-                    x_label = "epoch" if agent.per_epoch else "env steps"
-                    for path in _write_curve(
-                        monitor.history, Path(folder), run_name, x_label, evaluator.optimal_return
-                    ):
-                        tracked.log_artifact(path)
-        last = monitor.history[-1] if monitor.history else {}
-        final = {k: v for k, v in last.items() if k.startswith("eval/")}
-        tracked.set_tags({"run_id": tracked.run_id})
-    return final, monitor.history, tracked.run_id
+    return execute(cfg, run_name, run_tags, parent_run_id)
 
 
 def run_trial(cfg: DictConfig) -> float:

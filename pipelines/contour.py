@@ -21,8 +21,10 @@ FrozenLake (4.9) and Temperature (4.39) are drawn under ``protocol=text`` only: 
 env specialisation is Deep Sea's alone (``adapt/conf/protocol_env/``).
 
 Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
-profiles never share a study, and a change of the code starts new studies (as the run stages re-run
-their runs). The figure is logged to MLflow (experiment ``figures``) with the study names.
+profiles never share a study, and a change of the code that decides trials (``RESULT_CODE`` and
+``SWEEP_CODE`` of ``pipelines/run.py``: the core, the run path, the trial loop and the sweeper)
+starts new studies (as the run stages re-run their runs). The figure is logged to MLflow
+(experiment ``figures``) with the study names.
 
 Interrupting (Ctrl-C, SIGTERM) stops the sweeps; their finished trials stay in the studies and the
 next invocation resumes them.
@@ -37,7 +39,7 @@ import textwrap
 import numpy as np
 import pandas as pd
 
-from pipelines.run import STATE, Command, code_fingerprint, run_commands
+from pipelines.run import RESULT_CODE, STATE, SWEEP_CODE, Command, code_fingerprint, run_commands
 from pipelines.spec import PROJECT_ROOT, load_params
 
 FIGURES = PROJECT_ROOT / "figures"
@@ -403,7 +405,7 @@ def main(argv: list[str] | None = None) -> int:
     params = load_params()
     profile = args.profile or params["profile"]
     jobs = args.jobs or int(os.environ.get("ADAPT_PIPELINE_JOBS", os.cpu_count() or 1))
-    fingerprint = code_fingerprint()
+    fingerprint = code_fingerprint(paths=RESULT_CODE + SWEEP_CODE)
     base = [
         f"experiment={args.figure}",
         *profile_overrides(args.figure, profile, params),

@@ -3,7 +3,8 @@
 1. Expands the group's jobs (``pipelines.spec``) for the profile of ``params.yaml``.
 2. Looks them up in MLflow: a job is done when a FINISHED run of experiment ``<group>`` has
    exactly the job's resolved config *and* was produced by the current code (fingerprint of
-   ``adapt/**/*.py`` and ``pyproject.toml``, tag ``pipeline.code``). A run that FAILED with a
+   :data:`RESULT_CODE`: the core, ``adapt/runner.py`` and ``pyproject.toml``; tag
+   ``pipeline.code``). A run that FAILED with a
    ``NumericalError`` (a diverging configuration) is a result too and is not retried.
 3. Runs the missing jobs through the Hydra CLI — ``python -m adapt.train --multirun
    experiment=<group> <sweep> <profile overrides>`` — split by seed into up to ``--jobs``
@@ -39,11 +40,43 @@ STATE = PROJECT_ROOT / "multirun" / "pipeline"
 TERMINAL_FAILURES = ("NumericalError",)
 
 
-def code_fingerprint(root: Path = PROJECT_ROOT) -> str:
-    """sha1 of the code that produces runs: ``adapt/**/*.py`` and ``pyproject.toml``."""
+#: the code that decides a run's results: the core, the run path (adapt/runner.py) and the
+#: pinned dependencies; dvc.yaml's run stages depend on exactly these (and on adapt/conf/).
+#: Not in it: naming, the trial loop and the CLI (adapt/train.py), config validation
+#: (adapt/config.py: its resolvers' values are in the resolved config every job is matched on),
+#: tracking, sweeps, contours and pipelines/ (plotting, claims, export).
+RESULT_CODE = (
+    "adapt/envs",
+    "adapt/features",
+    "adapt/algorithms",
+    "adapt/data.py",
+    "adapt/evaluation.py",
+    "adapt/objectives.py",
+    "adapt/policies.py",
+    "adapt/runner.py",
+    "adapt/sparse.py",
+    "adapt/tabular.py",
+    "pyproject.toml",
+)
+#: what else decides a sweep's trials and values (the contour stages' studies)
+SWEEP_CODE = ("adapt/studies.py", "adapt/train.py", "hydra_plugins/adapt_sweeper")
+
+
+def fingerprint_files(
+    root: Path = PROJECT_ROOT, paths: tuple[str, ...] = RESULT_CODE
+) -> list[Path]:
+    """The files of ``paths`` (folders: their ``*.py``), sorted."""
+    files: set[Path] = set()
+    for name in paths:
+        path = root / name
+        files.update(path.rglob("*.py") if path.is_dir() else [path])
+    return sorted(files)
+
+
+def code_fingerprint(root: Path = PROJECT_ROOT, paths: tuple[str, ...] = RESULT_CODE) -> str:
+    """sha1 of the code that produces runs (:data:`RESULT_CODE`, or ``paths``)."""
     digest = hashlib.sha1()
-    files = sorted((root / "adapt").rglob("*.py")) + [root / "pyproject.toml"]
-    for path in files:
+    for path in fingerprint_files(root, paths):
         digest.update(str(path.relative_to(root)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]

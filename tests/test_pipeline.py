@@ -348,13 +348,36 @@ def test_run_commands_restores_the_sigterm_handler(tmp_path: Path) -> None:
     assert signal.getsignal(signal.SIGTERM) is before
 
 
-def test_code_fingerprint_follows_the_code(tmp_path: Path) -> None:
-    (tmp_path / "adapt").mkdir()
-    (tmp_path / "adapt" / "a.py").write_text("x = 1\n")
-    (tmp_path / "pyproject.toml").write_text("[project]\n")
-    before = run.code_fingerprint(tmp_path)
-    (tmp_path / "adapt" / "a.py").write_text("x = 2\n")
+def test_code_fingerprint_follows_the_code_that_decides_results(tmp_path: Path) -> None:
+    for folder in ("adapt", "hydra_plugins", "pipelines"):
+        shutil.copytree(ROOT / folder, tmp_path / folder, ignore=shutil.ignore_patterns("conf"))
+    shutil.copy2(ROOT / "pyproject.toml", tmp_path)
+    sweep = run.RESULT_CODE + run.SWEEP_CODE
+    before, sweep_before = run.code_fingerprint(tmp_path), run.code_fingerprint(tmp_path, sweep)
+    for name in ("hydra_plugins/adapt_sweeper/_loop.py", "adapt/contour.py", "adapt/tracking.py",
+                 "adapt/config.py", "pipelines/plot.py", "pipelines/claims.py"):
+        with (tmp_path / name).open("a") as handle:
+            handle.write("# an orchestration edit\n")
+    assert run.code_fingerprint(tmp_path) == before  # the runs stay valid
+    with (tmp_path / "adapt" / "train.py").open("a") as handle:  # naming, trial loop, CLI
+        handle.write("# an orchestration edit\n")
+    assert run.code_fingerprint(tmp_path) == before
+    assert run.code_fingerprint(tmp_path, sweep) != sweep_before  # new studies
+    with (tmp_path / "adapt" / "algorithms" / "adapt.py").open("a") as handle:
+        handle.write("# an algorithm edit\n")
     assert run.code_fingerprint(tmp_path) != before
+    files = {str(p.relative_to(tmp_path)) for p in run.fingerprint_files(tmp_path)}
+    assert "adapt/runner.py" in files and "adapt/algorithms/adapt.py" in files
+    assert not {f for f in files if f.startswith(("hydra_plugins", "pipelines"))}
+
+
+def test_run_stages_depend_on_the_fingerprinted_code_and_the_configs_only() -> None:
+    import yaml
+
+    deps = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["run"]["do"]["deps"]
+    code = [d for d in deps if not d.startswith(("adapt/conf/", "pipelines/"))]
+    assert code == list(run.RESULT_CODE)
+    assert "adapt" not in deps and "hydra_plugins" not in deps
 
 
 # --- figures ---------------------------------------------------------------------------------

@@ -1,13 +1,19 @@
-"""Shared fixtures: every test logs to its own throw-away MLflow store, never the project's."""
+"""Shared fixtures: every test logs to its own throw-away MLflow store, never the project's, and
+the suite leaves nothing in the checkout (:func:`_checkout_untouched`)."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 import torch
 
+from tests.helpers import checkout_changes
+
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
+os.environ.setdefault("DVC_NO_ANALYTICS", "1")
 torch.set_num_threads(1)
 
 
@@ -18,6 +24,26 @@ def tracking_uri(tmp_path_factory: pytest.TempPathFactory) -> str:
     return uri
 
 
+@pytest.fixture(scope="session")
+def workdir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tests' current folder and ``$ADAPT_HOME`` (default stores, ``outputs/``, contours)."""
+    return tmp_path_factory.mktemp("workdir")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _checkout_untouched(workdir: Path) -> Iterator[None]:
+    """Fail the session if a test wrote into the checkout (ignored files included)."""
+    before = checkout_changes()
+    os.environ["ADAPT_HOME"] = str(workdir)
+    os.environ["ADAPT_SWEEP_STORAGE"] = f"sqlite:///{workdir / 'optuna.db'}"
+    yield
+    new = sorted(checkout_changes() - before)
+    assert not new, f"tests wrote into the checkout: {new}"
+
+
 @pytest.fixture(autouse=True)
-def _isolated_tracking(tracking_uri: str, monkeypatch: pytest.MonkeyPatch) -> None:
+def _isolated_tracking(
+    tracking_uri: str, workdir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setenv("MLFLOW_TRACKING_URI", tracking_uri)
+    monkeypatch.chdir(workdir)  # Hydra's outputs/ and multirun/ of in-process runs

@@ -114,7 +114,7 @@ class Sweep:
     def run(self, *overrides: str, timeout: float = 240, **kwargs) -> subprocess.CompletedProcess:
         return subprocess.run(
             self.command(*overrides, **kwargs),
-            cwd=PROJECT_ROOT,
+            cwd=self.folder,
             env=self.env,
             text=True,
             capture_output=True,
@@ -125,7 +125,7 @@ class Sweep:
         handle = (self.folder / log).open("w")
         return subprocess.Popen(
             self.command(*overrides, **kwargs),
-            cwd=PROJECT_ROOT,
+            cwd=self.folder,
             env=self.env,
             stdout=handle,
             stderr=subprocess.STDOUT,
@@ -343,7 +343,7 @@ def test_contour_command_redraws_from_storage_only(monkeypatch, tmp_path, tracki
             "--out",
             str(out),
         ],
-        cwd=PROJECT_ROOT,
+        cwd=tmp_path,
         env=sweep.env,
         capture_output=True,
         text=True,
@@ -361,7 +361,7 @@ def test_contour_command_redraws_from_storage_only(monkeypatch, tmp_path, tracki
     assert width > 1.8 * height  # Counting (not run: a note) beside ADAPT
     bad = subprocess.run(
         [sys.executable, "-m", "adapt.contour", "experiment=nosuch"],
-        cwd=PROJECT_ROOT,
+        cwd=tmp_path,
         env=sweep.env,
         capture_output=True,
         text=True,
@@ -723,7 +723,7 @@ def test_mlflow_server_round_trip(mlflow_server, tmp_path) -> None:
             "experiment_name=server-round-trip",
             "progress=false",
         ],
-        cwd=PROJECT_ROOT,
+        cwd=tmp_path,
         env=env,
         capture_output=True,
         text=True,
@@ -845,7 +845,7 @@ def test_core_modules_import_nothing_of_the_orchestration() -> None:
     core = ["envs", "features", "algorithms"]
     core_files = [p for d in core for p in (PROJECT_ROOT / "adapt" / d).rglob("*.py")] + [
         PROJECT_ROOT / "adapt" / f"{m}.py"
-        for m in ("objectives", "data", "evaluation", "tabular", "sparse", "policies")
+        for m in ("objectives", "data", "evaluation", "tabular", "sparse", "policies", "runner")
     ]
     for path in core_files:
         bad = {n for n in _imports(path) if n.startswith(orchestration)}

@@ -14,7 +14,6 @@ from adapt import train
 from adapt.algorithms.base import NumericalError
 from adapt.config import ConfigError
 from adapt.features.onehot import TabularRidgeFit
-from adapt.tracking import PROJECT_ROOT
 from tests.helpers import compose_train
 
 BAD_INPUTS = [
@@ -60,7 +59,7 @@ def test_bad_input_is_refused_before_any_run(overrides, message, tracking_uri) -
     assert runs(tracking_uri, "bad-input") == []
 
 
-def test_cli_reports_bad_input_in_one_line(tracking_uri) -> None:
+def test_cli_reports_bad_input_in_one_line(tracking_uri, tmp_path) -> None:
     cases = {
         "env=nosuchenv": "error: env=nosuchenv: unknown env; choose one of cliffwalking, deepsea",
         "seed=abc": "error: seed=abc: must be an integer >= 0",
@@ -70,7 +69,7 @@ def test_cli_reports_bad_input_in_one_line(tracking_uri) -> None:
     procs = {
         arg: subprocess.Popen(
             [sys.executable, "-m", "adapt.train", arg, "experiment_name=bad-cli"],
-            cwd=PROJECT_ROOT,
+            cwd=tmp_path,
             env=env,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -202,7 +201,7 @@ def test_runs_started_together_on_a_new_sqlite_store_all_succeed(tmp_path) -> No
                 "experiment_name=race",
                 f"hydra.run.dir={tmp_path / f'run{seed}'}",
             ],
-            cwd=PROJECT_ROOT,
+            cwd=tmp_path,
             env=env,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,

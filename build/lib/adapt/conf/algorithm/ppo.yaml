@@ -1,4 +1,0 @@
-# stable-baselines3 PPO at its default hyperparameters (Appendix A)
-_target_: adapt.algorithms.sb3.StableBaselinesAgent
-algorithm_class: stable_baselines3.PPO
-eval_every: ${eval.every}

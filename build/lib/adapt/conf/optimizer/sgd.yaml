@@ -1,3 +1,0 @@
-_target_: torch.optim.SGD
-_partial_: true
-lr: 0.01

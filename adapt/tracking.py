@@ -74,23 +74,47 @@ def client() -> MlflowClient:
         return MlflowClient(tracking_uri=uri)
 
 
+#: The MLflow UI's experiment kind (tag ``mlflow.experimentKind``): its model-training view
+#: (runs, metrics, charts), not the GenAI one (traces, evaluations); without the tag the UI
+#: infers a kind and asks to confirm it.
+EXPERIMENT_KIND = "custom_model_development"
+#: What a reviewer compares. Which columns the runs table shows is a choice the MLflow UI keeps
+#: in the browser (local storage), not in the store: the description names them instead.
+REVIEW_COLUMNS = ("metrics eval/return", "metrics eval/optimal_return", "metrics objective",
+                  "tags seed")
+EXPERIMENT_TAGS = {
+    "mlflow.experimentKind": EXPERIMENT_KIND,
+    "mlflow.note.content": (
+        "ADAPT runs (README, Tracking). To compare them, show the columns "
+        + ", ".join(f"`{c}`" for c in REVIEW_COLUMNS)
+        + " (Columns button; `objective` is a sweep trial's mean final return)."
+    ),
+}
+
+
 def ensure_experiment(name: str) -> str:
-    """The id of experiment ``name``, created if missing (safe when workers race to create it)."""
+    """The id of experiment ``name``, created if missing (safe when workers race to create it),
+    with :data:`EXPERIMENT_TAGS` (added to an experiment created without them)."""
     mlflow_client = client()
     experiment = mlflow_client.get_experiment_by_name(name)
-    if experiment is not None:
-        return experiment.experiment_id
-    location = None
-    uri = tracking_uri()
-    if uri.startswith("sqlite:///"):  # artifacts beside their store, never in another folder
-        location = (Path(uri.removeprefix("sqlite:///")).resolve().parent / "mlartifacts").as_uri()
-    try:
-        return mlflow_client.create_experiment(name, artifact_location=location)
-    except MlflowException:
-        experiment = mlflow_client.get_experiment_by_name(name)
-        if experiment is None:
-            raise
-        return experiment.experiment_id
+    if experiment is None:
+        location = None
+        uri = tracking_uri()
+        if uri.startswith("sqlite:///"):  # artifacts beside their store, never in another folder
+            store = Path(uri.removeprefix("sqlite:///")).resolve()
+            location = (store.parent / "mlartifacts").as_uri()
+        try:
+            return mlflow_client.create_experiment(
+                name, artifact_location=location, tags=EXPERIMENT_TAGS
+            )
+        except MlflowException:
+            experiment = mlflow_client.get_experiment_by_name(name)
+            if experiment is None:
+                raise
+    for key, value in EXPERIMENT_TAGS.items():
+        if key not in experiment.tags:  # never overrides a kind or description set in the UI
+            mlflow_client.set_experiment_tag(experiment.experiment_id, key, value)
+    return experiment.experiment_id
 
 
 def git_commit() -> str:

@@ -223,3 +223,19 @@ def test_a_sqlite_store_keeps_its_artifacts_beside_it(tmp_path, monkeypatch) -> 
     experiment_id = ensure_experiment("beside")
     experiment = MlflowClient(os.environ["MLFLOW_TRACKING_URI"]).get_experiment(experiment_id)
     assert experiment.artifact_location == (tmp_path / "store" / "mlartifacts").as_uri()
+
+
+def test_experiments_open_in_the_model_training_view(tmp_path, monkeypatch) -> None:
+    from adapt import tracking
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'kinds.db'}")
+    client = MlflowClient(tracking.tracking_uri())
+    new = client.get_experiment(tracking.ensure_experiment("fresh"))
+    assert new.tags["mlflow.experimentKind"] == "custom_model_development"
+    assert "eval/optimal_return" in new.tags["mlflow.note.content"]
+    old = client.create_experiment("created-elsewhere")  # an older store: no kind yet
+    client.set_experiment_tag(old, "mlflow.note.content", "my notes")
+    assert tracking.ensure_experiment("created-elsewhere") == old
+    tags = client.get_experiment(old).tags
+    assert tags["mlflow.experimentKind"] == "custom_model_development"
+    assert tags["mlflow.note.content"] == "my notes"  # what a user wrote stays

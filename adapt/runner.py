@@ -5,7 +5,6 @@ fingerprint (``pipelines/run.py``); naming, the trial loop and the CLI are in
 
 from __future__ import annotations
 
-import csv
 import tempfile
 from pathlib import Path
 
@@ -17,39 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 import adapt.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.config import validate_spaces
 from adapt.evaluation import Evaluator, RunMonitor
-from adapt.tracking import TrackedRun, flatten
-
-
-def _write_curve(
-    history: list[dict[str, float]], folder: Path, title: str, x_label: str, optimum: float | None
-) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    keys = sorted({k for row in history for k in row if k != "step"})
-    csv_path = folder / "learning_curve.csv"
-    with csv_path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=["step", *keys])
-        writer.writeheader()
-        writer.writerows(history)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for key in keys:
-        points = [(row["step"], row[key]) for row in history if key in row]
-        if points:
-            ax.plot(*zip(*points, strict=True), label=key, marker="." if len(points) < 50 else None)
-    if optimum is not None:
-        ax.axhline(optimum, linestyle="--", color="gray", label="optimal return")
-    ax.set_xlabel(x_label)
-    ax.set_ylabel("return")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    png_path = folder / "learning_curve.png"
-    fig.savefig(png_path, dpi=120)
-    plt.close(fig)
-    return [csv_path, png_path]
+from adapt.tracking import TrackedRun, flatten, write_learning_curve
 
 
 def execute(
@@ -105,7 +72,7 @@ def execute(
                 tracked.log_artifact(config_path)
                 if monitor.history:
                     x_label = "epoch" if agent.per_epoch else "env steps"
-                    for path in _write_curve(
+                    for path in write_learning_curve(
                         monitor.history, Path(folder), run_name, x_label, evaluator.optimal_return
                     ):
                         tracked.log_artifact(path)

@@ -220,6 +220,42 @@ class TrackedRun:
             self.end(RunStatus.to_string(status))
 
 
+def write_learning_curve(
+    history: list[dict[str, float]], folder: Path, title: str, x_label: str, optimum: float | None
+) -> list[Path]:
+    """``learning_curve.csv`` and ``.png`` of a run's evaluation ``history`` in ``folder``
+    (artifacts for the MLflow UI; the pipeline reads the metrics, not these)."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = sorted({k for row in history for k in row if k != "step"})
+    csv_path = folder / "learning_curve.csv"
+    with csv_path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["step", *keys])
+        writer.writeheader()
+        writer.writerows(history)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for key in keys:
+        points = [(row["step"], row[key]) for row in history if key in row]
+        if points:
+            ax.plot(*zip(*points, strict=True), label=key, marker="." if len(points) < 50 else None)
+    if optimum is not None:
+        ax.axhline(optimum, linestyle="--", color="gray", label="optimal return")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel("return")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    png_path = folder / "learning_curve.png"
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+    return [csv_path, png_path]
+
+
 # --- Queries for the DVC pipeline (pipelines/): runs by experiment, metric histories, tags ---
 
 

@@ -29,7 +29,7 @@ lint: $(BIN)/activate
 	$(BIN)/ruff check adapt tests hydra_plugins pipelines benchmarks
 
 mlflow-ui: $(BIN)/activate
-	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(CURDIR)/mlflow.db --host 127.0.0.1 --port 5000
+	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(or $(ADAPT_HOME),$(CURDIR))/mlflow.db --host 127.0.0.1 --port 5000
 
 # a real tracking server (SQLite backend + artifact folder under mlflow-server/); then
 #   export MLFLOW_TRACKING_URI=http://127.0.0.1:$(MLFLOW_PORT)

@@ -31,23 +31,32 @@ stages:
       - fig4_40
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
-      deps:
-        - adapt
-        - conf/train.yaml
-        - conf/algorithm
-        - conf/env
-        - conf/features
-        - conf/optimizer
-        - conf/protocol
-        - conf/protocol_env
-        - conf/protocol_algorithm
-        - conf/experiment/${item}.yaml
+      deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
+        - adapt/envs
+        - adapt/features
+        - adapt/algorithms
+        - adapt/data.py
+        - adapt/evaluation.py
+        - adapt/objectives.py
+        - adapt/policies.py
+        - adapt/runner.py
+        - adapt/sparse.py
+        - adapt/tabular.py
+        - pyproject.toml
+        - adapt/conf/train.yaml
+        - adapt/conf/algorithm
+        - adapt/conf/env
+        - adapt/conf/features
+        - adapt/conf/optimizer
+        - adapt/conf/protocol
+        - adapt/conf/protocol_env
+        - adapt/conf/protocol_algorithm
+        - adapt/conf/experiment/${item}.yaml
         - pipelines/py
         - pipelines/spec.py
         - pipelines/run.py
         - pipelines/export.py
         - pipelines/stats.py
-        - pyproject.toml
       params:
         - profile
         - sweeps.${item}
@@ -127,17 +136,17 @@ stages:
       deps:
         - adapt
         - hydra_plugins
-        - conf/train.yaml
-        - conf/algorithm
-        - conf/env
-        - conf/features
-        - conf/optimizer
-        - conf/protocol
-        - conf/protocol_env
-        - conf/protocol_algorithm
-        - conf/experiment/_sweep.yaml
-        - conf/experiment/${item.a}.yaml
-        - conf/experiment/${item.b}.yaml
+        - adapt/conf/train.yaml
+        - adapt/conf/algorithm
+        - adapt/conf/env
+        - adapt/conf/features
+        - adapt/conf/optimizer
+        - adapt/conf/protocol
+        - adapt/conf/protocol_env
+        - adapt/conf/protocol_algorithm
+        - adapt/conf/experiment/_sweep.yaml
+        - adapt/conf/experiment/${item.a}.yaml
+        - adapt/conf/experiment/${item.b}.yaml
         - pipelines/py
         - pipelines/contour.py
         - pipelines/export.py

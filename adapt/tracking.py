@@ -1,7 +1,8 @@
 """The one module that talks to MLflow.
 
 Every run of every job lands in one store: ``MLFLOW_TRACKING_URI`` if set, otherwise
-``sqlite:///<project root>/mlflow.db``; a SQLite store keeps its artifacts beside it, in
+``sqlite:///<home>/mlflow.db`` (:func:`home`: ``$ADAPT_HOME``, else the checkout holding the
+package, else the current folder); a SQLite store keeps its artifacts beside it, in
 ``mlartifacts/`` of the store's folder.
 Metrics are buffered and written with ``log_batch``; the buffer is flushed at the end of
 every run, however it ends, so an interrupted run keeps everything it measured.
@@ -23,13 +24,31 @@ from mlflow.entities import Metric, Param, RunStatus, RunTag
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 
-PROJECT_ROOT = Path(__file__).resolve().parents[1]
+HOME_ENV = "ADAPT_HOME"
+
+
+def _checkout() -> Path | None:
+    """The source checkout holding the package (editable install), or None (installed)."""
+    root = Path(__file__).resolve().parents[1]
+    return root if (root / "pyproject.toml").is_file() and (root / "dvc.yaml").is_file() else None
+
+
+#: the checkout, or (installed package) the folder the process started in
+PROJECT_ROOT = _checkout() or Path.cwd()
 MAX_PARAMS_PER_BATCH = 100
 MAX_METRICS_PER_BATCH = 1000
 
 
+def home() -> Path:
+    """Folder of the default stores (``mlflow.db``, ``mlartifacts/``, ``optuna.db``):
+    ``$ADAPT_HOME``, else the checkout (editable install), else the current folder (installed)."""
+    if os.environ.get(HOME_ENV):
+        return Path(os.environ[HOME_ENV]).expanduser().resolve()
+    return _checkout() or Path.cwd().resolve()
+
+
 def tracking_uri() -> str:
-    return os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{PROJECT_ROOT / 'mlflow.db'}"
+    return os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{home() / 'mlflow.db'}"
 
 
 @contextmanager
@@ -55,30 +74,57 @@ def client() -> MlflowClient:
         return MlflowClient(tracking_uri=uri)
 
 
+#: The MLflow UI's experiment kind (tag ``mlflow.experimentKind``): its model-training view
+#: (runs, metrics, charts), not the GenAI one (traces, evaluations); without the tag the UI
+#: infers a kind and asks to confirm it.
+EXPERIMENT_KIND = "custom_model_development"
+#: What a reviewer compares. Which columns the runs table shows is a choice the MLflow UI keeps
+#: in the browser (local storage), not in the store: the description names them instead.
+REVIEW_COLUMNS = ("metrics eval/return", "metrics eval/optimal_return", "metrics objective",
+                  "tags seed")
+EXPERIMENT_TAGS = {
+    "mlflow.experimentKind": EXPERIMENT_KIND,
+    "mlflow.note.content": (
+        "ADAPT runs (README, Tracking). To compare them, show the columns "
+        + ", ".join(f"`{c}`" for c in REVIEW_COLUMNS)
+        + " (Columns button; `objective` is a sweep trial's mean final return)."
+    ),
+}
+
+
 def ensure_experiment(name: str) -> str:
-    """The id of experiment ``name``, created if missing (safe when workers race to create it)."""
+    """The id of experiment ``name``, created if missing (safe when workers race to create it),
+    with :data:`EXPERIMENT_TAGS` (added to an experiment created without them)."""
     mlflow_client = client()
     experiment = mlflow_client.get_experiment_by_name(name)
-    if experiment is not None:
-        return experiment.experiment_id
-    location = None
-    uri = tracking_uri()
-    if uri.startswith("sqlite:///"):  # artifacts beside their store, never in another folder
-        location = (Path(uri.removeprefix("sqlite:///")).resolve().parent / "mlartifacts").as_uri()
-    try:
-        return mlflow_client.create_experiment(name, artifact_location=location)
-    except MlflowException:
-        experiment = mlflow_client.get_experiment_by_name(name)
-        if experiment is None:
-            raise
-        return experiment.experiment_id
+    if experiment is None:
+        location = None
+        uri = tracking_uri()
+        if uri.startswith("sqlite:///"):  # artifacts beside their store, never in another folder
+            store = Path(uri.removeprefix("sqlite:///")).resolve()
+            location = (store.parent / "mlartifacts").as_uri()
+        try:
+            return mlflow_client.create_experiment(
+                name, artifact_location=location, tags=EXPERIMENT_TAGS
+            )
+        except MlflowException:
+            experiment = mlflow_client.get_experiment_by_name(name)
+            if experiment is None:
+                raise
+    for key, value in EXPERIMENT_TAGS.items():
+        if key not in experiment.tags:  # never overrides a kind or description set in the UI
+            mlflow_client.set_experiment_tag(experiment.experiment_id, key, value)
+    return experiment.experiment_id
 
 
 def git_commit() -> str:
+    """HEAD of the checkout holding the package; ``unknown`` for an installed package."""
+    if _checkout() is None:
+        return "unknown"
     try:
         return subprocess.run(
             ["git", "rev-parse", "HEAD"],
-            cwd=PROJECT_ROOT,
+            cwd=_checkout(),
             capture_output=True,
             text=True,
             check=True,
@@ -172,6 +218,42 @@ class TrackedRun:
             self.set_tags({"error": f"{exc_type.__name__}: {exc}"[:5000]})
         finally:
             self.end(RunStatus.to_string(status))
+
+
+def write_learning_curve(
+    history: list[dict[str, float]], folder: Path, title: str, x_label: str, optimum: float | None
+) -> list[Path]:
+    """``learning_curve.csv`` and ``.png`` of a run's evaluation ``history`` in ``folder``
+    (artifacts for the MLflow UI; the pipeline reads the metrics, not these)."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = sorted({k for row in history for k in row if k != "step"})
+    csv_path = folder / "learning_curve.csv"
+    with csv_path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["step", *keys])
+        writer.writeheader()
+        writer.writerows(history)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for key in keys:
+        points = [(row["step"], row[key]) for row in history if key in row]
+        if points:
+            ax.plot(*zip(*points, strict=True), label=key, marker="." if len(points) < 50 else None)
+    if optimum is not None:
+        ax.axhline(optimum, linestyle="--", color="gray", label="optimal return")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel("return")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    png_path = folder / "learning_curve.png"
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+    return [csv_path, png_path]
 
 
 # --- Queries for the DVC pipeline (pipelines/): runs by experiment, metric histories, tags ---

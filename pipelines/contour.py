@@ -18,11 +18,13 @@ results:
    Counting, ADAPT printed J) on one colour scale.
 
 FrozenLake (4.9) and Temperature (4.39) are drawn under ``protocol=text`` only: the protocol's
-env specialisation is Deep Sea's alone (``conf/protocol_env/``).
+env specialisation is Deep Sea's alone (``adapt/conf/protocol_env/``).
 
 Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
-profiles never share a study, and a change of the code starts new studies (as the run stages re-run
-their runs). The figure is logged to MLflow (experiment ``figures``) with the study names.
+profiles never share a study, and a change of the code that decides trials (``RESULT_CODE`` and
+``SWEEP_CODE`` of ``pipelines/run.py``: the core, the run path, the trial loop and the sweeper)
+starts new studies (as the run stages re-run their runs). The figure is logged to MLflow
+(experiment ``figures``) with the study names.
 
 Interrupting (Ctrl-C, SIGTERM) stops the sweeps; their finished trials stay in the studies and the
 next invocation resumes them.
@@ -37,7 +39,7 @@ import textwrap
 import numpy as np
 import pandas as pd
 
-from pipelines.run import STATE, Command, code_fingerprint, run_commands
+from pipelines.run import RESULT_CODE, STATE, SWEEP_CODE, Command, code_fingerprint, run_commands
 from pipelines.spec import PROJECT_ROOT, load_params
 
 FIGURES = PROJECT_ROOT / "figures"
@@ -110,10 +112,10 @@ def _panels(overrides: list[str]):
     """adapt.contour's panels (label, study, the sweep command) for these overrides."""
     from hydra import compose, initialize_config_dir
 
-    import adapt.config  # noqa: F401  (resolvers)
+    from adapt.config import CONF_DIR  # also registers the resolvers
     from adapt.contour import panels_for
 
-    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         panels, _ = panels_for(
             lambda o: compose("train", overrides=list(o), return_hydra_config=True), overrides
         )
@@ -125,11 +127,11 @@ def optimal_return(overrides: list[str]) -> float:
     from hydra import compose, initialize_config_dir
     from hydra.utils import instantiate
 
-    import adapt.config  # noqa: F401
     import adapt.envs  # noqa: F401
+    from adapt.config import CONF_DIR
     from adapt.evaluation import Evaluator
 
-    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose("train", overrides=[o for o in overrides if not o.startswith("hydra.")])
     evaluator = Evaluator(instantiate(cfg.env), cfg.eval.episodes, cfg.eval.max_steps, seed=0)
     value = evaluator.optimal_return
@@ -151,9 +153,9 @@ def wanted_trials(overrides: list[str]) -> int:
     """The sweep's ``hydra.sweeper.n_trials`` (the preset's unless overridden)."""
     from hydra import compose, initialize_config_dir
 
-    import adapt.config  # noqa: F401
+    from adapt.config import CONF_DIR
 
-    with initialize_config_dir(config_dir=str(PROJECT_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose("train", overrides=overrides, return_hydra_config=True)
     return int(cfg.hydra.sweeper.n_trials)
 
@@ -403,7 +405,7 @@ def main(argv: list[str] | None = None) -> int:
     params = load_params()
     profile = args.profile or params["profile"]
     jobs = args.jobs or int(os.environ.get("ADAPT_PIPELINE_JOBS", os.cpu_count() or 1))
-    fingerprint = code_fingerprint()
+    fingerprint = code_fingerprint(paths=RESULT_CODE + SWEEP_CODE)
     base = [
         f"experiment={args.figure}",
         *profile_overrides(args.figure, profile, params),

@@ -17,9 +17,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
 from adapt.config import CONF_DIR, ConfigError, check_group_choices
+from adapt.names import run_names
 from adapt.studies import parent_attr, resolve_storage, study_name_for
 from adapt.tracking import PROJECT_ROOT
 
@@ -28,7 +30,6 @@ AXIS_LABELS = {
     "algorithm.batch_size": "batch size (env steps per batch)",
     "algorithm.epochs": "epochs of policy optimisation per batch",
 }
-ENV_TITLES = {"deepsea": "Deep Sea", "frozenlake": "FrozenLake", "temperature": "Temperature"}
 Compose = Callable[[Sequence[str]], DictConfig]
 
 
@@ -49,10 +50,7 @@ def _key(override: str) -> str:
 
 
 def _panel(label: str, cfg: DictConfig, overrides: Sequence[str]) -> Panel:
-    choices = OmegaConf.select(cfg, "hydra.runtime.choices", default={}) or {}
-    env = ENV_TITLES.get(str(choices.get("env")), str(choices.get("env", cfg.env.id)))
-    if cfg.get("n") is not None:
-        env += f" N={cfg.n}" if choices.get("env") == "deepsea" else f" n={cfg.n}"
+    env = run_names(cfg).env_text
     objective = cfg.algorithm.get("objective")
     what = f"{label}, {objective} J" if objective else label
     lr = OmegaConf.select(cfg, "optimizer.lr")
@@ -63,7 +61,7 @@ def _panel(label: str, cfg: DictConfig, overrides: Sequence[str]) -> Panel:
         storage=resolve_storage(OmegaConf.select(cfg, "hydra.sweeper.storage")),
         command="python -m adapt.train --multirun " + " ".join(overrides),
         seeds=int(OmegaConf.select(cfg, "sweep.seeds", default=3)),
-        tabular=choices.get("features") == "onehot",
+        tabular=bool(getattr(get_class(cfg.features._target_), "tabular", False)),
     )
 
 

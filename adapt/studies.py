@@ -10,7 +10,7 @@ import hashlib
 import os
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from adapt.config import ConfigError
 from adapt.tracking import PROJECT_ROOT, sqlite_lock  # noqa: F401  (re-exported)
@@ -62,12 +62,9 @@ def redact(url: str) -> str:
 def study_name_for(job_cfg: DictConfig) -> str:
     """``<experiment_name>/<algorithm>[-<objective>]/<env>[-n<N>]``, e.g.
     ``fig4_15/adapt-consistent/deepsea-n5``: the two ADAPT objectives never share a study."""
-    from adapt.train import describe
+    from adapt.names import run_names
 
-    choices = dict(OmegaConf.select(job_cfg, "hydra.runtime.choices", default={}) or {})
-    choices = {k: v for k, v in choices.items() if v is not None}
-    run_name, _ = describe(job_cfg, choices)
-    return f"{job_cfg.experiment_name}/{run_name.rsplit('/', 1)[0]}"
+    return f"{job_cfg.experiment_name}/{run_names(job_cfg).condition}"
 
 
 def parent_attr(tracking_uri: str) -> str:

@@ -23,6 +23,7 @@ import adapt.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.algorithms.base import NumericalError
 from adapt.config import ConfigError, check_group_choices, validate, validate_spaces
 from adapt.evaluation import Evaluator, RunMonitor
+from adapt.names import run_names
 from adapt.tracking import TrackedRun, flatten
 
 
@@ -36,39 +37,30 @@ def describe(
     cfg: DictConfig, choices: dict[str, str] | None = None
 ) -> tuple[str, dict[str, str]]:
     """Run name (``adapt-consistent/deepsea-n10/seed0``; other protocols than ``text`` add
-    theirs: ``counting/deepsea-n9/thesis_code/seed0``) and tags from the composed config.
+    theirs: ``counting/deepsea-n9/thesis_code/seed0``) and tags, from the config's names
+    (:mod:`adapt.names`), the same from the CLI, ``hydra.compose`` and Python.
 
-    ``choices`` are the config-group choices (default: those of the running Hydra job).
+    ``choices`` are the config-group choices (default: those of the running Hydra job); only
+    ``experiment`` is read from them.
     """
     choices = _choices() if choices is None else choices
-    algorithm = choices.get("algorithm", cfg.algorithm._target_.rsplit(".", 1)[-1].lower())
-    objective = cfg.algorithm.get("objective")
-    algorithm_label = f"{algorithm}-{objective}" if objective else algorithm
-    env_label = choices.get("env", "env")
-    if env_label == "gym":
-        env_label = str(cfg.env.id)
-    if cfg.get("n") is not None:
-        env_label += f"-n{cfg.n}"
-    if cfg.algorithm.get("perfect_model"):
-        algorithm_label += "-truemodel"
-    if cfg.algorithm.get("offline"):
-        algorithm_label += "-offline"
-    protocol = str(OmegaConf.select(cfg, "protocol.name", default="text"))
-    where = env_label if protocol == "text" else f"{env_label}/{protocol}"
+    names = run_names(cfg)
+    objective = names.label.objective
     tags = {
-        "env": env_label,
+        "env": names.env_label,
         "env_id": str(cfg.env.id),
-        "algorithm": algorithm,
-        "features": choices.get("features", "-"),
-        "optimizer": choices.get("optimizer", "-"),
+        "algorithm": names.label.algorithm,
+        "label": names.label.key,
+        "features": str(OmegaConf.select(cfg, "names.features", default="-")),
+        "optimizer": str(OmegaConf.select(cfg, "names.optimizer", default="-")),
         "seed": str(cfg.seed),
-        "objective": str(objective) if objective else "-",
-        "mode": "exploitation-only" if cfg.algorithm.get("offline") else "online",
-        "protocol": protocol,
+        "objective": objective or "-",
+        "mode": "exploitation-only" if names.offline else "online",
+        "protocol": names.protocol,
     }
     if "experiment" in choices:
         tags["experiment"] = choices["experiment"]
-    return f"{algorithm_label}/{where}/seed{cfg.seed}", tags
+    return names.run_name, tags
 
 
 def _write_curve(

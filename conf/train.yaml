@@ -14,6 +14,11 @@ defaults:
 seed: 0
 # size of the chosen env (Deep Sea N, River Swim states, FrozenLake side); set by sized envs
 n: null
+env_sized: false   # the env files that n sizes set true
+# names of the choices, set by each group file (run names, study names, labels, titles)
+names:
+  size: n
+  objective: null
 total_timesteps: 100000
 experiment_name: adapt
 threads: 1

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from adapt import names
 from pipelines.export import RESULTS, primary_metric, read_curves, runs_table
 from pipelines.stats import (
     Estimate,
@@ -48,9 +49,28 @@ from pipelines.stats import (
 
 Outcome = bool | None
 OBJECTIVES = ("printed", "consistent")
-#: ``protocol.name`` → how checks and verdicts name it
-PROTOCOLS = {"text": "text", "thesis_code": "thesis code"}
-ENVS = {"FrozenLake-v1": "FrozenLake", "CliffWalking-v1": "CliffWalking", "Taxi-v4": "Taxi"}
+#: the gymnasium envs of the thesis' baseline figures (their titles: :func:`env_title`)
+ENVS = ("FrozenLake-v1", "CliffWalking-v1", "Taxi-v4")
+
+
+def protocols() -> dict[str, str]:
+    """``protocol.name`` → how checks and verdicts name it (``protocol.title``)."""
+    return names.protocol_titles()
+
+
+def env_title(env_id: str) -> str:
+    """``Frozen Lake``: the env config's ``names.env_title``."""
+    return names.env_titles()[env_id]
+
+
+def label_text(label: str) -> str:
+    """``ADAPT-printed``, ``Counting (true model)``: how a check names a ``label``."""
+    return names.labels()[label].short
+
+
+def adapt_text(objective: str) -> str:
+    """``ADAPT-printed``: how a check names ADAPT with ``objective``."""
+    return label_text(f"adapt-{objective}")
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
 NOT_RUN = "not run"  # a Deep Sea claim with no check under that protocol (or objective)
 
@@ -164,7 +184,7 @@ class Check:
     text: str
     outcome: Outcome
     objective: str = "all"  # printed | consistent | all
-    protocol: str = "all"  # Deep Sea: a value of PROTOCOLS | all
+    protocol: str = "all"  # Deep Sea: a protocol title | all
 
 
 def scope_name(protocol: str = "all", objective: str = "all") -> str:
@@ -187,9 +207,9 @@ class Result:
     def verdicts(self, by_protocol: bool = False, by_objective: bool = True) -> dict[str, str]:
         """Verdict per scope (:func:`scope_name`): per objective by default, e.g. {"printed J":
         ..., "consistent J": ...}; per protocol × objective for Deep Sea."""
-        protocols = list(PROTOCOLS.values()) if by_protocol else ["all"]
+        scopes = list(protocols().values()) if by_protocol else ["all"]
         objectives = list(OBJECTIVES) if by_objective else ["all"]
-        return {scope_name(p, o): self._verdict(p, o) for p in protocols for o in objectives}
+        return {scope_name(p, o): self._verdict(p, o) for p in scopes for o in objectives}
 
     def _verdict(self, protocol: str, objective: str) -> str:
         def under(check: Check) -> bool:
@@ -325,15 +345,6 @@ def rate_text(k: int, n: int, rate: Estimate) -> str:
     return f"{k}/{n} end optimal, 95% CI [{fmt(rate.low)}, {fmt(rate.high)}]"
 
 
-LABEL = {
-    "adapt-printed": "ADAPT-printed",
-    "adapt-consistent": "ADAPT-consistent",
-    "counting": "Counting",
-    "counting-truemodel": "Counting (true model)",
-    "ppo": "PPO",
-    "a2c": "A2C",
-    "reinforce": "REINFORCE",
-}
 
 
 def _objective(label: str) -> str:
@@ -364,7 +375,8 @@ def claim_optimizers(tables: Tables) -> Result:
         ("fig4_02", ("counting",)),
     ):
         runs = tables.runs(group)
-        for env, env_name in ENVS.items():
+        for env in ENVS:
+            env_name = env_title(env)
             for label in labels:
                 adam = finished(
                     runs, {"label": label, "env.id": env, "optimizer._target_": "torch.optim.Adam"}
@@ -378,7 +390,7 @@ def claim_optimizers(tables: Tables) -> Result:
                 outcome = negate(better_outcome(d)) if exception else better_outcome(d)
                 claim = "Adam does not beat SGD" if exception else "Adam beats SGD"
                 result.add(
-                    f"{LABEL[label]}, {env_name}: {claim}? mean reward over epochs Adam − SGD "
+                    f"{label_text(label)}, {env_name}: {claim}? mean reward over epochs Adam − SGD "
                     "= "
                     f"{d.text()} (Adam {mean_ci(adam['auc']).text()}, SGD "
                     f"{mean_ci(sgd['auc']).text()})",
@@ -407,8 +419,8 @@ def claim_sample_efficiency(tables: Tables) -> Result:
                 adapt = per_run(curves, {"label": label, "total_timesteps": size}, auc_until(200))
                 d = diff_ci(adapt, counting)
                 result.add(
-                    f"{ENVS[env]} {int(float(size)):,} steps: ADAPT-{objective} improves "
-                    "faster "
+                    f"{env_title(env)} {int(float(size)):,} steps: {adapt_text(objective)} "
+                    "improves faster "
                     f"than Counting? mean reward over epochs 0–200, difference {d.text()}",
                     better_outcome(d),
                     objective,
@@ -419,7 +431,7 @@ def claim_sample_efficiency(tables: Tables) -> Result:
                     )
                     optimum = optimum_of(curves)
                     result.add(
-                        f"FrozenLake {int(float(size)):,} steps: ADAPT-{objective} "
+                        f"{env_title(env)} {int(float(size)):,} steps: {adapt_text(objective)} "
                         "near-optimal at "
                         f"epoch 200? {value.text()} vs threshold "
                         f"{fmt(near_optimal_threshold(optimum))}",
@@ -459,7 +471,7 @@ def claim_learning_rates(tables: Tables) -> Result:
                     _lr_values(runs, label, best_large), _lr_values(runs, label, best_small)
                 )
                 result.add(
-                    f"{ENVS[env]}, {LABEL[label]}: large rates best? best of ≥0.1 (lr "
+                    f"{env_title(env)}, {label_text(label)}: large rates best? best of ≥0.1 (lr "
                     f"{best_large}) − "
                     f"best of <0.1 (lr {best_small}), mean reward over epochs: {d.text()}",
                     better_outcome(d),
@@ -471,7 +483,8 @@ def claim_learning_rates(tables: Tables) -> Result:
                 best_other = max(others, key=lambda r: means[r])
                 d = diff_ci(_lr_values(runs, label, near_one), _lr_values(runs, label, best_other))
                 result.add(
-                    f"Taxi, {LABEL[label]}: lr {near_one} hurts? lr {near_one} − best other "
+                    f"{env_title(env)}, {label_text(label)}: lr {near_one} hurts? lr {near_one} − "
+                    "best other "
                     "(lr "
                     f"{best_other}), mean reward over epochs: {d.text()}",
                     worse_outcome(d),
@@ -498,9 +511,9 @@ def claim_online(tables: Tables) -> Result:
             adapt = finished(runs, {"label": f"adapt-{objective}"})["auc"].to_numpy()
             d = diff_ci(adapt, others[best])
             result.add(
-                f"{ENVS[env]} ({budget:,} steps): ADAPT-{objective} most sample-efficient? "
-                "area "
-                f"under the curve minus the best other ({LABEL[best]}): {d.text()}",
+                f"{env_title(env)} ({budget:,} steps): {adapt_text(objective)} most "
+                "sample-efficient? area "
+                f"under the curve minus the best other ({label_text(best)}): {d.text()}",
                 better_outcome(d),
                 objective,
             )
@@ -508,11 +521,11 @@ def claim_online(tables: Tables) -> Result:
         ppo = mean_ci(finished(runs, {"label": "ppo"})["final"])
         threshold = fmt(near_optimal_threshold(optimum))
         result.add(
-            f"{ENVS[env]}: A2C ends near-optimal? final {a2c.text()} vs threshold {threshold}",
+            f"{env_title(env)}: A2C ends near-optimal? final {a2c.text()} vs threshold {threshold}",
             near_optimal_outcome(a2c, optimum),
         )
         result.add(
-            f"{ENVS[env]}: PPO not optimal in the budget? final {ppo.text()} vs threshold "
+            f"{env_title(env)}: PPO not optimal in the budget? final {ppo.text()} vs threshold "
             f"{threshold}",
             negate(near_optimal_outcome(ppo, optimum)),
         )
@@ -536,19 +549,19 @@ def _deep_sea_checks(
     group: str,
     n: int,
     rules: list[tuple[str, str, float | None]],
-    protocols: tuple[str, ...] = tuple(PROTOCOLS),
+    protocol_names: tuple[str, ...] | None = None,
     objective: str | None = None,
 ) -> None:
     """One check per protocol × rule (label, kind, p), kind mostly | sometimes |
     inconsistently | rarely; ``objective`` replaces the label's (claims 13, 14: "all")."""
     runs = tables.runs(group)
-    for protocol in protocols:
-        name = PROTOCOLS[protocol]
+    for protocol in protocol_names or tuple(protocols()):
+        name = protocols()[protocol]
         for label, kind, p in rules:
             k, total, rate = success_rate(runs, {"label": label, "protocol.name": protocol})
             outcome, claim = _count_rule(kind, rate, p)
             result.add(
-                f"N={n}, {name}: {LABEL[label]} {claim}? {rate_text(k, total, rate)}",
+                f"N={n}, {name}: {label_text(label)} {claim}? {rate_text(k, total, rate)}",
                 outcome,
                 objective or _objective(label),
                 name,
@@ -593,7 +606,7 @@ def claim_river_swim(tables: Tables) -> Result:
         else:
             outcome, claim = near_optimal_outcome(final, optimum), "converges to the optimum"
         result.add(
-            f"{LABEL[label]} {claim} in {budget:,} steps? final {final.text()} vs "
+            f"{label_text(label)} {claim} in {budget:,} steps? final {final.text()} vs "
             f"near-optimal threshold {threshold} (optimum {fmt(optimum)})",
             outcome,
             _objective(label),
@@ -620,7 +633,7 @@ def claim_temperature_offline(tables: Tables) -> Result:
                         else Estimate(np.nan, np.nan, np.nan, 0)
                     )
                     result.add(
-                        f"{kernel}{suffix}, ADAPT-{objective}: {what} improves? last − first "
+                        f"{kernel}{suffix}, {adapt_text(objective)}: {what} improves? last − first "
                         f"epoch {d.text()}",
                         better_outcome(d),
                         objective,
@@ -636,7 +649,7 @@ def claim_temperature_offline(tables: Tables) -> Result:
             last = per_run(curves, where, last_value, "eval/return")
             d = paired_diff_ci(last, first) if len(first) else Estimate(np.nan, np.nan, np.nan, 0)
             result.add(
-                f"lr {lr}, ADAPT-{objective}: stable (reward improves)? last − first epoch "
+                f"lr {lr}, {adapt_text(objective)}: stable (reward improves)? last − first epoch "
                 f"{d.text()}",
                 better_outcome(d),
                 objective,
@@ -645,7 +658,7 @@ def claim_temperature_offline(tables: Tables) -> Result:
             other = finished(runs, {"label": label, "optimizer.lr": lr})["final"]
             d = diff_ci(other, base)
             result.add(
-                f"lr {lr}, ADAPT-{objective}: detrimental? final reward lr {lr} − lr 0.01 "
+                f"lr {lr}, {adapt_text(objective)}: detrimental? final reward lr {lr} − lr 0.01 "
                 f"{d.text()}",
                 worse_outcome(d),
                 objective,
@@ -663,7 +676,7 @@ def claim_temperature_online(tables: Tables) -> Result:
     for objective in OBJECTIVES:
         values = mean_ci(per_run(curves, {"label": f"adapt-{objective}"}, at_step(10_000)))
         result.add(
-            f"ADAPT-{objective} near the optimum ({fmt(optimum)}) within 10,000 steps? last "
+            f"{adapt_text(objective)} near the optimum ({fmt(optimum)}) within 10,000 steps? last "
             f"evaluation ≤ 10,000 steps: {values.text()} vs threshold {threshold}",
             near_optimal_outcome(values, optimum),
             objective,
@@ -673,7 +686,7 @@ def claim_temperature_online(tables: Tables) -> Result:
         final = mean_ci(chosen["final"])
         step = int(chosen["final_step"].max()) if len(chosen) else 0
         result.add(
-            f"{LABEL[label]} not near the optimum by {step:,} steps? final {final.text()} vs "
+            f"{label_text(label)} not near the optimum by {step:,} steps? final {final.text()} vs "
             f"threshold {threshold}",
             negate(near_optimal_outcome(final, optimum)),
         )
@@ -833,13 +846,14 @@ def claim_contour_frozenlake(tables: Tables) -> Result:
     for objective in OBJECTIVES:
         adapt = _study(trials, "ADAPT", f"{objective} J")
         result.add(
-            f"FrozenLake, 1,000 steps: ADAPT-{objective} near-optimal over a broad region "
+            f"{env_title('FrozenLake-v1')}, 1,000 steps: {adapt_text(objective)} near-optimal "
+            "over a broad region "
             f"(most trials)? {_share_text(adapt)}",
             majority_outcome(_share(adapt)),
             objective,
         )
         result.add(
-            f"ADAPT-{objective} near-optimal in a larger share of the space than Counting? "
+            f"{adapt_text(objective)} near-optimal in a larger share of the space than Counting? "
             f"Counting {_share_text(counting)}",
             share_outcome(_share(adapt), _share(counting)),
             objective,
@@ -881,14 +895,14 @@ def _contour_deep_sea_checks(
 ) -> None:
     """Claim 6's checks on one protocol's trials: ``pooled`` (N = 5–10), ``n10`` (the N = 10
     Counting and ADAPT figures' trials)."""
-    name = PROTOCOLS[protocol]
+    name = protocols()[protocol]
     if not (pooled["protocol"] == protocol).any():
         result.missing.append(f"no {name} studies in the trials tables")
         return  # e.g. tables written before the thesis-code studies: that protocol is not run
     for panel, objective in CONTOUR_STUDIES[protocol]:
         trials = _study(pooled, panel, objective, protocol)
         scope = objective.split()[0] if panel == "ADAPT" else "all"
-        label = f"ADAPT-{scope}" if panel == "ADAPT" else "Counting"
+        label = label_text(f"adapt-{scope}" if panel == "ADAPT" else "counting")
         more, fewer = _upper_half(trials, "algorithm.epochs")
         d = diff_ci(more, fewer)
         result.add(
@@ -920,7 +934,8 @@ def _contour_deep_sea_checks(
         adapt = _study(n10[1], "ADAPT", objective, protocol)
         scope = objective.split()[0]
         result.add(
-            f"N=10, {name}: ADAPT-{scope} declines more gradually (keeps a larger share of good "
+            f"N=10, {name}: {adapt_text(scope)} declines more gradually (keeps a larger share "
+            "of good "
             f"settings than Counting)? ADAPT {_share_text(adapt)}",
             share_outcome(_share(adapt), _share(counting10)),
             scope,
@@ -935,7 +950,7 @@ def claim_contour_deep_sea(tables: Tables) -> Result:
         return result
     pooled = pd.concat([tables.trials(f) for f in figures]).drop_duplicates(["study", "number"])
     n10 = (tables.trials(DEEP_SEA_CONTOURS[10][0]), tables.trials(DEEP_SEA_CONTOURS[10][1]))
-    for protocol in PROTOCOLS:
+    for protocol in protocols():
         _contour_deep_sea_checks(result, pooled, n10, protocol)
     return result
 
@@ -950,7 +965,7 @@ def claim_contour_temperature(tables: Tables) -> Result:
         small = adapt["algorithm.batch_size"] < 3000
         d = diff_ci(adapt[small]["value"], adapt[~small]["value"])
         result.add(
-            f"ADAPT-{objective}: batches under 3,000 hurt? mean trial value batch < 3,000 − "
+            f"{adapt_text(objective)}: batches under 3,000 hurt? mean trial value batch < 3,000 − "
             f"≥ 3,000: {d.text()} ({int(small.sum())}/{len(adapt)} trials below)",
             worse_outcome(d),  # small − large below 0: small batches hurt
             objective,

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from adapt.names import Label
 from pipelines.stats import (
     area_under_curve,
     binomial_ci,
@@ -46,14 +47,18 @@ NEVER = ("seed", "experiment_name")
 
 
 def algorithm_label(params: Mapping[str, str], tags: Mapping[str, str]) -> str:
-    """``adapt-printed``, ``adapt-consistent``, ``counting``, ``counting-truemodel``, ``ppo``…"""
-    algorithm = tags.get("algorithm") or params.get("algorithm._target_", "?").rsplit(".", 1)[-1]
-    algorithm = algorithm.lower()
+    """``adapt-printed``, ``adapt-consistent``, ``counting``, ``counting-truemodel``, ``ppo``…:
+    the run's ``label`` tag (:mod:`adapt.names`); runs logged before it had one are named by
+    their ``algorithm`` tag, objective and ``perfect_model``, as then."""
+    if tags.get("label"):
+        return tags["label"]
     objective = params.get("algorithm.objective")
-    label = f"{algorithm}-{objective}" if objective not in (None, "", "None") else algorithm
-    if params.get("algorithm.perfect_model") == "True":
-        label += "-truemodel"
-    return label
+    return Label(
+        algorithm=tags["algorithm"],
+        title=tags["algorithm"],
+        objective=objective if objective not in (None, "", "None") else None,
+        truemodel=params.get("algorithm.perfect_model") == "True",
+    ).key
 
 
 def varying_keys(param_sets: Sequence[Mapping[str, str]]) -> list[str]:

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from adapt import names
 from pipelines.export import RESULTS, primary_metric, read_curves, runs_table
 from pipelines.stats import curve_band
 
@@ -28,15 +29,7 @@ PROJECT_ROOT = Path(__file__).resolve().parents[1]
 FIGURES = PROJECT_ROOT / "figures"
 MAX_POINTS = 250
 
-LABELS = {
-    "adapt-printed": "ADAPT (printed J)",
-    "adapt-consistent": "ADAPT (consistent J)",
-    "counting": "Counting",
-    "counting-truemodel": "Counting (true model)",
-    "ppo": "PPO",
-    "a2c": "A2C",
-    "reinforce": "REINFORCE",
-}
+#: each label's colour, in the thesis' order of legends
 LABEL_COLOURS = {
     "adapt-printed": "tab:orange",
     "adapt-consistent": "tab:blue",
@@ -45,19 +38,6 @@ LABEL_COLOURS = {
     "ppo": "tab:red",
     "a2c": "tab:purple",
     "reinforce": "tab:brown",
-}
-ENV_NAMES = {
-    "FrozenLake-v1": "Frozen Lake",
-    "CliffWalking-v1": "Cliff Walking",
-    "Taxi-v4": "Taxi",
-    "adapt/DeepSea-v0": "Deep Sea",
-    "adapt/DeepSeaThesisCode-v0": "Deep Sea (thesis code)",
-    "adapt/RiverSwim-v0": "River Swim",
-    "adapt/TemperatureControl-v0": "Temperature Control",
-}
-PROTOCOL_NAMES = {
-    "text": "text (bsuite Deep Sea, Algorithms 5/6)",
-    "thesis_code": "thesis code (its Deep Sea and algorithms)",
 }
 LINESTYLES = ("-", ":", "-.", (0, (1, 3)))
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
@@ -72,9 +52,10 @@ def format_value(column: str, value) -> str:
     """How a condition value reads in a legend or a panel title."""
     value = "" if value is None else str(value)
     if column == "label":
-        return LABELS.get(value, value)
+        label = names.labels().get(value)
+        return label.legend if label else value
     if column == "env.id":
-        return ENV_NAMES.get(value, value)
+        return names.env_titles().get(value, value)
     if column == "optimizer._target_":
         return value.rsplit(".", 1)[-1]
     if column == "optimizer.lr":
@@ -82,7 +63,7 @@ def format_value(column: str, value) -> str:
     if column == "total_timesteps":
         return f"{_number(value)} steps"
     if column == "protocol.name":
-        return PROTOCOL_NAMES.get(value, f"protocol {value}")
+        return names.protocol_captions().get(value, f"protocol {value}")
     if column == "features.sine":
         return "cos-sin" if value == "True" else "cos"
     if column == "objective":
@@ -220,9 +201,9 @@ FIGURE_SPECS: dict[str, FigureSpec] = {
 #: values shown in this order (the thesis'), per column; others sort after them
 ORDER = {
     "env.id": ["FrozenLake-v1", "CliffWalking-v1", "Taxi-v4"],
-    "protocol.name": list(PROTOCOL_NAMES),
+    "protocol.name": ["text", "thesis_code"],
     "features.sine": ["False", "True"],
-    "label": list(LABELS),
+    "label": list(LABEL_COLOURS),
 }
 
 
@@ -398,7 +379,7 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
                     label=f"optimal ({optima[0]:.3g})",
                 )
         title = ", ".join(format_value(c, v) for c, v in zip(spec.panels, panel_key, strict=True))
-        env_names = {ENV_NAMES.get(e, e) for e in panel["env.id"].unique()}
+        env_names = {format_value("env.id", e) for e in panel["env.id"].unique()}
         if not {"env.id", "protocol.name"} & set(spec.panels):  # the protocol names its env
             title = ", ".join([*sorted(env_names), title] if title else sorted(env_names))
         ax.set_title(title, fontsize=10)

@@ -17,11 +17,11 @@ from pipelines.claims import (
     INCONCLUSIVE,
     NOT_RUN,
     OBJECTIVES,
-    PROTOCOLS,
     Claim,
     Result,
     Tables,
     objective_differences,
+    protocols,
     scope_name,
 )
 from pipelines.claims import __doc__ as RULES
@@ -94,7 +94,7 @@ def claims_table(results: dict[int, Result]) -> list[str]:
 
 
 def protocol_section(results: dict[int, Result]) -> list[str]:
-    text, code = PROTOCOLS["text"], PROTOCOLS["thesis_code"]
+    text, code = protocols()["text"], protocols()["thesis_code"]
     lines = [
         "## Deep Sea: the thesis' text versus its code",
         "",
@@ -125,7 +125,7 @@ def _per_protocol(verdicts: dict[str, str], objective: str) -> str:
         return verdicts[f"{objective} J"]
     return "; ".join(
         f"{p}: {verdicts[scope_name(p, objective)]}"
-        for p in PROTOCOLS.values()
+        for p in protocols().values()
         if scope_name(p, objective) in verdicts
     )
 

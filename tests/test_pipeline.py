@@ -22,6 +22,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
+from adapt import names
 from pipelines import claims, export, plot, report, run, spec
 from pipelines.stats import (
     Estimate,
@@ -409,8 +410,8 @@ def test_deep_sea_figures_draw_one_panel_per_protocol_in_episodes() -> None:
     fig = plot.draw(plot.FIGURE_SPECS["fig4_27"], curves)
     axes = [ax for ax in fig.axes if ax.get_visible()]
     assert [ax.get_title() for ax in axes] == [
-        plot.PROTOCOL_NAMES["text"],
-        plot.PROTOCOL_NAMES["thesis_code"],
+        names.protocol_captions()["text"],
+        names.protocol_captions()["thesis_code"],
     ]
     for ax in axes:
         (line,) = [line for line in ax.get_lines() if line.get_linestyle() == "-"]
@@ -767,7 +768,7 @@ def _deep_sea_tables(root: Path, wins) -> claims.Tables:
     label, protocol)`` runs of each end at the optimum, the others at 0."""
     for group, n in claims.DEEP_SEA_GROUPS.items():
         records, histories = [], {}
-        for protocol in claims.PROTOCOLS:
+        for protocol in claims.protocols():
             optimum = 0.99 if protocol == "text" else 1 - (n - 1) * 0.01 / n
             for label in DEEP_SEA_LABELS:
                 k = wins(group, label, protocol)

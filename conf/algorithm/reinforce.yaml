@@ -1,4 +1,9 @@
+# @package _global_
 # tabular REINFORCE with the squaremax policy (Appendix A)
-_target_: adapt.algorithms.reinforce.Reinforce
-gamma: 0.99
-eval_every: ${eval.every}
+names:
+  algorithm: reinforce
+  algorithm_title: REINFORCE
+algorithm:
+  _target_: adapt.algorithms.reinforce.Reinforce
+  gamma: 0.99
+  eval_every: ${eval.every}

@@ -2,6 +2,11 @@
 # Deep Sea (thesis §4.2.1, bsuite): 10,000 episodes of N steps
 n: 10
 total_timesteps: ${adapt.mul:${n},10000}
+names:
+  env: deepsea
+  env_title: Deep Sea
+  size: N   # how titles name n
+env_sized: true   # n is its size
 env:
   _target_: gymnasium.make
   id: adapt/DeepSea-v0

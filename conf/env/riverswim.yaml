@@ -2,6 +2,10 @@
 # River Swim (thesis §4.2.2): 200,000 steps, 20-step episodes
 n: 6
 total_timesteps: 200000
+names:
+  env: riverswim
+  env_title: River Swim
+env_sized: true   # n is its size
 env:
   _target_: gymnasium.make
   id: adapt/RiverSwim-v0

@@ -1,6 +1,9 @@
 # @package _global_
 # Temperature Control (thesis §4.3); needs features=rff
 total_timesteps: 20000
+names:
+  env: temperature
+  env_title: Temperature Control
 env:
   _target_: gymnasium.make
   id: adapt/TemperatureControl-v0

@@ -4,3 +4,5 @@
 # the env's truncation ignored, and no terminal state in the model. The specialisations are
 # conf/protocol_env/thesis_code_<env>.yaml and conf/protocol_algorithm/thesis_code_<algorithm>.yaml.
 name: thesis_code
+title: thesis code
+caption: thesis code (its Deep Sea and algorithms)

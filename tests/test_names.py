@@ -1,0 +1,149 @@
+"""One source of names: run names, study names, labels and titles all come from the configs'
+``names:`` nodes, the same through the CLI, ``hydra.compose`` and Python."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+from mlflow.tracking import MlflowClient
+from omegaconf import OmegaConf
+
+from adapt import names, train
+from adapt.studies import study_name_for
+from adapt.tracking import PROJECT_ROOT
+from pipelines import export, plot
+from tests.helpers import compose_train
+
+SB3 = ["env=frozenlake", "total_timesteps=64", "eval.every=32", "+algorithm.n_steps=32"]
+
+
+@pytest.mark.parametrize(
+    ("overrides", "run_name"),
+    [
+        (["algorithm=adapt"], "adapt-consistent/deepsea-n10/seed0"),
+        (["algorithm=adapt", "algorithm.objective=printed"], "adapt-printed/deepsea-n10/seed0"),
+        (
+            ["algorithm=counting", "protocol=thesis_code", "n=9"],
+            "counting/deepsea-n9/thesis_code/seed0",
+        ),
+        (
+            ["algorithm=counting", "algorithm.perfect_model=true"],
+            "counting-truemodel/deepsea-n10/seed0",
+        ),
+        (
+            ["algorithm=adapt", "algorithm.offline=true", "seed=3"],
+            "adapt-consistent-offline/deepsea-n10/seed3",
+        ),
+        (["algorithm=ppo", "env=taxi"], "ppo/taxi/seed0"),
+        (["algorithm=a2c", "env=taxi"], "a2c/taxi/seed0"),
+        (
+            ["algorithm=reinforce", "env=gym", "env.id=CliffWalking-v1"],
+            "reinforce/CliffWalking-v1/seed0",
+        ),
+    ],
+)
+def test_compose_api_names_runs_from_the_config(overrides: list[str], run_name: str) -> None:
+    name, tags = train.describe(compose_train(*overrides))  # no Hydra job: no choices
+    assert name == run_name
+    assert tags["label"] == run_name.split("/")[0].removesuffix("-offline")
+    assert tags["features"] == "onehot" and tags["optimizer"] == "adam"
+
+
+def test_ppo_and_a2c_stay_distinct_from_the_compose_api_to_the_tables() -> None:
+    records = []
+    for algorithm in ("ppo", "a2c"):
+        cfg = compose_train(f"algorithm={algorithm}", *SB3)
+        _, tags = train.describe(cfg)
+        params = {k: str(v) for k, v in _flat(cfg).items()}
+        records.append({"run_id": algorithm, "status": "FINISHED", "params": params, "tags": tags})
+    history = {"eval/exact_return": [(0, 0.0), (64, 0.5)], "eval/optimal_return": [(0, 1.0)]}
+    curves = export.curves_table("g", records, {"ppo": history, "a2c": history})
+    assert sorted(curves["label"].unique()) == ["a2c", "ppo"]
+    assert [plot.format_value("label", v) for v in ("ppo", "a2c")] == ["PPO", "A2C"]
+
+
+def _flat(cfg) -> dict:
+    from adapt.tracking import flatten
+
+    return flatten(OmegaConf.to_container(cfg, resolve=True))
+
+
+def test_python_config_from_a_logged_config_yaml_names_the_same(tmp_path) -> None:
+    """A run re-made in Python from its logged, resolved ``config.yaml`` keeps its name."""
+    cfg = compose_train("algorithm=a2c", "env=riverswim", "seed=2")
+    path = tmp_path / "config.yaml"
+    path.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    assert train.describe(OmegaConf.load(path))[0] == "a2c/riverswim-n6/seed2"
+
+
+def test_cli_runs_of_ppo_and_a2c_get_distinct_names(tracking_uri: str) -> None:
+    env = {**os.environ, "MLFLOW_TRACKING_URI": tracking_uri}
+    procs = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "adapt.train",
+                f"algorithm={a}",
+                *SB3,
+                "progress=false",
+                "experiment_name=names-cli",
+            ],
+            cwd=PROJECT_ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for a in ("ppo", "a2c")
+    ]
+    for proc in procs:
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+    client = MlflowClient(tracking_uri)
+    found = client.search_runs([client.get_experiment_by_name("names-cli").experiment_id])
+    assert sorted(r.info.run_name for r in found) == [
+        "a2c/frozenlake-n4/seed0",
+        "ppo/frozenlake-n4/seed0",
+    ]
+    assert sorted(r.data.tags["label"] for r in found) == ["a2c", "ppo"]
+
+
+def test_study_names_come_from_the_same_names() -> None:
+    cfg = compose_train("experiment=fig4_15")
+    assert study_name_for(cfg) == "fig4_15/adapt-consistent/deepsea-n5"
+    printed = compose_train("experiment=fig4_15", "algorithm.objective=printed")
+    assert study_name_for(printed) == "fig4_15/adapt-printed/deepsea-n5"
+
+
+def test_export_names_legacy_runs_by_their_algorithm_tag_not_their_class() -> None:
+    params = {"algorithm._target_": "adapt.algorithms.sb3.StableBaselinesAgent"}
+    assert export.algorithm_label(params, {"algorithm": "a2c"}) == "a2c"
+    params = {"algorithm.objective": "printed"}
+    assert export.algorithm_label(params, {"algorithm": "adapt"}) == "adapt-printed"
+    assert export.algorithm_label({}, {"algorithm": "adapt", "label": "ppo"}) == "ppo"
+
+
+def test_titles_come_from_the_group_files() -> None:
+    labels = names.labels()
+    assert set(labels) == set(plot.LABEL_COLOURS)  # every label has a colour, and no other
+    assert labels["adapt-printed"].legend == "ADAPT (printed J)"
+    assert labels["adapt-printed"].short == "ADAPT-printed"
+    assert labels["counting-truemodel"].legend == "Counting (true model)"
+    titles = names.env_titles()
+    assert titles["FrozenLake-v1"] == "Frozen Lake"
+    assert titles["adapt/DeepSeaThesisCode-v0"] == "Deep Sea (thesis code)"
+    assert names.protocol_titles() == {"text": "text", "thesis_code": "thesis code"}
+    assert names.run_names(compose_train("n=5")).env_text == "Deep Sea N=5"
+    assert names.run_names(compose_train("env=frozenlake")).env_text == "Frozen Lake n=4"
+
+
+def test_a_config_without_names_is_refused_by_name() -> None:
+    cfg = compose_train()
+    OmegaConf.set_struct(cfg, False)
+    del cfg.names["algorithm"]
+    with pytest.raises(KeyError, match="names.algorithm"):
+        names.run_names(cfg)

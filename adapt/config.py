@@ -76,6 +76,7 @@ SCHEMA: dict[str, Rule] = {
     "total_timesteps": integer(1),
     "threads": integer(1),
     "progress": BOOLEAN,
+    "env_sized": BOOLEAN,
     "eval.every": integer(1),
     "eval.episodes": integer(1),
     "eval.max_steps": integer(1),
@@ -149,7 +150,7 @@ def validate(cfg: DictConfig) -> None:
         raise ConfigError(
             f"features.num_features={features.num_features}: must be even with features.sine=true"
         )
-    if cfg.get("n") is not None and "${n}" not in OmegaConf.to_yaml(cfg.env, resolve=False):
+    if cfg.get("n") is not None and not cfg.get("env_sized", False):  # the env file says
         raise ConfigError(f"n={cfg.n}: env {cfg.env.get('id', '?')} has no size parameter; drop n")
 
 

@@ -147,3 +147,18 @@ def test_a_config_without_names_is_refused_by_name() -> None:
     del cfg.names["algorithm"]
     with pytest.raises(KeyError, match="names.algorithm"):
         names.run_names(cfg)
+
+
+@pytest.mark.parametrize(
+    "env", sorted(p.stem for p in (PROJECT_ROOT / "conf" / "env").glob("*.yaml"))
+)
+def test_an_env_config_declares_whether_n_sizes_it(env: str) -> None:
+    """``env_sized`` (read by the n rule of adapt.config) is true exactly when n sizes the env."""
+    extra = ["env.id=Taxi-v4"] if env == "gym" else []
+    cfg = compose_train(f"env={env}", *extra)
+    if not cfg.env_sized:
+        assert cfg.n is None
+        return
+    small, large = (compose_train(f"env={env}", f"n={n}", *extra) for n in (3, 5))
+    resolved = [OmegaConf.to_container(c.env, resolve=True) for c in (small, large)]
+    assert resolved[0] != resolved[1]

@@ -28,6 +28,7 @@ Thresholds are fixed here, before looking at any result; none is tuned to a numb
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -363,13 +364,42 @@ def _need(result: Result, tables: Tables, *groups: str) -> bool:
     return ok
 
 
+Body = Callable[[Result, Tables], None]
+
+
+Evaluation = Callable[[Tables], Result]
+
+
+def _guarded(need: Callable[..., bool], *names_: str) -> Callable[[Body], Evaluation]:
+    def wrap(body: Body) -> Evaluation:
+        @functools.wraps(body)
+        def evaluate(tables: Tables) -> Result:
+            result = Result()
+            if need(result, tables, *names_):
+                body(result, tables)
+            return result
+
+        return evaluate
+
+    return wrap
+
+
+def needs(*groups: str) -> Callable[[Body], Evaluation]:
+    """A claim's evaluation from its checks ``body(result, tables)``, run only when the tables
+    of every run group in ``groups`` exist (else the result names the missing ones)."""
+    return _guarded(_need, *groups)
+
+
+def needs_trials(*figures: str) -> Callable[[Body], Evaluation]:
+    """:func:`needs` for the trials tables of contour ``figures``."""
+    return _guarded(lambda *args: _need_trials(*args), *figures)  # defined below
+
+
 # --- the claims -----------------------------------------------------------------------------
 
 
-def claim_optimizers(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_01", "fig4_02"):
-        return result
+@needs("fig4_01", "fig4_02")
+def claim_optimizers(result: Result, tables: Tables) -> None:
     for group, labels in (
         ("fig4_01", ("adapt-printed", "adapt-consistent")),
         ("fig4_02", ("counting",)),
@@ -397,16 +427,13 @@ def claim_optimizers(tables: Tables) -> Result:
                     outcome,
                     _objective(label),
                 )
-    return result
 
 
 SAMPLE_GROUPS = {"fig4_03": "FrozenLake-v1", "fig4_04": "CliffWalking-v1", "fig4_05": "Taxi-v4"}
 
 
-def claim_sample_efficiency(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, *SAMPLE_GROUPS):
-        return result
+@needs(*SAMPLE_GROUPS)
+def claim_sample_efficiency(result: Result, tables: Tables) -> None:
     for group, env in SAMPLE_GROUPS.items():
         curves = tables.curves(group)
         sizes = sorted(set(curves["total_timesteps"]), key=float)
@@ -438,7 +465,6 @@ def claim_sample_efficiency(tables: Tables) -> Result:
                         near_optimal_outcome(value, optimum),
                         objective,
                     )
-    return result
 
 
 LR_GROUPS = {"fig4_06": "FrozenLake-v1", "fig4_07": "CliffWalking-v1", "fig4_08": "Taxi-v4"}
@@ -448,10 +474,8 @@ def _lr_values(runs: pd.DataFrame, label: str, lr: str) -> np.ndarray:
     return finished(runs, {"label": label, "optimizer.lr": lr})["auc"].to_numpy()
 
 
-def claim_learning_rates(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, *LR_GROUPS):
-        return result
+@needs(*LR_GROUPS)
+def claim_learning_rates(result: Result, tables: Tables) -> None:
     for group, env in LR_GROUPS.items():
         runs = tables.runs(group)
         rates = sorted(set(runs["optimizer.lr"]), key=float)
@@ -490,17 +514,14 @@ def claim_learning_rates(tables: Tables) -> Result:
                     worse_outcome(d),
                     _objective(label),
                 )
-    return result
 
 
 ONLINE_GROUPS = {"fig4_10": "FrozenLake-v1", "fig4_11": "CliffWalking-v1", "fig4_12": "Taxi-v4"}
 OTHERS = ("counting", "ppo", "a2c", "reinforce")
 
 
-def claim_online(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, *ONLINE_GROUPS):
-        return result
+@needs(*ONLINE_GROUPS)
+def claim_online(result: Result, tables: Tables) -> None:
     for group, env in ONLINE_GROUPS.items():
         runs = tables.runs(group)
         optimum = optimum_of(runs)
@@ -529,7 +550,6 @@ def claim_online(tables: Tables) -> Result:
             f"{threshold}",
             negate(near_optimal_outcome(ppo, optimum)),
         )
-    return result
 
 
 def _count_rule(kind: str, rate: Estimate, p: float | None) -> tuple[Outcome, str]:
@@ -568,31 +588,23 @@ def _deep_sea_checks(
             )
 
 
-def claim_deep_sea_small(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_27", "fig4_28"):
-        return result
+@needs("fig4_27", "fig4_28")
+def claim_deep_sea_small(result: Result, tables: Tables) -> None:
     adapt = [(f"adapt-{o}", "mostly", None) for o in OBJECTIVES]
     _deep_sea_checks(result, tables, "fig4_27", 9, [*adapt, ("ppo", "mostly", None)])
     _deep_sea_checks(result, tables, "fig4_28", 10, [*adapt, ("counting", "rarely", None)])
-    return result
 
 
-def claim_deep_sea_large(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_31", "fig4_32"):
-        return result
+@needs("fig4_31", "fig4_32")
+def claim_deep_sea_large(result: Result, tables: Tables) -> None:
     failing = [(b, "rarely", None) for b in ("a2c", "reinforce", "counting")]
     _deep_sea_checks(result, tables, "fig4_31", 11, failing)
     adapt = [(f"adapt-{o}", "sometimes", 0.6) for o in OBJECTIVES]
     _deep_sea_checks(result, tables, "fig4_32", 12, [*adapt, ("ppo", "sometimes", 0.4), *failing])
-    return result
 
 
-def claim_river_swim(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_34"):
-        return result
+@needs("fig4_34")
+def claim_river_swim(result: Result, tables: Tables) -> None:
     runs = tables.runs("fig4_34")
     optimum = optimum_of(runs)
     threshold = fmt(near_optimal_threshold(optimum))
@@ -611,13 +623,10 @@ def claim_river_swim(tables: Tables) -> Result:
             outcome,
             _objective(label),
         )
-    return result
 
 
-def claim_temperature_offline(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_35", "fig4_37"):
-        return result
+@needs("fig4_35", "fig4_37")
+def claim_temperature_offline(result: Result, tables: Tables) -> None:
     curves = tables.curves("fig4_35")
     for objective in OBJECTIVES:
         label = f"adapt-{objective}"
@@ -663,13 +672,10 @@ def claim_temperature_offline(tables: Tables) -> Result:
                 worse_outcome(d),
                 objective,
             )
-    return result
 
 
-def claim_temperature_online(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_40"):
-        return result
+@needs("fig4_40")
+def claim_temperature_online(result: Result, tables: Tables) -> None:
     curves, runs = tables.curves("fig4_40"), tables.runs("fig4_40")
     optimum = optimum_of(runs)
     threshold = fmt(near_optimal_threshold(optimum))
@@ -690,7 +696,6 @@ def claim_temperature_online(tables: Tables) -> Result:
             f"threshold {threshold}",
             negate(near_optimal_outcome(final, optimum)),
         )
-    return result
 
 
 DEEP_SEA_GROUPS = {"fig4_27": 9, "fig4_28": 10, "fig4_31": 11, "fig4_32": 12}
@@ -796,6 +801,7 @@ def _need_trials(result: Result, tables: Tables, *figures: str) -> bool:
     return ok
 
 
+
 def share_outcome(a: Estimate, b: Estimate) -> Outcome:
     """Share A > share B with exact binomial CIs: disjoint above → True, disjoint below or
     equal-and-certain → False, overlapping → None."""
@@ -837,10 +843,8 @@ def _study(
     return chosen[chosen["objective"] == objective] if panel == "ADAPT" else chosen
 
 
-def claim_contour_frozenlake(tables: Tables) -> Result:
-    result = Result()
-    if not _need_trials(result, tables, "fig4_09"):
-        return result
+@needs_trials("fig4_09")
+def claim_contour_frozenlake(result: Result, tables: Tables) -> None:
     trials = tables.trials("fig4_09")
     counting = _study(trials, "Counting", "-")
     for objective in OBJECTIVES:
@@ -858,7 +862,6 @@ def claim_contour_frozenlake(tables: Tables) -> Result:
             share_outcome(_share(adapt), _share(counting)),
             objective,
         )
-    return result
 
 
 #: Deep Sea contour figures: N → (Counting figure, ADAPT figure)
@@ -955,10 +958,8 @@ def claim_contour_deep_sea(tables: Tables) -> Result:
     return result
 
 
-def claim_contour_temperature(tables: Tables) -> Result:
-    result = Result()
-    if not _need_trials(result, tables, "fig4_39"):
-        return result
+@needs_trials("fig4_39")
+def claim_contour_temperature(result: Result, tables: Tables) -> None:
     trials = tables.trials("fig4_39")
     for objective in OBJECTIVES:
         adapt = _study(trials, "ADAPT", f"{objective} J")
@@ -970,7 +971,6 @@ def claim_contour_temperature(tables: Tables) -> Result:
             worse_outcome(d),  # small − large below 0: small batches hurt
             objective,
         )
-    return result
 
 
 @dataclass(frozen=True)

@@ -8,13 +8,7 @@ has one of three outcomes: supported (True), contradicted (False) or undecided (
 * "X is near-optimal" (``near_optimal``): the CI of the mean lies at or above the near-optimal
   threshold (optimum − 10%·|optimum|) → True; below it → False. ``not_near_optimal`` is the
   mirror image.
-* Success counts (a run "ends optimal" when its final return is near-optimal) use the exact
-  binomial CI [lo, hi] of k/n: ``mostly`` (thesis: 10/10) is True if lo > 0.5 and False if
-  hi < 0.9; ``sometimes`` (thesis: p = 6/10 or 4/10) is False if p ∉ [lo, hi] and True if
-  also 0.05 < lo and hi < 0.95 (the runs neither always fail nor always succeed);
-  ``inconsistently`` (thesis: "albeit inconsistently", no share given) is True on that same
-  condition and False if no run or every run ends optimal; ``rarely`` (thesis: "fails", "near
-  zero") is True if hi < 0.5 and False if lo > 0.1.
+{count_rules}
 
 A verdict is taken per ADAPT objective (printed / consistent J; checks that do not involve
 ADAPT count for both) and, for Deep Sea, per protocol (``protocol.name``: *text*, Algorithms 5/6
@@ -29,6 +23,8 @@ Thresholds are fixed here, before looking at any result; none is tuned to a numb
 from __future__ import annotations
 
 import functools
+import operator
+import textwrap
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -113,46 +109,109 @@ def negate(outcome: Outcome) -> Outcome:
     return None if outcome is None else not outcome
 
 
-def mostly_outcome(rate: Estimate) -> Outcome:
-    if rate.n == 0:
-        return None
-    if rate.low > 0.5:
-        return True
-    if rate.high < 0.9:
-        return False
-    return None
+@dataclass(frozen=True)
+class RateRule:
+    """A rule on a share k/n through its exact binomial CI [lo, hi]: each holds its thresholds
+    once and states itself (:attr:`sentence`, in the rules above; :attr:`claim`, in a check)."""
+
+    claim: str  # what a check asks of the runs, e.g. "ends optimal in (nearly) all runs"
+
+    def outcome(self, rate: Estimate) -> Outcome:
+        """True, False or None for the share ``rate``; no runs: None."""
+        return None if rate.n == 0 else self._decide(rate)
+
+    def _decide(self, rate: Estimate) -> Outcome:
+        raise NotImplementedError
 
 
-def sometimes_outcome(rate: Estimate, p: float) -> Outcome:
-    if rate.n == 0:
-        return None
-    if not rate.low <= p <= rate.high:
-        return False
-    if rate.low > 0.05 and rate.high < 0.95:
-        return True
-    return None
+_OPS = {"<": operator.lt, ">": operator.gt}
 
 
-def inconsistent_outcome(rate: Estimate) -> Outcome:
-    """ "Learns, albeit inconsistently": True if 0.05 < lo and hi < 0.95 (as ``sometimes``);
-    False if no run or every run ends optimal."""
-    if rate.n == 0:
-        return None
-    if rate.value in (0.0, 1.0):
-        return False
-    if rate.low > 0.05 and rate.high < 0.95:
-        return True
-    return None
+@dataclass(frozen=True)
+class Bound(RateRule):
+    """Most runs: lo > ``true_at`` → True, hi < ``false_at`` → False; with ``few``, the mirror
+    image: hi < ``true_at`` → True, lo > ``false_at`` → False."""
+
+    true_at: float = 0.5
+    false_at: float = 0.5
+    few: bool = False
+
+    def _sides(self) -> tuple[tuple[str, str], tuple[str, str]]:
+        return (("hi", "<"), ("lo", ">")) if self.few else (("lo", ">"), ("hi", "<"))
+
+    def _decide(self, rate: Estimate) -> Outcome:
+        ends = {"lo": rate.low, "hi": rate.high}
+        (true_end, true_op), (false_end, false_op) = self._sides()
+        if _OPS[true_op](ends[true_end], self.true_at):
+            return True
+        return False if _OPS[false_op](ends[false_end], self.false_at) else None
+
+    def sentence(self, name: str, thesis: str) -> str:
+        (true_end, true_op), (false_end, false_op) = self._sides()
+        return (
+            f"``{name}`` (thesis: {thesis}) is True if {true_end} {true_op} {self.true_at:g} "
+            f"and False if {false_end} {false_op} {self.false_at:g}"
+        )
 
 
-def rarely_outcome(rate: Estimate) -> Outcome:
-    if rate.n == 0:
-        return None
-    if rate.high < 0.5:
-        return True
-    if rate.low > 0.1:
-        return False
-    return None
+@dataclass(frozen=True)
+class Between(RateRule):
+    """Some runs, not all: True if ``floor`` < lo and hi < ``ceiling``; False if the thesis'
+    share ``p`` lies outside [lo, hi] or, with no ``p``, if no run or every run succeeds."""
+
+    p: float | None = None
+    floor: float = 0.05
+    ceiling: float = 0.95
+
+    def _decide(self, rate: Estimate) -> Outcome:
+        if (not rate.low <= self.p <= rate.high) if self.p is not None else rate.value in (0, 1):
+            return False
+        return True if rate.low > self.floor and rate.high < self.ceiling else None
+
+    def sentence(self, name: str, thesis: str) -> str:
+        false = "p ∉ [lo, hi]" if self.p is not None else "no run or every run ends optimal"
+        return (
+            f"``{name}`` (thesis: {thesis}) is False if {false} and True if also "
+            f"{self.floor:g} < lo and hi < {self.ceiling:g} (the runs neither always fail nor "
+            "always succeed)"
+        )
+
+
+#: the success-count rules of the Deep Sea claims (a run "ends optimal": near-optimal final)
+MOSTLY = Bound("ends optimal in (nearly) all runs (thesis 10/10)", 0.5, 0.9)
+RARELY = Bound("stays near zero (rarely ends optimal)", 0.5, 0.1, few=True)
+INCONSISTENTLY = Between("ends optimal, albeit inconsistently")
+#: the contour claims' "broad region": most of the searched space
+MAJORITY = Bound("near-optimal over a broad region (most trials)", 0.5, 0.5)
+
+
+def sometimes(p: float) -> Between:
+    """``sometimes`` with the thesis' share ``p`` (6/10: 0.6)."""
+    return Between(f"ends optimal in some runs (thesis {p:.0%})", p)
+
+
+def count_rules_text() -> str:
+    """The success-count rules as the module's rules state them."""
+    return (
+        "* Success counts (a run \"ends optimal\" when its final return is near-optimal) use the "
+        "exact binomial CI [lo, hi] of k/n: "
+        + "; ".join(
+            [
+                MOSTLY.sentence("mostly", "10/10"),
+                Between("", 0.6).sentence("sometimes", "p = 6/10 or 4/10"),
+                INCONSISTENTLY.sentence(
+                    "inconsistently", '"albeit inconsistently", no share given'
+                ),
+                RARELY.sentence("rarely", '"fails", "near zero"'),
+            ]
+        )
+        + "."
+    )
+
+
+__doc__ = (__doc__ or "").replace(
+    "{count_rules}", textwrap.fill(count_rules_text(), 96, subsequent_indent="  ")
+)
 
 
 def fails_outcome(m: Estimate, optimum: float) -> Outcome:
@@ -552,37 +611,25 @@ def claim_online(result: Result, tables: Tables) -> None:
         )
 
 
-def _count_rule(kind: str, rate: Estimate, p: float | None) -> tuple[Outcome, str]:
-    """The outcome of a success-count rule and the claim it tests, as a check states it."""
-    if kind == "mostly":
-        return mostly_outcome(rate), "ends optimal in (nearly) all runs (thesis 10/10)"
-    if kind == "sometimes":
-        return sometimes_outcome(rate, p), f"ends optimal in some runs (thesis {p:.0%})"
-    if kind == "inconsistently":
-        return inconsistent_outcome(rate), "ends optimal, albeit inconsistently"
-    return rarely_outcome(rate), "stays near zero (rarely ends optimal)"
-
-
 def _deep_sea_checks(
     result: Result,
     tables: Tables,
     group: str,
     n: int,
-    rules: list[tuple[str, str, float | None]],
+    rules: list[tuple[str, RateRule]],
     protocol_names: tuple[str, ...] | None = None,
     objective: str | None = None,
 ) -> None:
-    """One check per protocol × rule (label, kind, p), kind mostly | sometimes |
-    inconsistently | rarely; ``objective`` replaces the label's (claims 13, 14: "all")."""
+    """One check per protocol × (label, rule); ``objective`` replaces the label's (claims 13,
+    14: "all")."""
     runs = tables.runs(group)
     for protocol in protocol_names or tuple(protocols()):
         name = protocols()[protocol]
-        for label, kind, p in rules:
+        for label, rule in rules:
             k, total, rate = success_rate(runs, {"label": label, "protocol.name": protocol})
-            outcome, claim = _count_rule(kind, rate, p)
             result.add(
-                f"N={n}, {name}: {label_text(label)} {claim}? {rate_text(k, total, rate)}",
-                outcome,
+                f"N={n}, {name}: {label_text(label)} {rule.claim}? {rate_text(k, total, rate)}",
+                rule.outcome(rate),
                 objective or _objective(label),
                 name,
             )
@@ -590,17 +637,17 @@ def _deep_sea_checks(
 
 @needs("fig4_27", "fig4_28")
 def claim_deep_sea_small(result: Result, tables: Tables) -> None:
-    adapt = [(f"adapt-{o}", "mostly", None) for o in OBJECTIVES]
-    _deep_sea_checks(result, tables, "fig4_27", 9, [*adapt, ("ppo", "mostly", None)])
-    _deep_sea_checks(result, tables, "fig4_28", 10, [*adapt, ("counting", "rarely", None)])
+    adapt = [(f"adapt-{o}", MOSTLY) for o in OBJECTIVES]
+    _deep_sea_checks(result, tables, "fig4_27", 9, [*adapt, ("ppo", MOSTLY)])
+    _deep_sea_checks(result, tables, "fig4_28", 10, [*adapt, ("counting", RARELY)])
 
 
 @needs("fig4_31", "fig4_32")
 def claim_deep_sea_large(result: Result, tables: Tables) -> None:
-    failing = [(b, "rarely", None) for b in ("a2c", "reinforce", "counting")]
+    failing = [(b, RARELY) for b in ("a2c", "reinforce", "counting")]
     _deep_sea_checks(result, tables, "fig4_31", 11, failing)
-    adapt = [(f"adapt-{o}", "sometimes", 0.6) for o in OBJECTIVES]
-    _deep_sea_checks(result, tables, "fig4_32", 12, [*adapt, ("ppo", "sometimes", 0.4), *failing])
+    adapt = [(f"adapt-{o}", sometimes(0.6)) for o in OBJECTIVES]
+    _deep_sea_checks(result, tables, "fig4_32", 12, [*adapt, ("ppo", sometimes(0.4)), *failing])
 
 
 @needs("fig4_34")
@@ -709,17 +756,17 @@ def claim_objectives(tables: Tables) -> Result:
         result.missing.append("no Deep Sea tables")
         return result
     for group in present:
-        rules = [("adapt-printed", "rarely", None)]
+        rules = [("adapt-printed", RARELY)]
         _deep_sea_checks(result, tables, group, DEEP_SEA_GROUPS[group], rules, objective="all")
     return result
 
 
 #: claim 14: the thesis' words on ADAPT at each N (§4.2.1), as success-count rules
 THESIS_CODE_RULES = {
-    "fig4_27": ("mostly", None),  # "consistently converge … across all 10 runs"
-    "fig4_28": ("mostly", None),  # "This consistency holds true for ADAPT even when N … 10"
-    "fig4_31": ("inconsistently", None),  # "learn the optimal policy, albeit inconsistently"
-    "fig4_32": ("sometimes", 0.6),  # "60% of the time"
+    "fig4_27": MOSTLY,  # "consistently converge … across all 10 runs"
+    "fig4_28": MOSTLY,  # "This consistency holds true for ADAPT even when N … 10"
+    "fig4_31": INCONSISTENTLY,  # "learn the optimal policy, albeit inconsistently"
+    "fig4_32": sometimes(0.6),  # "60% of the time"
 }
 
 
@@ -728,8 +775,8 @@ def claim_thesis_code(tables: Tables) -> Result:
     result = Result()
     if not _need(result, tables, *THESIS_CODE_RULES):
         return result
-    for group, (kind, p) in THESIS_CODE_RULES.items():
-        rules = [("adapt-printed", kind, p)]
+    for group, rule in THESIS_CODE_RULES.items():
+        rules = [("adapt-printed", rule)]
         _deep_sea_checks(
             result, tables, group, DEEP_SEA_GROUPS[group], rules, ("thesis_code",), "all"
         )
@@ -814,17 +861,6 @@ def share_outcome(a: Estimate, b: Estimate) -> Outcome:
     return None
 
 
-def majority_outcome(rate: Estimate) -> Outcome:
-    """ "Broad region": most of the searched space, exact CI lo > 0.5 → True, hi < 0.5 → False."""
-    if rate.n == 0:
-        return None
-    if rate.low > 0.5:
-        return True
-    if rate.high < 0.5:
-        return False
-    return None
-
-
 def _share(trials: pd.DataFrame) -> Estimate:
     return binomial_ci(int(trials["near_optimal"].sum()), len(trials))
 
@@ -853,7 +889,7 @@ def claim_contour_frozenlake(result: Result, tables: Tables) -> None:
             f"{env_title('FrozenLake-v1')}, 1,000 steps: {adapt_text(objective)} near-optimal "
             "over a broad region "
             f"(most trials)? {_share_text(adapt)}",
-            majority_outcome(_share(adapt)),
+            MAJORITY.outcome(_share(adapt)),
             objective,
         )
         result.add(
@@ -927,7 +963,7 @@ def _contour_deep_sea_checks(
     counting10 = _study(n10[0], "Counting", "-", protocol)
     result.add(
         f"N=10, {name}: Counting has no good setting? {_share_text(counting10)}",
-        rarely_outcome(_share(counting10)),
+        RARELY.outcome(_share(counting10)),
         "all",
         name,
     )

@@ -479,18 +479,18 @@ def test_near_optimal_rule() -> None:
 )
 def test_success_count_rules(k, n, mostly, sometimes_60, rarely) -> None:
     rate = binomial_ci(k, n)
-    assert claims.mostly_outcome(rate) is mostly
-    assert claims.sometimes_outcome(rate, 0.6) is sometimes_60
-    assert claims.rarely_outcome(rate) is rarely
+    assert claims.MOSTLY.outcome(rate) is mostly
+    assert claims.sometimes(0.6).outcome(rate) is sometimes_60
+    assert claims.RARELY.outcome(rate) is rarely
 
 
 def test_share_rules_for_contour_trials() -> None:
     assert claims.share_outcome(binomial_ci(45, 50), binomial_ci(5, 50)) is True
     assert claims.share_outcome(binomial_ci(5, 50), binomial_ci(45, 50)) is False
     assert claims.share_outcome(binomial_ci(0, 3), binomial_ci(0, 3)) is None
-    assert claims.majority_outcome(binomial_ci(40, 50)) is True
-    assert claims.majority_outcome(binomial_ci(10, 50)) is False
-    assert claims.majority_outcome(binomial_ci(2, 3)) is None
+    assert claims.MAJORITY.outcome(binomial_ci(40, 50)) is True
+    assert claims.MAJORITY.outcome(binomial_ci(10, 50)) is False
+    assert claims.MAJORITY.outcome(binomial_ci(2, 3)) is None
 
 
 def _trial(figure, panel, objective, study, number, batch, epochs, value, optimum, **extra):
@@ -748,8 +748,8 @@ def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
 )
 def test_inconsistently_rule(k, n, expected) -> None:
     """ "Learns, albeit inconsistently": neither every run nor none; 0/n and n/n contradict it."""
-    assert claims.inconsistent_outcome(binomial_ci(k, n)) is expected
-    assert claims.inconsistent_outcome(binomial_ci(0, 0)) is None
+    assert claims.INCONSISTENTLY.outcome(binomial_ci(k, n)) is expected
+    assert claims.INCONSISTENTLY.outcome(binomial_ci(0, 0)) is None
 
 
 #: the thesis' Deep Sea success counts out of 10 (§4.2.1; unstated ones: 5)

@@ -103,6 +103,19 @@ def _offline(group: str, title: str, **kw) -> FigureSpec:
     return FigureSpec(group, title, xlabel="Epochs", **kw)
 
 
+def _j_and_reward(group: str, titles: dict[str, str], **kw) -> dict[str, FigureSpec]:
+    """The two exploitation-only figures of one group, one panel per label: the average J
+    (no optimum) and the average reward, per epoch; ``titles``: {figure: title}, J first."""
+    (j, j_title), (reward, reward_title) = titles.items()
+    return {
+        j: _offline(
+            group, j_title, panels=("label",), metric="train/objective", ylabel="Average J",
+            optimum=False, **kw,
+        ),
+        reward: _offline(group, reward_title, panels=("label",), metric="eval/return", **kw),
+    }
+
+
 def _deep_sea(group: str, title: str) -> FigureSpec:
     """Deep Sea comparisons: one panel per protocol, x in episodes, success shares."""
     return FigureSpec(
@@ -160,39 +173,22 @@ FIGURE_SPECS: dict[str, FigureSpec] = {
     "fig4_31": _deep_sea("fig4_31", "Figure 4.31: Average Performance Comparison (N=11)"),
     "fig4_32": _deep_sea("fig4_32", "Figure 4.32: Average Performance Comparison (N=12)"),
     "fig4_34": FigureSpec("fig4_34", "Figure 4.34: River Swim", success=True),
-    "fig4_35": _offline(
+    **_j_and_reward(
         "fig4_35",
-        "Figure 4.35: Average J versus number of epochs (lr=0.01)",
-        panels=("label",),
+        {
+            "fig4_35": "Figure 4.35: Average J versus number of epochs (lr=0.01)",
+            "fig4_36": "Figure 4.36: Average Reward versus number of epochs (lr=0.01)",
+        },
         curves=("features.kernel", "features.sine"),
         curve_name=kernel_name,
-        metric="train/objective",
-        ylabel="Average J",
-        optimum=False,
     ),
-    "fig4_36": _offline(
-        "fig4_35",
-        "Figure 4.36: Average Reward versus number of epochs (lr=0.01)",
-        panels=("label",),
-        curves=("features.kernel", "features.sine"),
-        curve_name=kernel_name,
-        metric="eval/return",
-    ),
-    "fig4_37": _offline(
+    **_j_and_reward(
         "fig4_37",
-        "Figure 4.37: Average J versus number of epochs (gaussian2)",
-        panels=("label",),
+        {
+            "fig4_37": "Figure 4.37: Average J versus number of epochs (gaussian2)",
+            "fig4_38": "Figure 4.38: Average Reward versus number of epochs (gaussian2)",
+        },
         curves=("optimizer.lr",),
-        metric="train/objective",
-        ylabel="Average J",
-        optimum=False,
-    ),
-    "fig4_38": _offline(
-        "fig4_37",
-        "Figure 4.38: Average Reward versus number of epochs (gaussian2)",
-        panels=("label",),
-        curves=("optimizer.lr",),
-        metric="eval/return",
     ),
     "fig4_40": FigureSpec("fig4_40", "Figure 4.40: Temperature Control: Performance Comparison"),
 }

@@ -1,4 +1,6 @@
-"""Config schema: every rule a value must obey, checked in one place before any compute.
+"""Config checks, before any compute: each value against the rule of whoever takes it (the
+algorithm's and the features' constructors, :mod:`adapt.checks`; the run's own keys, the
+structured :data:`RUN_KEYS`).
 
 A violation raises :class:`ConfigError` whose message is one line naming the key, the value
 and what is allowed, e.g. ``algorithm.gamma=1.5: must be a number in [0, 1)``.
@@ -7,9 +9,8 @@ Also registers the OmegaConf resolvers the configs use.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,7 @@ from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
 import adapt.envs  # noqa: F401  (registers the adapt/ ids checked by env.id)
+from adapt.checks import BOOLEAN, Rule, integer, number, rule, rules_of
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
@@ -26,125 +28,110 @@ class ConfigError(ValueError):
     """An invalid configuration value."""
 
 
-def _is_int(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+def _registered(value: Any) -> bool:
+    return isinstance(value, str) and value in gym.registry
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+def _text(value: Any) -> bool:
+    return isinstance(value, str) and bool(value)
+
+
+# The run's own keys, which no constructor takes (the algorithm's and the features' rules are
+# their constructors' own, :func:`adapt.checks.rules_of`; optimizers are torch's).
 
 
 @dataclass(frozen=True)
-class Rule:
-    check: Callable[[Any], bool]
-    allowed: str
+class RunKeys:
+    """The root keys of ``conf/train.yaml`` and the env files."""
+
+    seed: int = field(default=0, metadata=rule(integer(0)))
+    experiment_name: str = field(default="adapt", metadata=rule(Rule(_text, "a non-empty string")))
+    n: int | None = field(default=None, metadata=rule(integer(1).or_null()))
+    env_sized: bool = field(default=False, metadata=rule(BOOLEAN))
+    total_timesteps: int = field(default=1, metadata=rule(integer(1)))
+    threads: int = field(default=1, metadata=rule(integer(1)))
+    progress: bool = field(default=True, metadata=rule(BOOLEAN))
 
 
-def integer(minimum: int, optional: bool = False) -> Rule:
-    text = f"an integer >= {minimum}" + (" or null" if optional else "")
-    return Rule(lambda v: (optional and v is None) or (_is_int(v) and v >= minimum), text)
+@dataclass(frozen=True)
+class EvalKeys:
+    """``eval.*``: the evaluation's schedule and episodes."""
+
+    every: int = field(default=1000, metadata=rule(integer(1)))
+    episodes: int = field(default=10, metadata=rule(integer(1)))
+    max_steps: int = field(default=500, metadata=rule(integer(1)))
+    every_epochs: int = field(default=10, metadata=rule(integer(1)))
 
 
-def number(
-    low: float, high: float = math.inf, low_open: bool = False, high_open: bool = True
-) -> Rule:
-    def check(v: Any) -> bool:
-        if not _is_number(v):
-            return False
-        above = v > low if low_open else v >= low
-        below = v < high if high_open else v <= high
-        return above and below
+@dataclass(frozen=True)
+class EnvKeys:
+    """``env.*`` that every env has (the rest are its constructor's)."""
 
-    left, right = "(" if low_open else "[", ")" if high_open else "]"
-    high_text = "inf" if math.isinf(high) else f"{high:g}"
-    return Rule(check, f"a number in {left}{low:g}, {high_text}{right}")
+    id: str = field(
+        default="",
+        metadata=rule(
+            Rule(_registered, "a registered gymnasium env id (see gymnasium.pprint_registry())")
+        ),
+    )
 
 
-def one_of(options: Sequence[str]) -> Rule:
-    return Rule(lambda v: v in options, "one of " + ", ".join(options))
+@dataclass(frozen=True)
+class OptimizerKeys:
+    """``optimizer.*``: torch's optimizers allow lr = 0; a run with it would not learn."""
+
+    lr: float = field(default=0.01, metadata=rule(number(0.0, low_open=True)))
 
 
-BOOLEAN = Rule(lambda v: isinstance(v, bool), "true or false")
+@dataclass(frozen=True)
+class SweepKeys:
+    """``sweep.*`` of a sweep's trial (conf/experiment/_sweep.yaml)."""
 
-#: Rules by dotted key; a key absent from the composed config is not checked.
-SCHEMA: dict[str, Rule] = {
-    "seed": integer(0),
-    "experiment_name": Rule(lambda v: isinstance(v, str) and bool(v), "a non-empty string"),
-    "env.id": Rule(lambda v: isinstance(v, str) and v in gym.registry,
-                   "a registered gymnasium env id (see gymnasium.pprint_registry())"),
-    "n": integer(1, optional=True),
-    "total_timesteps": integer(1),
-    "threads": integer(1),
-    "progress": BOOLEAN,
-    "env_sized": BOOLEAN,
-    "eval.every": integer(1),
-    "eval.episodes": integer(1),
-    "eval.max_steps": integer(1),
-    "eval.every_epochs": integer(1),
-    "algorithm.gamma": number(0.0, 1.0),
-    "algorithm.batch_size": integer(1),
-    "algorithm.epochs": integer(1),
-    "algorithm.temperature": number(0.0, low_open=True),
-    "algorithm.ridge": number(0.0, low_open=True),
-    "algorithm.buffer_size": integer(1, optional=True),
-    "algorithm.pseudo_count": number(0.0),
-    "algorithm.pseudo_count_per_batch": BOOLEAN,
-    "algorithm.buffer_trim_excess": BOOLEAN,
-    "algorithm.max_episode_steps": integer(1, optional=True),
-    "algorithm.absorbing_terminal": BOOLEAN,
-    "algorithm.objective": one_of(("consistent", "printed")),
-    "algorithm.offline": BOOLEAN,
-    "algorithm.perfect_model": BOOLEAN,
-    "algorithm.eval_every": integer(1),
-    "algorithm.n_envs": integer(1),
-    "optimizer.lr": number(0.0, low_open=True),
-    "features.num_features": integer(1),
-    "features.kernel": one_of(("gaussian", "laplace", "cauchy")),
-    "features.sine": BOOLEAN,
-    "features.bandwidth": number(0.0, low_open=True),
-    "features.seed": integer(0),
-    "features.dense": BOOLEAN,
-    "sweep.seeds": integer(1),
-    "features.max_transitions": integer(1),
+    seeds: int = field(default=3, metadata=rule(integer(1)))
+
+
+#: config node → the structured keys checked there
+RUN_KEYS: dict[str, type] = {
+    "": RunKeys,
+    "eval": EvalKeys,
+    "env": EnvKeys,
+    "optimizer": OptimizerKeys,
+    "sweep": SweepKeys,
 }
 
 
-#: Rules of the Optuna sweeper's own options (``hydra.sweeper.<key>``, hydra_plugins/adapt_sweeper).
-SWEEPER_SCHEMA: dict[str, Rule] = {
-    "n_trials": integer(1),
-    "n_jobs": integer(1, optional=True),
-    "direction": one_of(("maximize", "minimize")),
-    "max_failure_rate": number(0.0, 1.0, high_open=False),
-    "heartbeat_interval": integer(1),
-    "grace_period": integer(1, optional=True),
-}
+def check_node(node: DictConfig, rules: dict[str, Rule], prefix: str) -> None:
+    """Check the keys of ``node`` that ``rules`` name (absent keys are not checked)."""
+    for key, checked in rules.items():
+        if key not in node.keys():  # (``in node`` is false for a missing ``???`` value)
+            continue
+        if OmegaConf.is_missing(node, key):
+            raise ConfigError(f"{prefix}{key}=???: must be set to {checked.allowed}")
+        value = node[key]
+        if not checked.check(value):
+            raise ConfigError(f"{prefix}{key}={value}: must be {checked.allowed}")
 
 
-def validate_sweeper(sweeper: DictConfig) -> None:
-    """Check ``hydra.sweeper`` against :data:`SWEEPER_SCHEMA` (one-line :class:`ConfigError`)."""
-    for key, rule in SWEEPER_SCHEMA.items():
-        value = sweeper.get(key)
-        if key in sweeper and not rule.check(value):
-            raise ConfigError(f"hydra.sweeper.{key}={value}: must be {rule.allowed}")
-
-
-def _missing() -> object:
-    return object()
+def _constructor_rules(node: DictConfig) -> dict[str, Rule]:
+    target = node.get("_target_")
+    if not isinstance(target, str):
+        return {}
+    try:
+        return rules_of(get_class(target))
+    except (ImportError, AttributeError, ValueError, TypeError):
+        return {}  # e.g. gymnasium.make, a function: its kwargs are the env's
 
 
 def validate(cfg: DictConfig) -> None:
-    """Check the composed config against :data:`SCHEMA` and the cross-key rules."""
-    for key, rule in SCHEMA.items():
-        absent = _missing()
-        value = OmegaConf.select(cfg, key, default=absent, throw_on_missing=False)
-        if value is absent:
-            parent, _, leaf = key.rpartition(".")
-            node = OmegaConf.select(cfg, parent) if parent else cfg
-            if isinstance(node, DictConfig) and OmegaConf.is_missing(node, leaf):
-                raise ConfigError(f"{key}=???: must be set to {rule.allowed}")
-            continue
-        if not rule.check(value):
-            raise ConfigError(f"{key}={value}: must be {rule.allowed}")
+    """Check the composed config: the run's keys (:data:`RUN_KEYS`), the algorithm's and the
+    features' against their constructors' own rules, and the cross-key rules."""
+    for path, keys in RUN_KEYS.items():
+        node = OmegaConf.select(cfg, path) if path else cfg
+        if isinstance(node, DictConfig):
+            check_node(node, rules_of(keys), f"{path}." if path else "")
+    for path in ("algorithm", "features"):
+        node = cfg.get(path)
+        if isinstance(node, DictConfig):
+            check_node(node, _constructor_rules(node), f"{path}.")
     features = cfg.get("features")
     if features is not None and features.get("sine") and features.num_features % 2:
         raise ConfigError(

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Literal
 
 from adapt.algorithms.base import ModelBasedPolicyGradient, Objective
+from adapt.checks import Annotated, number
 
 OBJECTIVES = ("consistent", "printed")
 
@@ -25,7 +26,7 @@ class ADAPT(ModelBasedPolicyGradient):
         self,
         *args,
         objective: Literal["consistent", "printed"] = "consistent",
-        ridge: float = 0.01,
+        ridge: Annotated[float, number(0.0, low_open=True)] = 0.01,
         **kwargs,
     ) -> None:
         super().__init__(*args, **kwargs)

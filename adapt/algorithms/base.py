@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from adapt.checks import Annotated, integer, number
 from adapt.data import make_collector
 from adapt.features.base import Features
 from adapt.policies import SoftmaxPolicy
@@ -112,16 +113,16 @@ class ModelBasedPolicyGradient(Agent):
         env: gym.Env,
         features: Features,
         optimizer: Callable[..., torch.optim.Optimizer],
-        batch_size: int,
-        epochs: int,
-        gamma: float,
-        temperature: float,
+        batch_size: Annotated[int, integer(1)],
+        epochs: Annotated[int, integer(1)],
+        gamma: Annotated[float, number(0.0, 1.0)],
+        temperature: Annotated[float, number(0.0, low_open=True)],
         offline: bool = False,
         seed: int = 0,
-        buffer_size: int | None = None,
-        n_envs: int = 64,
+        buffer_size: Annotated[int, integer(1)] | None = None,
+        n_envs: Annotated[int, integer(1)] = 64,
         buffer_trim_excess: bool = False,
-        max_episode_steps: int | None = None,
+        max_episode_steps: Annotated[int, integer(1)] | None = None,
         absorbing_terminal: bool = True,
     ) -> None:
         self.env = env

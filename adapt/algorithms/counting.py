@@ -6,6 +6,7 @@ from functools import partial
 
 from adapt import objectives
 from adapt.algorithms.base import ModelBasedPolicyGradient, Objective
+from adapt.checks import Annotated, number
 from adapt.tabular import TabularModel
 
 
@@ -25,7 +26,7 @@ class Counting(ModelBasedPolicyGradient):
     def __init__(
         self,
         *args,
-        pseudo_count: float = 0.0,
+        pseudo_count: Annotated[float, number(0.0)] = 0.0,
         pseudo_count_per_batch: bool = False,
         perfect_model: bool = False,
         **kwargs,

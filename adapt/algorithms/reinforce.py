@@ -11,6 +11,7 @@ import numpy as np
 import torch
 
 from adapt.algorithms.base import Agent, TrainingCallback, ascend
+from adapt.checks import Annotated, integer, number
 from adapt.data import RolloutCollector, Transitions
 from adapt.features.base import Features
 from adapt.policies import SquaremaxPolicy
@@ -71,9 +72,9 @@ class Reinforce(Agent):
         env: gym.Env,
         features: Features | None = None,
         optimizer: Callable[..., torch.optim.Optimizer] | None = None,
-        gamma: float = 0.99,
+        gamma: Annotated[float, number(0.0, 1.0)] = 0.99,
         seed: int = 0,
-        eval_every: int = 1000,
+        eval_every: Annotated[int, integer(1)] = 1000,
         discount_weighting: bool = True,
     ) -> None:
         obs_space, action_space = env.observation_space, env.action_space

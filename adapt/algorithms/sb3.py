@@ -15,6 +15,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.monitor import Monitor
 
 from adapt.algorithms.base import Agent, TrainingCallback
+from adapt.checks import Annotated, integer
 
 
 class _Hooks(BaseCallback):
@@ -79,7 +80,7 @@ class StableBaselinesAgent(Agent):
         features: Any = None,
         optimizer: Any = None,
         seed: int = 0,
-        eval_every: int = 1000,
+        eval_every: Annotated[int, integer(1)] = 1000,
         policy: str = "MlpPolicy",
         **hyperparameters: Any,
     ) -> None:

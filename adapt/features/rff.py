@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from adapt.checks import Annotated, integer, number
 from adapt.data import TransitionBuffer
 from adapt.features.base import Features
 
@@ -58,12 +59,12 @@ class RandomFourierFeatures(Features):
         self,
         observation_space: gym.Space,
         action_space: gym.Space,
-        num_features: int = 30,
+        num_features: Annotated[int, integer(1)] = 30,
         kernel: Literal["gaussian", "laplace", "cauchy"] = "gaussian",
         sine: bool = True,
-        bandwidth: float = 1.0,
-        seed: int = 0,
-        max_transitions: int = 100_000,
+        bandwidth: Annotated[float, number(0.0, low_open=True)] = 1.0,
+        seed: Annotated[int, integer(0)] = 0,
+        max_transitions: Annotated[int, integer(1)] = 100_000,
     ) -> None:
         if sine and num_features % 2:
             raise ValueError(

@@ -26,7 +26,7 @@ from optuna.distributions import BaseDistribution
 from optuna.samplers import BaseSampler
 from optuna.trial import TrialState
 
-from adapt.config import ConfigError, validate, validate_sweeper
+from adapt.config import ConfigError, validate
 from adapt.studies import SweepError, redact, resolve_storage, sqlite_lock, study_name_for
 from adapt.tracking import ensure_experiment
 from hydra_plugins.adapt_sweeper import _runs, _space
@@ -39,6 +39,7 @@ from hydra_plugins.adapt_sweeper._study import (
     open_study,
     study_config,
 )
+from hydra_plugins.adapt_sweeper.config import validate_sweeper
 
 log = logging.getLogger(__name__)
 

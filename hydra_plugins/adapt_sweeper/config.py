@@ -1,4 +1,5 @@
-"""Structured config of ``hydra/sweeper=adapt_optuna``, registered in Hydra's ConfigStore.
+"""Structured config of ``hydra/sweeper=adapt_optuna``, registered in Hydra's ConfigStore;
+its fields' rules (``metadata``) are what :func:`validate_sweeper` checks.
 
 The samplers are the Optuna sweeper plugin's public ConfigStore entries
 (``hydra/sweeper/sampler=tpe|random|cmaes|...``). No ``from __future__ import annotations``:
@@ -10,7 +11,10 @@ from typing import Any
 
 import hydra_plugins.hydra_optuna_sweeper.config  # noqa: F401  (registers the sampler configs)
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
+from omegaconf import MISSING, DictConfig
+
+from adapt.checks import integer, number, one_of, rule, rules_of
+from adapt.config import check_node
 
 
 @dataclass
@@ -22,7 +26,7 @@ class AdaptOptunaSweeperConf:
     sampler: Any = MISSING
 
     # the thesis maximises the average reward
-    direction: str = "maximize"
+    direction: str = field(default="maximize", metadata=rule(one_of(("maximize", "minimize"))))
 
     # SQLAlchemy URL; null: $ADAPT_SWEEP_STORAGE or sqlite:///<project root>/optuna.db
     storage: str | None = None
@@ -31,21 +35,28 @@ class AdaptOptunaSweeperConf:
     study_name: str | None = None
 
     # trials that must end COMPLETE in the study; a re-run only runs the missing ones
-    n_trials: int = 20
+    n_trials: int = field(default=20, metadata=rule(integer(1)))
 
     # trials asked and launched together; null: hydra.launcher.n_jobs if set, else 1
-    n_jobs: int | None = None
+    n_jobs: int | None = field(default=None, metadata=rule(integer(1).or_null()))
 
     # stop the sweep when more than this fraction of one batch fails (1.0: never stop)
-    max_failure_rate: float = 1.0
+    max_failure_rate: float = field(
+        default=1.0, metadata=rule(number(0.0, 1.0, high_open=False))
+    )
 
     # the search space, in Hydra's sweep syntax: key -> "int(interval(1, 100))", "choice(a,b)"
     params: dict[str, str] | None = None
 
     # seconds between heartbeats of running trials; a RUNNING trial without a heartbeat for
     # grace_period seconds (null: 3 x heartbeat_interval) belongs to a dead sweep: FAIL
-    heartbeat_interval: int = 10
-    grace_period: int | None = None
+    heartbeat_interval: int = field(default=10, metadata=rule(integer(1)))
+    grace_period: int | None = field(default=None, metadata=rule(integer(1).or_null()))
+
+
+def validate_sweeper(sweeper: DictConfig) -> None:
+    """Check ``hydra.sweeper`` against its fields' rules (one-line ``ConfigError``)."""
+    check_node(sweeper, rules_of(AdaptOptunaSweeperConf), "hydra.sweeper.")
 
 
 ConfigStore.instance().store(

@@ -1028,3 +1028,69 @@ def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> N
     figures = experiment_runs("figures")
     assert sorted(r["tags"]["figure"] for r in figures) == ["fig4_03", "fig4_37"]
     assert int(figures[0]["tags"]["source_run_count"]) > 0
+
+
+# --- every claim both ways: one synthetic table where it holds, its mirror where it fails ----
+
+ADAPT_LABELS = (("adapt", "printed"), ("adapt", "consistent"))
+
+
+def _level_tables(tmp_path: Path, groups: dict[str, list[tuple[str, str, dict, float]]]):
+    """results/<group>/ tables: per (algorithm, objective, params, level) five seeds whose
+    curve rises to ``level`` (area under the curve ordered as the levels)."""
+    for group, conditions in groups.items():
+        records, histories = [], {}
+        for i, (algorithm, objective, params, level) in enumerate(conditions):
+            for seed in range(5):
+                run_id = f"{group}-{i}-{seed}"
+                records.append(_record(run_id, seed, algorithm, objective, **params))
+                histories[run_id] = _history([0.0, level / 2, level - 0.01 * seed])
+        export.write_tables(export.curves_table(group, records, histories), tmp_path / group)
+    return claims.Tables(tmp_path)
+
+
+def _optimizer_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """Adam beats SGD, except for Counting on Cliff Walking (claim 1); mirrored if not ``holds``."""
+    high, low = (0.9, 0.3) if holds else (0.3, 0.9)
+    groups: dict[str, list] = {"fig4_01": [], "fig4_02": []}
+    for env in claims.ENVS:
+        for group, algorithms in (("fig4_01", ADAPT_LABELS), ("fig4_02", (("counting", "None"),))):
+            exception = group == "fig4_02" and env == "CliffWalking-v1"
+            for optimizer, level in (("Adam", high), ("SGD", low)):
+                level = (high + low - level) if exception else level
+                params = {"env.id": env, "optimizer._target_": f"torch.optim.{optimizer}"}
+                groups[group] += [(a, o, params, level) for a, o in algorithms]
+    return _level_tables(tmp_path, groups)
+
+
+def _learning_rate_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """Rates ≥ 0.1 best on Frozen Lake and Cliff Walking, lr 1.0 hurts on Taxi (claim 3)."""
+    groups: dict[str, list] = {}
+    for group, env in claims.LR_GROUPS.items():
+        groups[group] = []
+        for lr in ("0.001", "0.01", "0.1", "1.0"):
+            good = lr != "1.0" if env == "Taxi-v4" else float(lr) >= 0.1
+            level = 0.9 if good == holds else 0.3
+            params = {"env.id": env, "optimizer.lr": lr}
+            groups[group] += [
+                (a, o, params, level) for a, o in (*ADAPT_LABELS, ("counting", "None"))
+            ]
+    return _level_tables(tmp_path, groups)
+
+
+@pytest.mark.parametrize(
+    ("claim", "tables"),
+    [
+        (claims.claim_optimizers, _optimizer_tables),
+        (claims.claim_learning_rates, _learning_rate_tables),
+    ],
+    ids=["1-optimizers", "3-learning-rates"],
+)
+def test_claim_holds_on_its_table_and_fails_on_the_mirror(claim, tables, tmp_path: Path) -> None:
+    holds = claim(tables(tmp_path / "holds", True))
+    fails = claim(tables(tmp_path / "fails", False))
+    assert holds.checks and all(c.outcome is True for c in holds.checks), holds.checks
+    assert len(fails.checks) == len(holds.checks)
+    assert all(c.outcome is False for c in fails.checks), fails.checks
+    assert set(holds.verdicts().values()) == {claims.REPRODUCED}
+    assert set(fails.verdicts().values()) == {claims.NOT_REPRODUCED}

@@ -1035,16 +1035,23 @@ def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> N
 ADAPT_LABELS = (("adapt", "printed"), ("adapt", "consistent"))
 
 
-def _level_tables(tmp_path: Path, groups: dict[str, list[tuple[str, str, dict, float]]]):
+Level = float | tuple[float, ...]
+
+
+def _level_tables(tmp_path: Path, groups: dict[str, list[tuple[str, str, dict, Level]]]):
     """results/<group>/ tables: per (algorithm, objective, params, level) five seeds whose
-    curve rises to ``level`` (area under the curve ordered as the levels)."""
+    curve rises to ``level`` (area under the curve ordered as the levels), or follows the
+    tuple ``level``; seed s ends 0.01·s lower (eval/exact_return = eval/return, J = 2×)."""
     for group, conditions in groups.items():
         records, histories = [], {}
         for i, (algorithm, objective, params, level) in enumerate(conditions):
+            shape = list(level) if isinstance(level, tuple) else [0.0, level / 2, level]
             for seed in range(5):
                 run_id = f"{group}-{i}-{seed}"
                 records.append(_record(run_id, seed, algorithm, objective, **params))
-                histories[run_id] = _history([0.0, level / 2, level - 0.01 * seed])
+                values = [*shape[:-1], shape[-1] - 0.01 * seed]
+                histories[run_id] = _history(values)
+                histories[run_id]["eval/return"] = histories[run_id]["eval/exact_return"]
         export.write_tables(export.curves_table(group, records, histories), tmp_path / group)
     return claims.Tables(tmp_path)
 
@@ -1078,13 +1085,77 @@ def _learning_rate_tables(tmp_path: Path, holds: bool) -> claims.Tables:
     return _level_tables(tmp_path, groups)
 
 
+FAST, SLOW = (0.0, 0.95, 0.95), (0.0, 0.2, 0.4)  # near-optimal early / never (optimum 1)
+RISING, FALLING = (0.0, 0.5, 0.9), (0.9, 0.5, 0.1)
+
+
+def _sample_efficiency_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """ADAPT improves faster than Counting at every size, near-optimal on Frozen Lake (claim 2)."""
+    adapt, counting = (FAST, SLOW) if holds else (SLOW, FAST)
+    groups = {
+        group: [
+            (a, o, {"env.id": env, "total_timesteps": size}, adapt if a == "adapt" else counting)
+            for size in ("1000", "5000")
+            for a, o in (*ADAPT_LABELS, ("counting", "None"))
+        ]
+        for group, env in claims.SAMPLE_GROUPS.items()
+    }
+    return _level_tables(tmp_path, groups)
+
+
+def _online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """ADAPT most sample-efficient, A2C ends near-optimal, PPO does not (claim 5)."""
+    late = (0.0, 0.2, 0.95)  # near-optimal at the end only
+    levels = {"adapt": FAST, "a2c": late, "ppo": SLOW, "counting": SLOW, "reinforce": SLOW}
+    if not holds:
+        levels = {**levels, "adapt": SLOW, "a2c": SLOW, "ppo": FAST}
+    conditions = [
+        (a, o, {"offline": False}, levels[a])
+        for a, o in (*ADAPT_LABELS, *((b, "None") for b in claims.OTHERS))
+    ]
+    groups = {
+        group: [(a, o, {**p, "env.id": env}, v) for a, o, p, v in conditions]
+        for group, env in claims.ONLINE_GROUPS.items()
+    }
+    return _level_tables(tmp_path, groups)
+
+
+def _temperature_offline_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """J and reward improve for every RFF variant; lr 0.001/0.01 stable, 0.1/1.0 worse."""
+    up, down = (RISING, FALLING) if holds else (FALLING, RISING)
+    variants = [
+        (a, o, {"features.kernel": k, "features.sine": s}, up)
+        for a, o in ADAPT_LABELS
+        for k in ("gaussian", "laplace", "cauchy")
+        for s in ("False", "True")
+    ]
+    rates = [
+        (a, o, {"optimizer.lr": lr}, up if float(lr) < 0.1 else (0.0, 0.2, 0.3) if holds else down)
+        for a, o in ADAPT_LABELS
+        for lr in ("0.001", "0.01", "0.1", "1.0")
+    ]
+    return _level_tables(tmp_path, {"fig4_35": variants, "fig4_37": rates})
+
+
+def _temperature_online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """ADAPT near the optimum within 10,000 steps, PPO and A2C not (claim 12)."""
+    adapt, baselines = (FAST, SLOW) if holds else (SLOW, FAST)
+    conditions = [(a, o, {"offline": False}, adapt) for a, o in ADAPT_LABELS]
+    conditions += [(b, "None", {"offline": False}, baselines) for b in ("ppo", "a2c")]
+    return _level_tables(tmp_path, {"fig4_40": conditions})
+
+
 @pytest.mark.parametrize(
     ("claim", "tables"),
     [
         (claims.claim_optimizers, _optimizer_tables),
+        (claims.claim_sample_efficiency, _sample_efficiency_tables),
         (claims.claim_learning_rates, _learning_rate_tables),
+        (claims.claim_online, _online_tables),
+        (claims.claim_temperature_offline, _temperature_offline_tables),
+        (claims.claim_temperature_online, _temperature_online_tables),
     ],
-    ids=["1-optimizers", "3-learning-rates"],
+    ids=["optimizers", "sample-efficiency", "learning-rates", "online", "rff", "temperature"],
 )
 def test_claim_holds_on_its_table_and_fails_on_the_mirror(claim, tables, tmp_path: Path) -> None:
     holds = claim(tables(tmp_path / "holds", True))

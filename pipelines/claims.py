@@ -146,11 +146,27 @@ class Bound(RateRule):
             return True
         return False if _OPS[false_op](ends[false_end], self.false_at) else None
 
+    @property
+    def true_side(self) -> str:
+        """``lo > 0.5``: when the rule holds."""
+        (end, op), _ = self._sides()
+        return f"{end} {op} {self.true_at:g}"
+
+    @property
+    def false_side(self) -> str:
+        """``hi < 0.9``: when it is contradicted."""
+        _, (end, op) = self._sides()
+        return f"{end} {op} {self.false_at:g}"
+
+    @property
+    def condition(self) -> str:
+        """``lo > 0.5 (contradicted if hi < 0.9)``."""
+        return f"{self.true_side} (contradicted if {self.false_side})"
+
     def sentence(self, name: str, thesis: str) -> str:
-        (true_end, true_op), (false_end, false_op) = self._sides()
         return (
-            f"``{name}`` (thesis: {thesis}) is True if {true_end} {true_op} {self.true_at:g} "
-            f"and False if {false_end} {false_op} {self.false_at:g}"
+            f"``{name}`` (thesis: {thesis}) is True if {self.true_side} and False if "
+            f"{self.false_side}"
         )
 
 
@@ -168,12 +184,15 @@ class Between(RateRule):
             return False
         return True if rate.low > self.floor and rate.high < self.ceiling else None
 
+    def band(self, joint: str = " and ") -> str:
+        """``0.05 < lo and hi < 0.95``: neither always failing nor always succeeding."""
+        return f"{self.floor:g} < lo{joint}hi < {self.ceiling:g}"
+
     def sentence(self, name: str, thesis: str) -> str:
         false = "p ∉ [lo, hi]" if self.p is not None else "no run or every run ends optimal"
         return (
             f"``{name}`` (thesis: {thesis}) is False if {false} and True if also "
-            f"{self.floor:g} < lo and hi < {self.ceiling:g} (the runs neither always fail nor "
-            "always succeed)"
+            f"{self.band()} (the runs neither always fail nor always succeed)"
         )
 
 
@@ -190,6 +209,10 @@ def sometimes(p: float) -> Between:
     return Between(f"ends optimal in some runs (thesis {p:.0%})", p)
 
 
+#: the thesis' "60% of the time" (ADAPT at N = 12) and PPO's 40%
+SIXTY, FORTY = sometimes(0.6), sometimes(0.4)
+
+
 def count_rules_text() -> str:
     """The success-count rules as the module's rules state them."""
     return (
@@ -198,7 +221,7 @@ def count_rules_text() -> str:
         + "; ".join(
             [
                 MOSTLY.sentence("mostly", "10/10"),
-                Between("", 0.6).sentence("sometimes", "p = 6/10 or 4/10"),
+                SIXTY.sentence("sometimes", "p = 6/10 or 4/10"),
                 INCONSISTENTLY.sentence(
                     "inconsistently", '"albeit inconsistently", no share given'
                 ),
@@ -646,8 +669,8 @@ def claim_deep_sea_small(result: Result, tables: Tables) -> None:
 def claim_deep_sea_large(result: Result, tables: Tables) -> None:
     failing = [(b, RARELY) for b in ("a2c", "reinforce", "counting")]
     _deep_sea_checks(result, tables, "fig4_31", 11, failing)
-    adapt = [(f"adapt-{o}", sometimes(0.6)) for o in OBJECTIVES]
-    _deep_sea_checks(result, tables, "fig4_32", 12, [*adapt, ("ppo", sometimes(0.4)), *failing])
+    adapt = [(f"adapt-{o}", SIXTY) for o in OBJECTIVES]
+    _deep_sea_checks(result, tables, "fig4_32", 12, [*adapt, ("ppo", FORTY), *failing])
 
 
 @needs("fig4_34")
@@ -766,7 +789,7 @@ THESIS_CODE_RULES = {
     "fig4_27": MOSTLY,  # "consistently converge … across all 10 runs"
     "fig4_28": MOSTLY,  # "This consistency holds true for ADAPT even when N … 10"
     "fig4_31": INCONSISTENTLY,  # "learn the optimal policy, albeit inconsistently"
-    "fig4_32": sometimes(0.6),  # "60% of the time"
+    "fig4_32": SIXTY,  # "60% of the time"
 }
 
 
@@ -1070,7 +1093,8 @@ CLAIMS: list[Claim] = [
         "broad range of hyperparameter combinations. In contrast, the counting algorithm exhibits "
         "highly localized areas of high performance",
         "Share of Optuna trials (batch size × epochs) whose mean final return is near-optimal, "
-        "exact binomial CIs: ADAPT's lo > 0.5 (broad; contradicted if hi < 0.5), and ADAPT's "
+        f"exact binomial CIs: ADAPT's {MAJORITY.true_side} (broad; contradicted if "
+        f"{MAJORITY.false_side}), and ADAPT's "
         "CI above Counting's (contradicted if below; overlapping: undecided).",
         claim_contour_frozenlake,
     ),
@@ -1098,7 +1122,8 @@ CLAIMS: list[Claim] = [
         "hyperparameters … ADAPT, while also affected, shows a more gradual decline.",
         "Optuna trials, N = 5–10 pooled per algorithm: mean value of trials with epochs above "
         "the study's median − below, CI > 0; batch 3,000–4,000 − other batches, CI > 0. N = 10: "
-        "Counting's near-optimal share 'rarely' (binomial CI hi < 0.5); ADAPT's share CI above "
+        f"Counting's near-optimal share 'rarely' (binomial CI {RARELY.true_side}); ADAPT's share "
+        "CI above "
         "Counting's. Per protocol; the thesis code's sweeps are Counting and ADAPT-printed.",
         claim_contour_deep_sea,
         by_protocol=True,
@@ -1112,8 +1137,7 @@ CLAIMS: list[Claim] = [
         "across all 10 runs … This consistency holds true for ADAPT even when N increases to 10. "
         "… the algorithm [Counting] fails to learn at all when N increases to 10",
         "Runs ending optimal (final greedy return ≥ optimum − 10%), exact binomial CI [lo, hi]: "
-        "'all runs' needs lo > 0.5 (contradicted if hi < 0.9); 'fails' needs hi < 0.5 "
-        "(contradicted if lo > 0.1). Per protocol.",
+        f"'all runs' needs {MOSTLY.condition}; 'fails' needs {RARELY.condition}. Per protocol.",
         claim_deep_sea_small,
         by_protocol=True,
     ),
@@ -1126,9 +1150,9 @@ CLAIMS: list[Claim] = [
         "the time by the end of training whereas PPO learns optimal policy 40% of the time. In "
         "contrast, A2C, REINFORCE, and Counting algorithms fail to show any meaningful improvement",
         "Exact binomial CI [lo, hi] of the runs ending optimal: '60%' / '40%' contradicted if the "
-        "thesis' share lies outside [lo, hi], supported if it lies inside and 0.05 < lo, hi < "
-        "0.95; 'near zero' (N = 11 and 12) needs hi < 0.5 (contradicted if lo > 0.1). Per "
-        "protocol.",
+        f"thesis' share lies outside [lo, hi], supported if it lies inside and "
+        f"{INCONSISTENTLY.band(', ')}; 'near zero' (N = 11 and 12) needs {RARELY.condition}. "
+        "Per protocol.",
         claim_deep_sea_large,
         by_protocol=True,
     ),
@@ -1183,7 +1207,7 @@ CLAIMS: list[Claim] = [
         "(README: on Deep Sea, where no transition returns to the start, the printed J depends "
         "only on the first action's reward.)",
         "ADAPT-printed on Deep Sea (every N) 'near zero': runs ending optimal, exact binomial "
-        "CI hi < 0.5 (contradicted if lo > 0.1); per protocol (claim 14 states the thesis' "
+        f"CI {RARELY.condition}; per protocol (claim 14 states the thesis' "
         "opposite for its code). The per-objective verdicts of claims 1–12 and the "
         "per-condition differences are listed below.",
         claim_objectives,
@@ -1203,10 +1227,10 @@ CLAIMS: list[Claim] = [
         "optimal policy 60% of the time",
         "ADAPT-printed runs with protocol.name = thesis_code (Appendix A.5/A.6 settings), runs "
         "ending optimal (final greedy return ≥ its env's optimum − 10%), exact binomial CI "
-        "[lo, hi]: N = 9, 10 'all runs' needs lo > 0.5 (contradicted if hi < 0.9); N = 11 "
-        "'inconsistently' needs 0.05 < lo and hi < 0.95 (contradicted if no run or every run "
-        "ends optimal); N = 12 '60%' contradicted if 0.6 ∉ [lo, hi], supported if inside and "
-        "0.05 < lo, hi < 0.95.",
+        f"[lo, hi]: N = 9, 10 'all runs' needs {MOSTLY.condition}; N = 11 "
+        f"'inconsistently' needs {INCONSISTENTLY.band()} (contradicted if no run or every run "
+        f"ends optimal); N = 12 '60%' contradicted if {SIXTY.p:g} ∉ [lo, hi], supported if "
+        f"inside and {SIXTY.band(', ')}.",
         claim_thesis_code,
         by_objective=False,
     ),

@@ -37,6 +37,7 @@ import textwrap
 import numpy as np
 import pandas as pd
 
+from adapt import names
 from pipelines.run import STATE, Command, code_fingerprint, run_commands
 from pipelines.spec import PROJECT_ROOT, load_params
 
@@ -63,8 +64,6 @@ CONTOURS = {
 }
 PRINTED = "algorithm.objective=printed"
 THESIS_CODE = "protocol=thesis_code"
-#: protocol.name → how a row of panels names it; rows are drawn in this order
-PROTOCOL_TITLES = {"text": "text", "thesis_code": "thesis code"}
 #: panel columns: Counting, then ADAPT's consistent J, then its printed J
 OBJECTIVE_ORDER = {"-": 0, "consistent J": 1, "printed J": 2}
 #: the ADAPT preset of a figure whose own preset is Counting's (their panels are the same pair)
@@ -211,14 +210,14 @@ def _grid(table: pd.DataFrame) -> tuple[list[str], list[str], dict]:
     if "protocol" not in table:
         table = table.assign(protocol="text")
     protocols = sorted(
-        table["protocol"].unique(), key=lambda p: (list(PROTOCOL_TITLES) + [p]).index(p)
+        table["protocol"].unique(), key=lambda p: (list(names.protocol_titles()) + [p]).index(p)
     )
     objectives = sorted(table["objective"].unique(), key=lambda o: OBJECTIVE_ORDER.get(o, 3))
     studies = {}
     for (protocol, objective), trials in table.groupby(["protocol", "objective"], sort=False):
         title = str(trials["panel"].iloc[0]).replace(" (", "\n(", 1)
         if len(protocols) > 1:
-            title = f"{PROTOCOL_TITLES.get(protocol, protocol)}: {title}"
+            title = f"{names.protocol_titles().get(protocol, protocol)}: {title}"
         studies[(protocol, objective)] = (title, trials)
     return protocols, objectives, studies
 
@@ -242,14 +241,14 @@ def _caption(optima: dict[str, float]) -> str:
             f"({optimum:.3g}), dashed = near-optimal threshold "
             f"({near_optimal_threshold(optimum):.3g})."
         )
-    names = lambda f: ", ".join(  # noqa: E731
-        f"{PROTOCOL_TITLES.get(p, p)} {f(o):.4g}" for p, o in finite.items()
+    listed = lambda f: ", ".join(  # noqa: E731
+        f"{names.protocol_titles().get(p, p)} {f(o):.4g}" for p, o in finite.items()
     )
     return (
         "Rows: protocol text (Algorithms 5/6 on bsuite's Deep Sea) and thesis code (its Deep Sea "
         "and algorithms). One colour scale for all panels. Colour bar: red lines = optimal "
-        f"returns ({names(float)}), dashed = near-optimal thresholds "
-        f"({names(near_optimal_threshold)}); each panel counts its trials against its own "
+        f"returns ({listed(float)}), dashed = near-optimal thresholds "
+        f"({listed(near_optimal_threshold)}); each panel counts its trials against its own "
         "env's threshold."
     )
 
@@ -449,13 +448,13 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_mlflow:
         from adapt.tracking import TrackedRun
 
-        names = sorted({p.study_name for *_, p in studies})
+        studied = sorted({p.study_name for *_, p in studies})
         with TrackedRun(
             "figures",
             args.figure,
             tags={
                 "figure": args.figure,
-                "source_studies": ",".join(names),
+                "source_studies": ",".join(studied),
                 "source_storage": storage(profile, fingerprint),
                 "profile": profile,
             },

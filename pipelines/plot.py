@@ -197,10 +197,14 @@ FIGURE_SPECS: dict[str, FigureSpec] = {
 #: values shown in this order (the thesis'), per column; others sort after them
 ORDER = {
     "env.id": ["FrozenLake-v1", "CliffWalking-v1", "Taxi-v4"],
-    "protocol.name": ["text", "thesis_code"],
     "features.sine": ["False", "True"],
     "label": list(LABEL_COLOURS),
 }
+
+
+def _order(column: str) -> list[str]:
+    """:data:`ORDER`, and the protocols in the order of their configs (the thesis' text first)."""
+    return {**ORDER, "protocol.name": list(names.protocol_titles())}.get(column, [])
 
 
 def natural_key(key, columns: Sequence[str] = ()) -> tuple:
@@ -210,7 +214,7 @@ def natural_key(key, columns: Sequence[str] = ()) -> tuple:
     columns = tuple(columns) + ("",) * (len(key) - len(columns))
     out = []
     for column, value in zip(columns, key, strict=True):
-        known = ORDER.get(column, [])
+        known = _order(column)
         if str(value) in known:
             out.append((0, float(known.index(str(value))), ""))
             continue

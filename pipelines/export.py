@@ -42,8 +42,10 @@ CURVE_METRICS = ("eval/exact_return", "eval/return", "train/episode_return", "tr
 ID_COLUMNS = ("group", "run_id", "label", "algorithm", "objective", "seed", "status")
 #: config keys that are columns of every table even when they do not vary
 ALWAYS = ("env.id", "n", "total_timesteps", "eval.episodes")
-#: never columns: constant by construction or the seed itself
-NEVER = ("seed", "experiment_name")
+#: never columns: constant by construction, the seed itself, or what the label already says
+#: (``names.*``, and ``env_sized``, which follows ``env.id``)
+NEVER = ("seed", "experiment_name", "env_sized")
+NEVER_PREFIXES = ("names.",)
 
 
 def algorithm_label(params: Mapping[str, str], tags: Mapping[str, str]) -> str:
@@ -65,7 +67,11 @@ def varying_keys(param_sets: Sequence[Mapping[str, str]]) -> list[str]:
     """Config keys whose value (or presence) differs between the runs, plus :data:`ALWAYS`."""
     keys = sorted({k for params in param_sets for k in params})
     varying = [
-        k for k in keys if k not in NEVER and len({params.get(k) for params in param_sets}) > 1
+        k
+        for k in keys
+        if k not in NEVER
+        and not k.startswith(NEVER_PREFIXES)
+        and len({params.get(k) for params in param_sets}) > 1
     ]
     return sorted(set(varying) | {k for k in ALWAYS if k in keys})
 

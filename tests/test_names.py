@@ -62,6 +62,7 @@ def test_ppo_and_a2c_stay_distinct_from_the_compose_api_to_the_tables() -> None:
     history = {"eval/exact_return": [(0, 0.0), (64, 0.5)], "eval/optimal_return": [(0, 1.0)]}
     curves = export.curves_table("g", records, {"ppo": history, "a2c": history})
     assert sorted(curves["label"].unique()) == ["a2c", "ppo"]
+    assert not [c for c in curves.columns if c.startswith("names.")]  # the label says them
     assert [plot.format_value("label", v) for v in ("ppo", "a2c")] == ["PPO", "A2C"]
 
 

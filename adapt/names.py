@@ -134,8 +134,12 @@ def _options(group: str) -> list[str]:
 
 @cache
 def _compose(*overrides: str) -> DictConfig:
+    """``train`` composed with ``overrides``; inside a Hydra app or compose context, in that."""
     from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
 
+    if GlobalHydra.instance().is_initialized():
+        return compose("train", overrides=list(overrides))
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose("train", overrides=list(overrides))
 

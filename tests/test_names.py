@@ -163,3 +163,15 @@ def test_an_env_config_declares_whether_n_sizes_it(env: str) -> None:
     small, large = (compose_train(f"env={env}", f"n={n}", *extra) for n in (3, 5))
     resolved = [OmegaConf.to_container(c.env, resolve=True) for c in (small, large)]
     assert resolved[0] != resolved[1]
+
+
+def test_titles_can_be_read_inside_a_compose_context() -> None:
+    """Figures are drawn inside ``initialize_config_dir`` blocks (pipelines.contour)."""
+    from hydra import initialize_config_dir
+
+    from adapt.config import CONF_DIR
+
+    names._compose.cache_clear()
+    names.protocol_titles.cache_clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        assert names.protocol_titles()["thesis_code"] == "thesis code"

@@ -8,13 +8,7 @@ has one of three outcomes: supported (True), contradicted (False) or undecided (
 * "X is near-optimal" (``near_optimal``): the CI of the mean lies at or above the near-optimal
   threshold (optimum − 10%·|optimum|) → True; below it → False. ``not_near_optimal`` is the
   mirror image.
-* Success counts (a run "ends optimal" when its final return is near-optimal) use the exact
-  binomial CI [lo, hi] of k/n: ``mostly`` (thesis: 10/10) is True if lo > 0.5 and False if
-  hi < 0.9; ``sometimes`` (thesis: p = 6/10 or 4/10) is False if p ∉ [lo, hi] and True if
-  also 0.05 < lo and hi < 0.95 (the runs neither always fail nor always succeed);
-  ``inconsistently`` (thesis: "albeit inconsistently", no share given) is True on that same
-  condition and False if no run or every run ends optimal; ``rarely`` (thesis: "fails", "near
-  zero") is True if hi < 0.5 and False if lo > 0.1.
+{count_rules}
 
 A verdict is taken per ADAPT objective (printed / consistent J; checks that do not involve
 ADAPT count for both) and, for Deep Sea, per protocol (``protocol.name``: *text*, Algorithms 5/6
@@ -28,6 +22,9 @@ Thresholds are fixed here, before looking at any result; none is tuned to a numb
 
 from __future__ import annotations
 
+import functools
+import operator
+import textwrap
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from adapt import names
 from pipelines.export import RESULTS, primary_metric, read_curves, runs_table
 from pipelines.stats import (
     Estimate,
@@ -48,9 +46,28 @@ from pipelines.stats import (
 
 Outcome = bool | None
 OBJECTIVES = ("printed", "consistent")
-#: ``protocol.name`` → how checks and verdicts name it
-PROTOCOLS = {"text": "text", "thesis_code": "thesis code"}
-ENVS = {"FrozenLake-v1": "FrozenLake", "CliffWalking-v1": "CliffWalking", "Taxi-v4": "Taxi"}
+#: the gymnasium envs of the thesis' baseline figures (their titles: :func:`env_title`)
+ENVS = ("FrozenLake-v1", "CliffWalking-v1", "Taxi-v4")
+
+
+def protocols() -> dict[str, str]:
+    """``protocol.name`` → how checks and verdicts name it (``protocol.title``)."""
+    return names.protocol_titles()
+
+
+def env_title(env_id: str) -> str:
+    """``Frozen Lake``: the env config's ``names.env_title``."""
+    return names.env_titles()[env_id]
+
+
+def label_text(label: str) -> str:
+    """``ADAPT-printed``, ``Counting (true model)``: how a check names a ``label``."""
+    return names.labels()[label].short
+
+
+def adapt_text(objective: str) -> str:
+    """``ADAPT-printed``: how a check names ADAPT with ``objective``."""
+    return label_text(f"adapt-{objective}")
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
 NOT_RUN = "not run"  # a Deep Sea claim with no check under that protocol (or objective)
 
@@ -92,46 +109,132 @@ def negate(outcome: Outcome) -> Outcome:
     return None if outcome is None else not outcome
 
 
-def mostly_outcome(rate: Estimate) -> Outcome:
-    if rate.n == 0:
-        return None
-    if rate.low > 0.5:
-        return True
-    if rate.high < 0.9:
-        return False
-    return None
+@dataclass(frozen=True)
+class RateRule:
+    """A rule on a share k/n through its exact binomial CI [lo, hi]: each holds its thresholds
+    once and states itself (:attr:`sentence`, in the rules above; :attr:`claim`, in a check)."""
+
+    claim: str  # what a check asks of the runs, e.g. "ends optimal in (nearly) all runs"
+
+    def outcome(self, rate: Estimate) -> Outcome:
+        """True, False or None for the share ``rate``; no runs: None."""
+        return None if rate.n == 0 else self._decide(rate)
+
+    def _decide(self, rate: Estimate) -> Outcome:
+        raise NotImplementedError
 
 
-def sometimes_outcome(rate: Estimate, p: float) -> Outcome:
-    if rate.n == 0:
-        return None
-    if not rate.low <= p <= rate.high:
-        return False
-    if rate.low > 0.05 and rate.high < 0.95:
-        return True
-    return None
+_OPS = {"<": operator.lt, ">": operator.gt}
 
 
-def inconsistent_outcome(rate: Estimate) -> Outcome:
-    """ "Learns, albeit inconsistently": True if 0.05 < lo and hi < 0.95 (as ``sometimes``);
-    False if no run or every run ends optimal."""
-    if rate.n == 0:
-        return None
-    if rate.value in (0.0, 1.0):
-        return False
-    if rate.low > 0.05 and rate.high < 0.95:
-        return True
-    return None
+@dataclass(frozen=True)
+class Bound(RateRule):
+    """Most runs: lo > ``true_at`` → True, hi < ``false_at`` → False; with ``few``, the mirror
+    image: hi < ``true_at`` → True, lo > ``false_at`` → False."""
+
+    true_at: float = 0.5
+    false_at: float = 0.5
+    few: bool = False
+
+    def _sides(self) -> tuple[tuple[str, str], tuple[str, str]]:
+        return (("hi", "<"), ("lo", ">")) if self.few else (("lo", ">"), ("hi", "<"))
+
+    def _decide(self, rate: Estimate) -> Outcome:
+        ends = {"lo": rate.low, "hi": rate.high}
+        (true_end, true_op), (false_end, false_op) = self._sides()
+        if _OPS[true_op](ends[true_end], self.true_at):
+            return True
+        return False if _OPS[false_op](ends[false_end], self.false_at) else None
+
+    @property
+    def true_side(self) -> str:
+        """``lo > 0.5``: when the rule holds."""
+        (end, op), _ = self._sides()
+        return f"{end} {op} {self.true_at:g}"
+
+    @property
+    def false_side(self) -> str:
+        """``hi < 0.9``: when it is contradicted."""
+        _, (end, op) = self._sides()
+        return f"{end} {op} {self.false_at:g}"
+
+    @property
+    def condition(self) -> str:
+        """``lo > 0.5 (contradicted if hi < 0.9)``."""
+        return f"{self.true_side} (contradicted if {self.false_side})"
+
+    def sentence(self, name: str, thesis: str) -> str:
+        return (
+            f"``{name}`` (thesis: {thesis}) is True if {self.true_side} and False if "
+            f"{self.false_side}"
+        )
 
 
-def rarely_outcome(rate: Estimate) -> Outcome:
-    if rate.n == 0:
-        return None
-    if rate.high < 0.5:
-        return True
-    if rate.low > 0.1:
-        return False
-    return None
+@dataclass(frozen=True)
+class Between(RateRule):
+    """Some runs, not all: True if ``floor`` < lo and hi < ``ceiling``; False if the thesis'
+    share ``p`` lies outside [lo, hi] or, with no ``p``, if no run or every run succeeds."""
+
+    p: float | None = None
+    floor: float = 0.05
+    ceiling: float = 0.95
+
+    def _decide(self, rate: Estimate) -> Outcome:
+        if (not rate.low <= self.p <= rate.high) if self.p is not None else rate.value in (0, 1):
+            return False
+        return True if rate.low > self.floor and rate.high < self.ceiling else None
+
+    def band(self, joint: str = " and ") -> str:
+        """``0.05 < lo and hi < 0.95``: neither always failing nor always succeeding."""
+        return f"{self.floor:g} < lo{joint}hi < {self.ceiling:g}"
+
+    def sentence(self, name: str, thesis: str) -> str:
+        false = "p ∉ [lo, hi]" if self.p is not None else "no run or every run ends optimal"
+        return (
+            f"``{name}`` (thesis: {thesis}) is False if {false} and True if also "
+            f"{self.band()} (the runs neither always fail nor always succeed)"
+        )
+
+
+#: the success-count rules of the Deep Sea claims (a run "ends optimal": near-optimal final)
+MOSTLY = Bound("ends optimal in (nearly) all runs (thesis 10/10)", 0.5, 0.9)
+RARELY = Bound("stays near zero (rarely ends optimal)", 0.5, 0.1, few=True)
+INCONSISTENTLY = Between("ends optimal, albeit inconsistently")
+#: the contour claims' "broad region": most of the searched space
+MAJORITY = Bound("near-optimal over a broad region (most trials)", 0.5, 0.5)
+
+
+def sometimes(p: float) -> Between:
+    """``sometimes`` with the thesis' share ``p`` (6/10: 0.6)."""
+    return Between(f"ends optimal in some runs (thesis {p:.0%})", p)
+
+
+#: the thesis' "60% of the time" (ADAPT at N = 12) and PPO's 40%
+SIXTY, FORTY = sometimes(0.6), sometimes(0.4)
+
+
+def count_rules_text() -> str:
+    """The success-count rules as the module's rules state them."""
+    return (
+        "* Success counts (a run \"ends optimal\" when its final return is near-optimal) use the "
+        "exact binomial CI [lo, hi] of k/n: "
+        + "; ".join(
+            [
+                MOSTLY.sentence("mostly", "10/10"),
+                SIXTY.sentence("sometimes", "p = 6/10 or 4/10"),
+                INCONSISTENTLY.sentence(
+                    "inconsistently", '"albeit inconsistently", no share given'
+                ),
+                RARELY.sentence("rarely", '"fails", "near zero"'),
+            ]
+        )
+        + "."
+    )
+
+
+__doc__ = (__doc__ or "").replace(
+    "{count_rules}", textwrap.fill(count_rules_text(), 96, subsequent_indent="  ")
+)
 
 
 def fails_outcome(m: Estimate, optimum: float) -> Outcome:
@@ -164,7 +267,7 @@ class Check:
     text: str
     outcome: Outcome
     objective: str = "all"  # printed | consistent | all
-    protocol: str = "all"  # Deep Sea: a value of PROTOCOLS | all
+    protocol: str = "all"  # Deep Sea: a protocol title | all
 
 
 def scope_name(protocol: str = "all", objective: str = "all") -> str:
@@ -187,9 +290,9 @@ class Result:
     def verdicts(self, by_protocol: bool = False, by_objective: bool = True) -> dict[str, str]:
         """Verdict per scope (:func:`scope_name`): per objective by default, e.g. {"printed J":
         ..., "consistent J": ...}; per protocol × objective for Deep Sea."""
-        protocols = list(PROTOCOLS.values()) if by_protocol else ["all"]
+        scopes = list(protocols().values()) if by_protocol else ["all"]
         objectives = list(OBJECTIVES) if by_objective else ["all"]
-        return {scope_name(p, o): self._verdict(p, o) for p in protocols for o in objectives}
+        return {scope_name(p, o): self._verdict(p, o) for p in scopes for o in objectives}
 
     def _verdict(self, protocol: str, objective: str) -> str:
         def under(check: Check) -> bool:
@@ -325,15 +428,6 @@ def rate_text(k: int, n: int, rate: Estimate) -> str:
     return f"{k}/{n} end optimal, 95% CI [{fmt(rate.low)}, {fmt(rate.high)}]"
 
 
-LABEL = {
-    "adapt-printed": "ADAPT-printed",
-    "adapt-consistent": "ADAPT-consistent",
-    "counting": "Counting",
-    "counting-truemodel": "Counting (true model)",
-    "ppo": "PPO",
-    "a2c": "A2C",
-    "reinforce": "REINFORCE",
-}
 
 
 def _objective(label: str) -> str:
@@ -352,19 +446,49 @@ def _need(result: Result, tables: Tables, *groups: str) -> bool:
     return ok
 
 
+Body = Callable[[Result, Tables], None]
+
+
+Evaluation = Callable[[Tables], Result]
+
+
+def _guarded(need: Callable[..., bool], *names_: str) -> Callable[[Body], Evaluation]:
+    def wrap(body: Body) -> Evaluation:
+        @functools.wraps(body)
+        def evaluate(tables: Tables) -> Result:
+            result = Result()
+            if need(result, tables, *names_):
+                body(result, tables)
+            return result
+
+        return evaluate
+
+    return wrap
+
+
+def needs(*groups: str) -> Callable[[Body], Evaluation]:
+    """A claim's evaluation from its checks ``body(result, tables)``, run only when the tables
+    of every run group in ``groups`` exist (else the result names the missing ones)."""
+    return _guarded(_need, *groups)
+
+
+def needs_trials(*figures: str) -> Callable[[Body], Evaluation]:
+    """:func:`needs` for the trials tables of contour ``figures``."""
+    return _guarded(lambda *args: _need_trials(*args), *figures)  # defined below
+
+
 # --- the claims -----------------------------------------------------------------------------
 
 
-def claim_optimizers(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_01", "fig4_02"):
-        return result
+@needs("fig4_01", "fig4_02")
+def claim_optimizers(result: Result, tables: Tables) -> None:
     for group, labels in (
         ("fig4_01", ("adapt-printed", "adapt-consistent")),
         ("fig4_02", ("counting",)),
     ):
         runs = tables.runs(group)
-        for env, env_name in ENVS.items():
+        for env in ENVS:
+            env_name = env_title(env)
             for label in labels:
                 adam = finished(
                     runs, {"label": label, "env.id": env, "optimizer._target_": "torch.optim.Adam"}
@@ -378,23 +502,20 @@ def claim_optimizers(tables: Tables) -> Result:
                 outcome = negate(better_outcome(d)) if exception else better_outcome(d)
                 claim = "Adam does not beat SGD" if exception else "Adam beats SGD"
                 result.add(
-                    f"{LABEL[label]}, {env_name}: {claim}? mean reward over epochs Adam − SGD "
+                    f"{label_text(label)}, {env_name}: {claim}? mean reward over epochs Adam − SGD "
                     "= "
                     f"{d.text()} (Adam {mean_ci(adam['auc']).text()}, SGD "
                     f"{mean_ci(sgd['auc']).text()})",
                     outcome,
                     _objective(label),
                 )
-    return result
 
 
 SAMPLE_GROUPS = {"fig4_03": "FrozenLake-v1", "fig4_04": "CliffWalking-v1", "fig4_05": "Taxi-v4"}
 
 
-def claim_sample_efficiency(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, *SAMPLE_GROUPS):
-        return result
+@needs(*SAMPLE_GROUPS)
+def claim_sample_efficiency(result: Result, tables: Tables) -> None:
     for group, env in SAMPLE_GROUPS.items():
         curves = tables.curves(group)
         sizes = sorted(set(curves["total_timesteps"]), key=float)
@@ -407,8 +528,8 @@ def claim_sample_efficiency(tables: Tables) -> Result:
                 adapt = per_run(curves, {"label": label, "total_timesteps": size}, auc_until(200))
                 d = diff_ci(adapt, counting)
                 result.add(
-                    f"{ENVS[env]} {int(float(size)):,} steps: ADAPT-{objective} improves "
-                    "faster "
+                    f"{env_title(env)} {int(float(size)):,} steps: {adapt_text(objective)} "
+                    "improves faster "
                     f"than Counting? mean reward over epochs 0–200, difference {d.text()}",
                     better_outcome(d),
                     objective,
@@ -419,14 +540,13 @@ def claim_sample_efficiency(tables: Tables) -> Result:
                     )
                     optimum = optimum_of(curves)
                     result.add(
-                        f"FrozenLake {int(float(size)):,} steps: ADAPT-{objective} "
+                        f"{env_title(env)} {int(float(size)):,} steps: {adapt_text(objective)} "
                         "near-optimal at "
                         f"epoch 200? {value.text()} vs threshold "
                         f"{fmt(near_optimal_threshold(optimum))}",
                         near_optimal_outcome(value, optimum),
                         objective,
                     )
-    return result
 
 
 LR_GROUPS = {"fig4_06": "FrozenLake-v1", "fig4_07": "CliffWalking-v1", "fig4_08": "Taxi-v4"}
@@ -436,10 +556,8 @@ def _lr_values(runs: pd.DataFrame, label: str, lr: str) -> np.ndarray:
     return finished(runs, {"label": label, "optimizer.lr": lr})["auc"].to_numpy()
 
 
-def claim_learning_rates(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, *LR_GROUPS):
-        return result
+@needs(*LR_GROUPS)
+def claim_learning_rates(result: Result, tables: Tables) -> None:
     for group, env in LR_GROUPS.items():
         runs = tables.runs(group)
         rates = sorted(set(runs["optimizer.lr"]), key=float)
@@ -459,7 +577,7 @@ def claim_learning_rates(tables: Tables) -> Result:
                     _lr_values(runs, label, best_large), _lr_values(runs, label, best_small)
                 )
                 result.add(
-                    f"{ENVS[env]}, {LABEL[label]}: large rates best? best of ≥0.1 (lr "
+                    f"{env_title(env)}, {label_text(label)}: large rates best? best of ≥0.1 (lr "
                     f"{best_large}) − "
                     f"best of <0.1 (lr {best_small}), mean reward over epochs: {d.text()}",
                     better_outcome(d),
@@ -471,23 +589,21 @@ def claim_learning_rates(tables: Tables) -> Result:
                 best_other = max(others, key=lambda r: means[r])
                 d = diff_ci(_lr_values(runs, label, near_one), _lr_values(runs, label, best_other))
                 result.add(
-                    f"Taxi, {LABEL[label]}: lr {near_one} hurts? lr {near_one} − best other "
+                    f"{env_title(env)}, {label_text(label)}: lr {near_one} hurts? lr {near_one} − "
+                    "best other "
                     "(lr "
                     f"{best_other}), mean reward over epochs: {d.text()}",
                     worse_outcome(d),
                     _objective(label),
                 )
-    return result
 
 
 ONLINE_GROUPS = {"fig4_10": "FrozenLake-v1", "fig4_11": "CliffWalking-v1", "fig4_12": "Taxi-v4"}
 OTHERS = ("counting", "ppo", "a2c", "reinforce")
 
 
-def claim_online(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, *ONLINE_GROUPS):
-        return result
+@needs(*ONLINE_GROUPS)
+def claim_online(result: Result, tables: Tables) -> None:
     for group, env in ONLINE_GROUPS.items():
         runs = tables.runs(group)
         optimum = optimum_of(runs)
@@ -498,9 +614,9 @@ def claim_online(tables: Tables) -> Result:
             adapt = finished(runs, {"label": f"adapt-{objective}"})["auc"].to_numpy()
             d = diff_ci(adapt, others[best])
             result.add(
-                f"{ENVS[env]} ({budget:,} steps): ADAPT-{objective} most sample-efficient? "
-                "area "
-                f"under the curve minus the best other ({LABEL[best]}): {d.text()}",
+                f"{env_title(env)} ({budget:,} steps): {adapt_text(objective)} most "
+                "sample-efficient? area "
+                f"under the curve minus the best other ({label_text(best)}): {d.text()}",
                 better_outcome(d),
                 objective,
             )
@@ -508,26 +624,14 @@ def claim_online(tables: Tables) -> Result:
         ppo = mean_ci(finished(runs, {"label": "ppo"})["final"])
         threshold = fmt(near_optimal_threshold(optimum))
         result.add(
-            f"{ENVS[env]}: A2C ends near-optimal? final {a2c.text()} vs threshold {threshold}",
+            f"{env_title(env)}: A2C ends near-optimal? final {a2c.text()} vs threshold {threshold}",
             near_optimal_outcome(a2c, optimum),
         )
         result.add(
-            f"{ENVS[env]}: PPO not optimal in the budget? final {ppo.text()} vs threshold "
+            f"{env_title(env)}: PPO not optimal in the budget? final {ppo.text()} vs threshold "
             f"{threshold}",
             negate(near_optimal_outcome(ppo, optimum)),
         )
-    return result
-
-
-def _count_rule(kind: str, rate: Estimate, p: float | None) -> tuple[Outcome, str]:
-    """The outcome of a success-count rule and the claim it tests, as a check states it."""
-    if kind == "mostly":
-        return mostly_outcome(rate), "ends optimal in (nearly) all runs (thesis 10/10)"
-    if kind == "sometimes":
-        return sometimes_outcome(rate, p), f"ends optimal in some runs (thesis {p:.0%})"
-    if kind == "inconsistently":
-        return inconsistent_outcome(rate), "ends optimal, albeit inconsistently"
-    return rarely_outcome(rate), "stays near zero (rarely ends optimal)"
 
 
 def _deep_sea_checks(
@@ -535,51 +639,42 @@ def _deep_sea_checks(
     tables: Tables,
     group: str,
     n: int,
-    rules: list[tuple[str, str, float | None]],
-    protocols: tuple[str, ...] = tuple(PROTOCOLS),
+    rules: list[tuple[str, RateRule]],
+    protocol_names: tuple[str, ...] | None = None,
     objective: str | None = None,
 ) -> None:
-    """One check per protocol × rule (label, kind, p), kind mostly | sometimes |
-    inconsistently | rarely; ``objective`` replaces the label's (claims 13, 14: "all")."""
+    """One check per protocol × (label, rule); ``objective`` replaces the label's (claims 13,
+    14: "all")."""
     runs = tables.runs(group)
-    for protocol in protocols:
-        name = PROTOCOLS[protocol]
-        for label, kind, p in rules:
+    for protocol in protocol_names or tuple(protocols()):
+        name = protocols()[protocol]
+        for label, rule in rules:
             k, total, rate = success_rate(runs, {"label": label, "protocol.name": protocol})
-            outcome, claim = _count_rule(kind, rate, p)
             result.add(
-                f"N={n}, {name}: {LABEL[label]} {claim}? {rate_text(k, total, rate)}",
-                outcome,
+                f"N={n}, {name}: {label_text(label)} {rule.claim}? {rate_text(k, total, rate)}",
+                rule.outcome(rate),
                 objective or _objective(label),
                 name,
             )
 
 
-def claim_deep_sea_small(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_27", "fig4_28"):
-        return result
-    adapt = [(f"adapt-{o}", "mostly", None) for o in OBJECTIVES]
-    _deep_sea_checks(result, tables, "fig4_27", 9, [*adapt, ("ppo", "mostly", None)])
-    _deep_sea_checks(result, tables, "fig4_28", 10, [*adapt, ("counting", "rarely", None)])
-    return result
+@needs("fig4_27", "fig4_28")
+def claim_deep_sea_small(result: Result, tables: Tables) -> None:
+    adapt = [(f"adapt-{o}", MOSTLY) for o in OBJECTIVES]
+    _deep_sea_checks(result, tables, "fig4_27", 9, [*adapt, ("ppo", MOSTLY)])
+    _deep_sea_checks(result, tables, "fig4_28", 10, [*adapt, ("counting", RARELY)])
 
 
-def claim_deep_sea_large(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_31", "fig4_32"):
-        return result
-    failing = [(b, "rarely", None) for b in ("a2c", "reinforce", "counting")]
+@needs("fig4_31", "fig4_32")
+def claim_deep_sea_large(result: Result, tables: Tables) -> None:
+    failing = [(b, RARELY) for b in ("a2c", "reinforce", "counting")]
     _deep_sea_checks(result, tables, "fig4_31", 11, failing)
-    adapt = [(f"adapt-{o}", "sometimes", 0.6) for o in OBJECTIVES]
-    _deep_sea_checks(result, tables, "fig4_32", 12, [*adapt, ("ppo", "sometimes", 0.4), *failing])
-    return result
+    adapt = [(f"adapt-{o}", SIXTY) for o in OBJECTIVES]
+    _deep_sea_checks(result, tables, "fig4_32", 12, [*adapt, ("ppo", FORTY), *failing])
 
 
-def claim_river_swim(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_34"):
-        return result
+@needs("fig4_34")
+def claim_river_swim(result: Result, tables: Tables) -> None:
     runs = tables.runs("fig4_34")
     optimum = optimum_of(runs)
     threshold = fmt(near_optimal_threshold(optimum))
@@ -593,18 +688,15 @@ def claim_river_swim(tables: Tables) -> Result:
         else:
             outcome, claim = near_optimal_outcome(final, optimum), "converges to the optimum"
         result.add(
-            f"{LABEL[label]} {claim} in {budget:,} steps? final {final.text()} vs "
+            f"{label_text(label)} {claim} in {budget:,} steps? final {final.text()} vs "
             f"near-optimal threshold {threshold} (optimum {fmt(optimum)})",
             outcome,
             _objective(label),
         )
-    return result
 
 
-def claim_temperature_offline(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_35", "fig4_37"):
-        return result
+@needs("fig4_35", "fig4_37")
+def claim_temperature_offline(result: Result, tables: Tables) -> None:
     curves = tables.curves("fig4_35")
     for objective in OBJECTIVES:
         label = f"adapt-{objective}"
@@ -620,7 +712,7 @@ def claim_temperature_offline(tables: Tables) -> Result:
                         else Estimate(np.nan, np.nan, np.nan, 0)
                     )
                     result.add(
-                        f"{kernel}{suffix}, ADAPT-{objective}: {what} improves? last − first "
+                        f"{kernel}{suffix}, {adapt_text(objective)}: {what} improves? last − first "
                         f"epoch {d.text()}",
                         better_outcome(d),
                         objective,
@@ -636,7 +728,7 @@ def claim_temperature_offline(tables: Tables) -> Result:
             last = per_run(curves, where, last_value, "eval/return")
             d = paired_diff_ci(last, first) if len(first) else Estimate(np.nan, np.nan, np.nan, 0)
             result.add(
-                f"lr {lr}, ADAPT-{objective}: stable (reward improves)? last − first epoch "
+                f"lr {lr}, {adapt_text(objective)}: stable (reward improves)? last − first epoch "
                 f"{d.text()}",
                 better_outcome(d),
                 objective,
@@ -645,25 +737,22 @@ def claim_temperature_offline(tables: Tables) -> Result:
             other = finished(runs, {"label": label, "optimizer.lr": lr})["final"]
             d = diff_ci(other, base)
             result.add(
-                f"lr {lr}, ADAPT-{objective}: detrimental? final reward lr {lr} − lr 0.01 "
+                f"lr {lr}, {adapt_text(objective)}: detrimental? final reward lr {lr} − lr 0.01 "
                 f"{d.text()}",
                 worse_outcome(d),
                 objective,
             )
-    return result
 
 
-def claim_temperature_online(tables: Tables) -> Result:
-    result = Result()
-    if not _need(result, tables, "fig4_40"):
-        return result
+@needs("fig4_40")
+def claim_temperature_online(result: Result, tables: Tables) -> None:
     curves, runs = tables.curves("fig4_40"), tables.runs("fig4_40")
     optimum = optimum_of(runs)
     threshold = fmt(near_optimal_threshold(optimum))
     for objective in OBJECTIVES:
         values = mean_ci(per_run(curves, {"label": f"adapt-{objective}"}, at_step(10_000)))
         result.add(
-            f"ADAPT-{objective} near the optimum ({fmt(optimum)}) within 10,000 steps? last "
+            f"{adapt_text(objective)} near the optimum ({fmt(optimum)}) within 10,000 steps? last "
             f"evaluation ≤ 10,000 steps: {values.text()} vs threshold {threshold}",
             near_optimal_outcome(values, optimum),
             objective,
@@ -673,11 +762,10 @@ def claim_temperature_online(tables: Tables) -> Result:
         final = mean_ci(chosen["final"])
         step = int(chosen["final_step"].max()) if len(chosen) else 0
         result.add(
-            f"{LABEL[label]} not near the optimum by {step:,} steps? final {final.text()} vs "
+            f"{label_text(label)} not near the optimum by {step:,} steps? final {final.text()} vs "
             f"threshold {threshold}",
             negate(near_optimal_outcome(final, optimum)),
         )
-    return result
 
 
 DEEP_SEA_GROUPS = {"fig4_27": 9, "fig4_28": 10, "fig4_31": 11, "fig4_32": 12}
@@ -691,17 +779,17 @@ def claim_objectives(tables: Tables) -> Result:
         result.missing.append("no Deep Sea tables")
         return result
     for group in present:
-        rules = [("adapt-printed", "rarely", None)]
+        rules = [("adapt-printed", RARELY)]
         _deep_sea_checks(result, tables, group, DEEP_SEA_GROUPS[group], rules, objective="all")
     return result
 
 
 #: claim 14: the thesis' words on ADAPT at each N (§4.2.1), as success-count rules
 THESIS_CODE_RULES = {
-    "fig4_27": ("mostly", None),  # "consistently converge … across all 10 runs"
-    "fig4_28": ("mostly", None),  # "This consistency holds true for ADAPT even when N … 10"
-    "fig4_31": ("inconsistently", None),  # "learn the optimal policy, albeit inconsistently"
-    "fig4_32": ("sometimes", 0.6),  # "60% of the time"
+    "fig4_27": MOSTLY,  # "consistently converge … across all 10 runs"
+    "fig4_28": MOSTLY,  # "This consistency holds true for ADAPT even when N … 10"
+    "fig4_31": INCONSISTENTLY,  # "learn the optimal policy, albeit inconsistently"
+    "fig4_32": SIXTY,  # "60% of the time"
 }
 
 
@@ -710,8 +798,8 @@ def claim_thesis_code(tables: Tables) -> Result:
     result = Result()
     if not _need(result, tables, *THESIS_CODE_RULES):
         return result
-    for group, (kind, p) in THESIS_CODE_RULES.items():
-        rules = [("adapt-printed", kind, p)]
+    for group, rule in THESIS_CODE_RULES.items():
+        rules = [("adapt-printed", rule)]
         _deep_sea_checks(
             result, tables, group, DEEP_SEA_GROUPS[group], rules, ("thesis_code",), "all"
         )
@@ -783,6 +871,7 @@ def _need_trials(result: Result, tables: Tables, *figures: str) -> bool:
     return ok
 
 
+
 def share_outcome(a: Estimate, b: Estimate) -> Outcome:
     """Share A > share B with exact binomial CIs: disjoint above → True, disjoint below or
     equal-and-certain → False, overlapping → None."""
@@ -791,17 +880,6 @@ def share_outcome(a: Estimate, b: Estimate) -> Outcome:
     if a.low > b.high:
         return True
     if a.high < b.low:
-        return False
-    return None
-
-
-def majority_outcome(rate: Estimate) -> Outcome:
-    """ "Broad region": most of the searched space, exact CI lo > 0.5 → True, hi < 0.5 → False."""
-    if rate.n == 0:
-        return None
-    if rate.low > 0.5:
-        return True
-    if rate.high < 0.5:
         return False
     return None
 
@@ -824,27 +902,25 @@ def _study(
     return chosen[chosen["objective"] == objective] if panel == "ADAPT" else chosen
 
 
-def claim_contour_frozenlake(tables: Tables) -> Result:
-    result = Result()
-    if not _need_trials(result, tables, "fig4_09"):
-        return result
+@needs_trials("fig4_09")
+def claim_contour_frozenlake(result: Result, tables: Tables) -> None:
     trials = tables.trials("fig4_09")
     counting = _study(trials, "Counting", "-")
     for objective in OBJECTIVES:
         adapt = _study(trials, "ADAPT", f"{objective} J")
         result.add(
-            f"FrozenLake, 1,000 steps: ADAPT-{objective} near-optimal over a broad region "
+            f"{env_title('FrozenLake-v1')}, 1,000 steps: {adapt_text(objective)} near-optimal "
+            "over a broad region "
             f"(most trials)? {_share_text(adapt)}",
-            majority_outcome(_share(adapt)),
+            MAJORITY.outcome(_share(adapt)),
             objective,
         )
         result.add(
-            f"ADAPT-{objective} near-optimal in a larger share of the space than Counting? "
+            f"{adapt_text(objective)} near-optimal in a larger share of the space than Counting? "
             f"Counting {_share_text(counting)}",
             share_outcome(_share(adapt), _share(counting)),
             objective,
         )
-    return result
 
 
 #: Deep Sea contour figures: N → (Counting figure, ADAPT figure)
@@ -881,14 +957,14 @@ def _contour_deep_sea_checks(
 ) -> None:
     """Claim 6's checks on one protocol's trials: ``pooled`` (N = 5–10), ``n10`` (the N = 10
     Counting and ADAPT figures' trials)."""
-    name = PROTOCOLS[protocol]
+    name = protocols()[protocol]
     if not (pooled["protocol"] == protocol).any():
         result.missing.append(f"no {name} studies in the trials tables")
         return  # e.g. tables written before the thesis-code studies: that protocol is not run
     for panel, objective in CONTOUR_STUDIES[protocol]:
         trials = _study(pooled, panel, objective, protocol)
         scope = objective.split()[0] if panel == "ADAPT" else "all"
-        label = f"ADAPT-{scope}" if panel == "ADAPT" else "Counting"
+        label = label_text(f"adapt-{scope}" if panel == "ADAPT" else "counting")
         more, fewer = _upper_half(trials, "algorithm.epochs")
         d = diff_ci(more, fewer)
         result.add(
@@ -910,7 +986,7 @@ def _contour_deep_sea_checks(
     counting10 = _study(n10[0], "Counting", "-", protocol)
     result.add(
         f"N=10, {name}: Counting has no good setting? {_share_text(counting10)}",
-        rarely_outcome(_share(counting10)),
+        RARELY.outcome(_share(counting10)),
         "all",
         name,
     )
@@ -920,7 +996,8 @@ def _contour_deep_sea_checks(
         adapt = _study(n10[1], "ADAPT", objective, protocol)
         scope = objective.split()[0]
         result.add(
-            f"N=10, {name}: ADAPT-{scope} declines more gradually (keeps a larger share of good "
+            f"N=10, {name}: {adapt_text(scope)} declines more gradually (keeps a larger share "
+            "of good "
             f"settings than Counting)? ADAPT {_share_text(adapt)}",
             share_outcome(_share(adapt), _share(counting10)),
             scope,
@@ -935,27 +1012,24 @@ def claim_contour_deep_sea(tables: Tables) -> Result:
         return result
     pooled = pd.concat([tables.trials(f) for f in figures]).drop_duplicates(["study", "number"])
     n10 = (tables.trials(DEEP_SEA_CONTOURS[10][0]), tables.trials(DEEP_SEA_CONTOURS[10][1]))
-    for protocol in PROTOCOLS:
+    for protocol in protocols():
         _contour_deep_sea_checks(result, pooled, n10, protocol)
     return result
 
 
-def claim_contour_temperature(tables: Tables) -> Result:
-    result = Result()
-    if not _need_trials(result, tables, "fig4_39"):
-        return result
+@needs_trials("fig4_39")
+def claim_contour_temperature(result: Result, tables: Tables) -> None:
     trials = tables.trials("fig4_39")
     for objective in OBJECTIVES:
         adapt = _study(trials, "ADAPT", f"{objective} J")
         small = adapt["algorithm.batch_size"] < 3000
         d = diff_ci(adapt[small]["value"], adapt[~small]["value"])
         result.add(
-            f"ADAPT-{objective}: batches under 3,000 hurt? mean trial value batch < 3,000 − "
+            f"{adapt_text(objective)}: batches under 3,000 hurt? mean trial value batch < 3,000 − "
             f"≥ 3,000: {d.text()} ({int(small.sum())}/{len(adapt)} trials below)",
             worse_outcome(d),  # small − large below 0: small batches hurt
             objective,
         )
-    return result
 
 
 @dataclass(frozen=True)
@@ -1019,7 +1093,8 @@ CLAIMS: list[Claim] = [
         "broad range of hyperparameter combinations. In contrast, the counting algorithm exhibits "
         "highly localized areas of high performance",
         "Share of Optuna trials (batch size × epochs) whose mean final return is near-optimal, "
-        "exact binomial CIs: ADAPT's lo > 0.5 (broad; contradicted if hi < 0.5), and ADAPT's "
+        f"exact binomial CIs: ADAPT's {MAJORITY.true_side} (broad; contradicted if "
+        f"{MAJORITY.false_side}), and ADAPT's "
         "CI above Counting's (contradicted if below; overlapping: undecided).",
         claim_contour_frozenlake,
     ),
@@ -1047,7 +1122,8 @@ CLAIMS: list[Claim] = [
         "hyperparameters … ADAPT, while also affected, shows a more gradual decline.",
         "Optuna trials, N = 5–10 pooled per algorithm: mean value of trials with epochs above "
         "the study's median − below, CI > 0; batch 3,000–4,000 − other batches, CI > 0. N = 10: "
-        "Counting's near-optimal share 'rarely' (binomial CI hi < 0.5); ADAPT's share CI above "
+        f"Counting's near-optimal share 'rarely' (binomial CI {RARELY.true_side}); ADAPT's share "
+        "CI above "
         "Counting's. Per protocol; the thesis code's sweeps are Counting and ADAPT-printed.",
         claim_contour_deep_sea,
         by_protocol=True,
@@ -1061,8 +1137,7 @@ CLAIMS: list[Claim] = [
         "across all 10 runs … This consistency holds true for ADAPT even when N increases to 10. "
         "… the algorithm [Counting] fails to learn at all when N increases to 10",
         "Runs ending optimal (final greedy return ≥ optimum − 10%), exact binomial CI [lo, hi]: "
-        "'all runs' needs lo > 0.5 (contradicted if hi < 0.9); 'fails' needs hi < 0.5 "
-        "(contradicted if lo > 0.1). Per protocol.",
+        f"'all runs' needs {MOSTLY.condition}; 'fails' needs {RARELY.condition}. Per protocol.",
         claim_deep_sea_small,
         by_protocol=True,
     ),
@@ -1075,9 +1150,9 @@ CLAIMS: list[Claim] = [
         "the time by the end of training whereas PPO learns optimal policy 40% of the time. In "
         "contrast, A2C, REINFORCE, and Counting algorithms fail to show any meaningful improvement",
         "Exact binomial CI [lo, hi] of the runs ending optimal: '60%' / '40%' contradicted if the "
-        "thesis' share lies outside [lo, hi], supported if it lies inside and 0.05 < lo, hi < "
-        "0.95; 'near zero' (N = 11 and 12) needs hi < 0.5 (contradicted if lo > 0.1). Per "
-        "protocol.",
+        f"thesis' share lies outside [lo, hi], supported if it lies inside and "
+        f"{INCONSISTENTLY.band(', ')}; 'near zero' (N = 11 and 12) needs {RARELY.condition}. "
+        "Per protocol.",
         claim_deep_sea_large,
         by_protocol=True,
     ),
@@ -1132,7 +1207,7 @@ CLAIMS: list[Claim] = [
         "(README: on Deep Sea, where no transition returns to the start, the printed J depends "
         "only on the first action's reward.)",
         "ADAPT-printed on Deep Sea (every N) 'near zero': runs ending optimal, exact binomial "
-        "CI hi < 0.5 (contradicted if lo > 0.1); per protocol (claim 14 states the thesis' "
+        f"CI {RARELY.condition}; per protocol (claim 14 states the thesis' "
         "opposite for its code). The per-objective verdicts of claims 1–12 and the "
         "per-condition differences are listed below.",
         claim_objectives,
@@ -1152,10 +1227,10 @@ CLAIMS: list[Claim] = [
         "optimal policy 60% of the time",
         "ADAPT-printed runs with protocol.name = thesis_code (Appendix A.5/A.6 settings), runs "
         "ending optimal (final greedy return ≥ its env's optimum − 10%), exact binomial CI "
-        "[lo, hi]: N = 9, 10 'all runs' needs lo > 0.5 (contradicted if hi < 0.9); N = 11 "
-        "'inconsistently' needs 0.05 < lo and hi < 0.95 (contradicted if no run or every run "
-        "ends optimal); N = 12 '60%' contradicted if 0.6 ∉ [lo, hi], supported if inside and "
-        "0.05 < lo, hi < 0.95.",
+        f"[lo, hi]: N = 9, 10 'all runs' needs {MOSTLY.condition}; N = 11 "
+        f"'inconsistently' needs {INCONSISTENTLY.band()} (contradicted if no run or every run "
+        f"ends optimal); N = 12 '60%' contradicted if {SIXTY.p:g} ∉ [lo, hi], supported if "
+        f"inside and {SIXTY.band(', ')}.",
         claim_thesis_code,
         by_objective=False,
     ),

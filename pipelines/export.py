@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from adapt.names import Label
 from pipelines.stats import (
     area_under_curve,
     binomial_ci,
@@ -41,26 +42,36 @@ CURVE_METRICS = ("eval/exact_return", "eval/return", "train/episode_return", "tr
 ID_COLUMNS = ("group", "run_id", "label", "algorithm", "objective", "seed", "status")
 #: config keys that are columns of every table even when they do not vary
 ALWAYS = ("env.id", "n", "total_timesteps", "eval.episodes")
-#: never columns: constant by construction or the seed itself
-NEVER = ("seed", "experiment_name")
+#: never columns: constant by construction, the seed itself, or what the label already says
+#: (``names.*``, and ``env_sized``, which follows ``env.id``)
+NEVER = ("seed", "experiment_name", "env_sized")
+NEVER_PREFIXES = ("names.",)
 
 
 def algorithm_label(params: Mapping[str, str], tags: Mapping[str, str]) -> str:
-    """``adapt-printed``, ``adapt-consistent``, ``counting``, ``counting-truemodel``, ``ppo``…"""
-    algorithm = tags.get("algorithm") or params.get("algorithm._target_", "?").rsplit(".", 1)[-1]
-    algorithm = algorithm.lower()
+    """``adapt-printed``, ``adapt-consistent``, ``counting``, ``counting-truemodel``, ``ppo``…:
+    the run's ``label`` tag (:mod:`adapt.names`); runs logged before it had one are named by
+    their ``algorithm`` tag, objective and ``perfect_model``, as then."""
+    if tags.get("label"):
+        return tags["label"]
     objective = params.get("algorithm.objective")
-    label = f"{algorithm}-{objective}" if objective not in (None, "", "None") else algorithm
-    if params.get("algorithm.perfect_model") == "True":
-        label += "-truemodel"
-    return label
+    return Label(
+        algorithm=tags["algorithm"],
+        title=tags["algorithm"],
+        objective=objective if objective not in (None, "", "None") else None,
+        truemodel=params.get("algorithm.perfect_model") == "True",
+    ).key
 
 
 def varying_keys(param_sets: Sequence[Mapping[str, str]]) -> list[str]:
     """Config keys whose value (or presence) differs between the runs, plus :data:`ALWAYS`."""
     keys = sorted({k for params in param_sets for k in params})
     varying = [
-        k for k in keys if k not in NEVER and len({params.get(k) for params in param_sets}) > 1
+        k
+        for k in keys
+        if k not in NEVER
+        and not k.startswith(NEVER_PREFIXES)
+        and len({params.get(k) for params in param_sets}) > 1
     ]
     return sorted(set(varying) | {k for k in ALWAYS if k in keys})
 

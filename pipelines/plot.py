@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from adapt import names
 from pipelines.export import RESULTS, primary_metric, read_curves, runs_table
 from pipelines.stats import curve_band
 
@@ -28,15 +29,7 @@ PROJECT_ROOT = Path(__file__).resolve().parents[1]
 FIGURES = PROJECT_ROOT / "figures"
 MAX_POINTS = 250
 
-LABELS = {
-    "adapt-printed": "ADAPT (printed J)",
-    "adapt-consistent": "ADAPT (consistent J)",
-    "counting": "Counting",
-    "counting-truemodel": "Counting (true model)",
-    "ppo": "PPO",
-    "a2c": "A2C",
-    "reinforce": "REINFORCE",
-}
+#: each label's colour, in the thesis' order of legends
 LABEL_COLOURS = {
     "adapt-printed": "tab:orange",
     "adapt-consistent": "tab:blue",
@@ -45,19 +38,6 @@ LABEL_COLOURS = {
     "ppo": "tab:red",
     "a2c": "tab:purple",
     "reinforce": "tab:brown",
-}
-ENV_NAMES = {
-    "FrozenLake-v1": "Frozen Lake",
-    "CliffWalking-v1": "Cliff Walking",
-    "Taxi-v4": "Taxi",
-    "adapt/DeepSea-v0": "Deep Sea",
-    "adapt/DeepSeaThesisCode-v0": "Deep Sea (thesis code)",
-    "adapt/RiverSwim-v0": "River Swim",
-    "adapt/TemperatureControl-v0": "Temperature Control",
-}
-PROTOCOL_NAMES = {
-    "text": "text (bsuite Deep Sea, Algorithms 5/6)",
-    "thesis_code": "thesis code (its Deep Sea and algorithms)",
 }
 LINESTYLES = ("-", ":", "-.", (0, (1, 3)))
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
@@ -72,9 +52,10 @@ def format_value(column: str, value) -> str:
     """How a condition value reads in a legend or a panel title."""
     value = "" if value is None else str(value)
     if column == "label":
-        return LABELS.get(value, value)
+        label = names.labels().get(value)
+        return label.legend if label else value
     if column == "env.id":
-        return ENV_NAMES.get(value, value)
+        return names.env_titles().get(value, value)
     if column == "optimizer._target_":
         return value.rsplit(".", 1)[-1]
     if column == "optimizer.lr":
@@ -82,7 +63,7 @@ def format_value(column: str, value) -> str:
     if column == "total_timesteps":
         return f"{_number(value)} steps"
     if column == "protocol.name":
-        return PROTOCOL_NAMES.get(value, f"protocol {value}")
+        return names.protocol_captions().get(value, f"protocol {value}")
     if column == "features.sine":
         return "cos-sin" if value == "True" else "cos"
     if column == "objective":
@@ -120,6 +101,19 @@ class FigureSpec:
 
 def _offline(group: str, title: str, **kw) -> FigureSpec:
     return FigureSpec(group, title, xlabel="Epochs", **kw)
+
+
+def _j_and_reward(group: str, titles: dict[str, str], **kw) -> dict[str, FigureSpec]:
+    """The two exploitation-only figures of one group, one panel per label: the average J
+    (no optimum) and the average reward, per epoch; ``titles``: {figure: title}, J first."""
+    (j, j_title), (reward, reward_title) = titles.items()
+    return {
+        j: _offline(
+            group, j_title, panels=("label",), metric="train/objective", ylabel="Average J",
+            optimum=False, **kw,
+        ),
+        reward: _offline(group, reward_title, panels=("label",), metric="eval/return", **kw),
+    }
 
 
 def _deep_sea(group: str, title: str) -> FigureSpec:
@@ -179,39 +173,22 @@ FIGURE_SPECS: dict[str, FigureSpec] = {
     "fig4_31": _deep_sea("fig4_31", "Figure 4.31: Average Performance Comparison (N=11)"),
     "fig4_32": _deep_sea("fig4_32", "Figure 4.32: Average Performance Comparison (N=12)"),
     "fig4_34": FigureSpec("fig4_34", "Figure 4.34: River Swim", success=True),
-    "fig4_35": _offline(
+    **_j_and_reward(
         "fig4_35",
-        "Figure 4.35: Average J versus number of epochs (lr=0.01)",
-        panels=("label",),
+        {
+            "fig4_35": "Figure 4.35: Average J versus number of epochs (lr=0.01)",
+            "fig4_36": "Figure 4.36: Average Reward versus number of epochs (lr=0.01)",
+        },
         curves=("features.kernel", "features.sine"),
         curve_name=kernel_name,
-        metric="train/objective",
-        ylabel="Average J",
-        optimum=False,
     ),
-    "fig4_36": _offline(
-        "fig4_35",
-        "Figure 4.36: Average Reward versus number of epochs (lr=0.01)",
-        panels=("label",),
-        curves=("features.kernel", "features.sine"),
-        curve_name=kernel_name,
-        metric="eval/return",
-    ),
-    "fig4_37": _offline(
+    **_j_and_reward(
         "fig4_37",
-        "Figure 4.37: Average J versus number of epochs (gaussian2)",
-        panels=("label",),
+        {
+            "fig4_37": "Figure 4.37: Average J versus number of epochs (gaussian2)",
+            "fig4_38": "Figure 4.38: Average Reward versus number of epochs (gaussian2)",
+        },
         curves=("optimizer.lr",),
-        metric="train/objective",
-        ylabel="Average J",
-        optimum=False,
-    ),
-    "fig4_38": _offline(
-        "fig4_37",
-        "Figure 4.38: Average Reward versus number of epochs (gaussian2)",
-        panels=("label",),
-        curves=("optimizer.lr",),
-        metric="eval/return",
     ),
     "fig4_40": FigureSpec("fig4_40", "Figure 4.40: Temperature Control: Performance Comparison"),
 }
@@ -220,10 +197,14 @@ FIGURE_SPECS: dict[str, FigureSpec] = {
 #: values shown in this order (the thesis'), per column; others sort after them
 ORDER = {
     "env.id": ["FrozenLake-v1", "CliffWalking-v1", "Taxi-v4"],
-    "protocol.name": list(PROTOCOL_NAMES),
     "features.sine": ["False", "True"],
-    "label": list(LABELS),
+    "label": list(LABEL_COLOURS),
 }
+
+
+def _order(column: str) -> list[str]:
+    """:data:`ORDER`, and the protocols in the order of their configs (the thesis' text first)."""
+    return {**ORDER, "protocol.name": list(names.protocol_titles())}.get(column, [])
 
 
 def natural_key(key, columns: Sequence[str] = ()) -> tuple:
@@ -233,7 +214,7 @@ def natural_key(key, columns: Sequence[str] = ()) -> tuple:
     columns = tuple(columns) + ("",) * (len(key) - len(columns))
     out = []
     for column, value in zip(columns, key, strict=True):
-        known = ORDER.get(column, [])
+        known = _order(column)
         if str(value) in known:
             out.append((0, float(known.index(str(value))), ""))
             continue
@@ -398,7 +379,7 @@ def draw(spec: FigureSpec, table: pd.DataFrame, note: str = ""):
                     label=f"optimal ({optima[0]:.3g})",
                 )
         title = ", ".join(format_value(c, v) for c, v in zip(spec.panels, panel_key, strict=True))
-        env_names = {ENV_NAMES.get(e, e) for e in panel["env.id"].unique()}
+        env_names = {format_value("env.id", e) for e in panel["env.id"].unique()}
         if not {"env.id", "protocol.name"} & set(spec.panels):  # the protocol names its env
             title = ", ".join([*sorted(env_names), title] if title else sorted(env_names))
         ax.set_title(title, fontsize=10)

@@ -22,6 +22,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
+from adapt import names
 from adapt.config import CONF_DIR
 from pipelines import claims, export, plot, report, run, spec
 from pipelines.stats import (
@@ -433,8 +434,8 @@ def test_deep_sea_figures_draw_one_panel_per_protocol_in_episodes() -> None:
     fig = plot.draw(plot.FIGURE_SPECS["fig4_27"], curves)
     axes = [ax for ax in fig.axes if ax.get_visible()]
     assert [ax.get_title() for ax in axes] == [
-        plot.PROTOCOL_NAMES["text"],
-        plot.PROTOCOL_NAMES["thesis_code"],
+        names.protocol_captions()["text"],
+        names.protocol_captions()["thesis_code"],
     ]
     for ax in axes:
         (line,) = [line for line in ax.get_lines() if line.get_linestyle() == "-"]
@@ -502,18 +503,18 @@ def test_near_optimal_rule() -> None:
 )
 def test_success_count_rules(k, n, mostly, sometimes_60, rarely) -> None:
     rate = binomial_ci(k, n)
-    assert claims.mostly_outcome(rate) is mostly
-    assert claims.sometimes_outcome(rate, 0.6) is sometimes_60
-    assert claims.rarely_outcome(rate) is rarely
+    assert claims.MOSTLY.outcome(rate) is mostly
+    assert claims.sometimes(0.6).outcome(rate) is sometimes_60
+    assert claims.RARELY.outcome(rate) is rarely
 
 
 def test_share_rules_for_contour_trials() -> None:
     assert claims.share_outcome(binomial_ci(45, 50), binomial_ci(5, 50)) is True
     assert claims.share_outcome(binomial_ci(5, 50), binomial_ci(45, 50)) is False
     assert claims.share_outcome(binomial_ci(0, 3), binomial_ci(0, 3)) is None
-    assert claims.majority_outcome(binomial_ci(40, 50)) is True
-    assert claims.majority_outcome(binomial_ci(10, 50)) is False
-    assert claims.majority_outcome(binomial_ci(2, 3)) is None
+    assert claims.MAJORITY.outcome(binomial_ci(40, 50)) is True
+    assert claims.MAJORITY.outcome(binomial_ci(10, 50)) is False
+    assert claims.MAJORITY.outcome(binomial_ci(2, 3)) is None
 
 
 def _trial(figure, panel, objective, study, number, batch, epochs, value, optimum, **extra):
@@ -771,8 +772,8 @@ def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
 )
 def test_inconsistently_rule(k, n, expected) -> None:
     """ "Learns, albeit inconsistently": neither every run nor none; 0/n and n/n contradict it."""
-    assert claims.inconsistent_outcome(binomial_ci(k, n)) is expected
-    assert claims.inconsistent_outcome(binomial_ci(0, 0)) is None
+    assert claims.INCONSISTENTLY.outcome(binomial_ci(k, n)) is expected
+    assert claims.INCONSISTENTLY.outcome(binomial_ci(0, 0)) is None
 
 
 #: the thesis' Deep Sea success counts out of 10 (§4.2.1; unstated ones: 5)
@@ -791,7 +792,7 @@ def _deep_sea_tables(root: Path, wins) -> claims.Tables:
     label, protocol)`` runs of each end at the optimum, the others at 0."""
     for group, n in claims.DEEP_SEA_GROUPS.items():
         records, histories = [], {}
-        for protocol in claims.PROTOCOLS:
+        for protocol in claims.protocols():
             optimum = 0.99 if protocol == "text" else 1 - (n - 1) * 0.01 / n
             for label in DEEP_SEA_LABELS:
                 k = wins(group, label, protocol)
@@ -1051,3 +1052,140 @@ def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> N
     figures = experiment_runs("figures")
     assert sorted(r["tags"]["figure"] for r in figures) == ["fig4_03", "fig4_37"]
     assert int(figures[0]["tags"]["source_run_count"]) > 0
+
+
+# --- every claim both ways: one synthetic table where it holds, its mirror where it fails ----
+
+ADAPT_LABELS = (("adapt", "printed"), ("adapt", "consistent"))
+
+
+Level = float | tuple[float, ...]
+
+
+def _level_tables(tmp_path: Path, groups: dict[str, list[tuple[str, str, dict, Level]]]):
+    """results/<group>/ tables: per (algorithm, objective, params, level) five seeds whose
+    curve rises to ``level`` (area under the curve ordered as the levels), or follows the
+    tuple ``level``; seed s ends 0.01·s lower (eval/exact_return = eval/return, J = 2×)."""
+    for group, conditions in groups.items():
+        records, histories = [], {}
+        for i, (algorithm, objective, params, level) in enumerate(conditions):
+            shape = list(level) if isinstance(level, tuple) else [0.0, level / 2, level]
+            for seed in range(5):
+                run_id = f"{group}-{i}-{seed}"
+                records.append(_record(run_id, seed, algorithm, objective, **params))
+                values = [*shape[:-1], shape[-1] - 0.01 * seed]
+                histories[run_id] = _history(values)
+                histories[run_id]["eval/return"] = histories[run_id]["eval/exact_return"]
+        export.write_tables(export.curves_table(group, records, histories), tmp_path / group)
+    return claims.Tables(tmp_path)
+
+
+def _optimizer_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """Adam beats SGD, except for Counting on Cliff Walking (claim 1); mirrored if not ``holds``."""
+    high, low = (0.9, 0.3) if holds else (0.3, 0.9)
+    groups: dict[str, list] = {"fig4_01": [], "fig4_02": []}
+    for env in claims.ENVS:
+        for group, algorithms in (("fig4_01", ADAPT_LABELS), ("fig4_02", (("counting", "None"),))):
+            exception = group == "fig4_02" and env == "CliffWalking-v1"
+            for optimizer, level in (("Adam", high), ("SGD", low)):
+                level = (high + low - level) if exception else level
+                params = {"env.id": env, "optimizer._target_": f"torch.optim.{optimizer}"}
+                groups[group] += [(a, o, params, level) for a, o in algorithms]
+    return _level_tables(tmp_path, groups)
+
+
+def _learning_rate_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """Rates ≥ 0.1 best on Frozen Lake and Cliff Walking, lr 1.0 hurts on Taxi (claim 3)."""
+    groups: dict[str, list] = {}
+    for group, env in claims.LR_GROUPS.items():
+        groups[group] = []
+        for lr in ("0.001", "0.01", "0.1", "1.0"):
+            good = lr != "1.0" if env == "Taxi-v4" else float(lr) >= 0.1
+            level = 0.9 if good == holds else 0.3
+            params = {"env.id": env, "optimizer.lr": lr}
+            groups[group] += [
+                (a, o, params, level) for a, o in (*ADAPT_LABELS, ("counting", "None"))
+            ]
+    return _level_tables(tmp_path, groups)
+
+
+FAST, SLOW = (0.0, 0.95, 0.95), (0.0, 0.2, 0.4)  # near-optimal early / never (optimum 1)
+RISING, FALLING = (0.0, 0.5, 0.9), (0.9, 0.5, 0.1)
+
+
+def _sample_efficiency_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """ADAPT improves faster than Counting at every size, near-optimal on Frozen Lake (claim 2)."""
+    adapt, counting = (FAST, SLOW) if holds else (SLOW, FAST)
+    groups = {
+        group: [
+            (a, o, {"env.id": env, "total_timesteps": size}, adapt if a == "adapt" else counting)
+            for size in ("1000", "5000")
+            for a, o in (*ADAPT_LABELS, ("counting", "None"))
+        ]
+        for group, env in claims.SAMPLE_GROUPS.items()
+    }
+    return _level_tables(tmp_path, groups)
+
+
+def _online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """ADAPT most sample-efficient, A2C ends near-optimal, PPO does not (claim 5)."""
+    late = (0.0, 0.2, 0.95)  # near-optimal at the end only
+    levels = {"adapt": FAST, "a2c": late, "ppo": SLOW, "counting": SLOW, "reinforce": SLOW}
+    if not holds:
+        levels = {**levels, "adapt": SLOW, "a2c": SLOW, "ppo": FAST}
+    conditions = [
+        (a, o, {"offline": False}, levels[a])
+        for a, o in (*ADAPT_LABELS, *((b, "None") for b in claims.OTHERS))
+    ]
+    groups = {
+        group: [(a, o, {**p, "env.id": env}, v) for a, o, p, v in conditions]
+        for group, env in claims.ONLINE_GROUPS.items()
+    }
+    return _level_tables(tmp_path, groups)
+
+
+def _temperature_offline_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """J and reward improve for every RFF variant; lr 0.001/0.01 stable, 0.1/1.0 worse."""
+    up, down = (RISING, FALLING) if holds else (FALLING, RISING)
+    variants = [
+        (a, o, {"features.kernel": k, "features.sine": s}, up)
+        for a, o in ADAPT_LABELS
+        for k in ("gaussian", "laplace", "cauchy")
+        for s in ("False", "True")
+    ]
+    rates = [
+        (a, o, {"optimizer.lr": lr}, up if float(lr) < 0.1 else (0.0, 0.2, 0.3) if holds else down)
+        for a, o in ADAPT_LABELS
+        for lr in ("0.001", "0.01", "0.1", "1.0")
+    ]
+    return _level_tables(tmp_path, {"fig4_35": variants, "fig4_37": rates})
+
+
+def _temperature_online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+    """ADAPT near the optimum within 10,000 steps, PPO and A2C not (claim 12)."""
+    adapt, baselines = (FAST, SLOW) if holds else (SLOW, FAST)
+    conditions = [(a, o, {"offline": False}, adapt) for a, o in ADAPT_LABELS]
+    conditions += [(b, "None", {"offline": False}, baselines) for b in ("ppo", "a2c")]
+    return _level_tables(tmp_path, {"fig4_40": conditions})
+
+
+@pytest.mark.parametrize(
+    ("claim", "tables"),
+    [
+        (claims.claim_optimizers, _optimizer_tables),
+        (claims.claim_sample_efficiency, _sample_efficiency_tables),
+        (claims.claim_learning_rates, _learning_rate_tables),
+        (claims.claim_online, _online_tables),
+        (claims.claim_temperature_offline, _temperature_offline_tables),
+        (claims.claim_temperature_online, _temperature_online_tables),
+    ],
+    ids=["optimizers", "sample-efficiency", "learning-rates", "online", "rff", "temperature"],
+)
+def test_claim_holds_on_its_table_and_fails_on_the_mirror(claim, tables, tmp_path: Path) -> None:
+    holds = claim(tables(tmp_path / "holds", True))
+    fails = claim(tables(tmp_path / "fails", False))
+    assert holds.checks and all(c.outcome is True for c in holds.checks), holds.checks
+    assert len(fails.checks) == len(holds.checks)
+    assert all(c.outcome is False for c in fails.checks), fails.checks
+    assert set(holds.verdicts().values()) == {claims.REPRODUCED}
+    assert set(fails.verdicts().values()) == {claims.NOT_REPRODUCED}

@@ -100,6 +100,10 @@ stages:
         - pipelines/export.py
         - pipelines/spec.py
         - pipelines/stats.py
+        - adapt/names.py          # legends and titles come from the configs' names
+        - adapt/conf/algorithm
+        - adapt/conf/env
+        - adapt/conf/protocol
       params:
         - profile
       outs:
@@ -210,6 +214,10 @@ stages:
       - pipelines/export.py
       - pipelines/spec.py
       - pipelines/stats.py
+      - adapt/names.py
+      - adapt/conf/algorithm
+      - adapt/conf/env
+      - adapt/conf/protocol
     params:
       - profile
       - sweeps

@@ -12,8 +12,8 @@ from mlflow.tracking import MlflowClient
 from omegaconf import OmegaConf
 
 from adapt import names, train
+from adapt.config import CONF_DIR
 from adapt.studies import study_name_for
-from adapt.tracking import PROJECT_ROOT
 from pipelines import export, plot
 from tests.helpers import compose_train
 
@@ -80,7 +80,7 @@ def test_python_config_from_a_logged_config_yaml_names_the_same(tmp_path) -> Non
     assert train.describe(OmegaConf.load(path))[0] == "a2c/riverswim-n6/seed2"
 
 
-def test_cli_runs_of_ppo_and_a2c_get_distinct_names(tracking_uri: str) -> None:
+def test_cli_runs_of_ppo_and_a2c_get_distinct_names(tracking_uri: str, tmp_path) -> None:
     env = {**os.environ, "MLFLOW_TRACKING_URI": tracking_uri}
     procs = [
         subprocess.Popen(
@@ -93,7 +93,7 @@ def test_cli_runs_of_ppo_and_a2c_get_distinct_names(tracking_uri: str) -> None:
                 "progress=false",
                 "experiment_name=names-cli",
             ],
-            cwd=PROJECT_ROOT,
+            cwd=tmp_path,
             env=env,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -150,9 +150,7 @@ def test_a_config_without_names_is_refused_by_name() -> None:
         names.run_names(cfg)
 
 
-@pytest.mark.parametrize(
-    "env", sorted(p.stem for p in (PROJECT_ROOT / "conf" / "env").glob("*.yaml"))
-)
+@pytest.mark.parametrize("env", sorted(p.stem for p in (CONF_DIR / "env").glob("*.yaml")))
 def test_an_env_config_declares_whether_n_sizes_it(env: str) -> None:
     """``env_sized`` (read by the n rule of adapt.config) is true exactly when n sizes the env."""
     extra = ["env.id=Taxi-v4"] if env == "gym" else []
@@ -168,8 +166,6 @@ def test_an_env_config_declares_whether_n_sizes_it(env: str) -> None:
 def test_titles_can_be_read_inside_a_compose_context() -> None:
     """Figures are drawn inside ``initialize_config_dir`` blocks (pipelines.contour)."""
     from hydra import initialize_config_dir
-
-    from adapt.config import CONF_DIR
 
     names._compose.cache_clear()
     names.protocol_titles.cache_clear()

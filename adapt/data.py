@@ -104,14 +104,31 @@ def _wrappers(env: gym.Env) -> list[gym.Env]:
 
 
 def _table_unsafe_wrapper(env: gym.Env) -> gym.Env | None:
-    """The outermost wrapper that may change the dynamics, i.e. is not in TABLE_SAFE_WRAPPERS."""
-    return next((w for w in _wrappers(env) if type(w) not in TABLE_SAFE_WRAPPERS), None)
+    """The outermost wrapper that may change the dynamics: one not in TABLE_SAFE_WRAPPERS, or a
+    ``TimeLimit`` whose limit its (public) ``spec`` does not tell."""
+    return next(
+        (
+            w
+            for w in _wrappers(env)
+            if type(w) not in TABLE_SAFE_WRAPPERS or (type(w) is TimeLimit and w.spec is None)
+        ),
+        None,
+    )
 
 
 def _time_limit(env: gym.Env) -> int | None:
-    """The step at which the env's ``TimeLimit`` wrapper(s) truncate (``None``: never)."""
-    limits = [w._max_episode_steps for w in _wrappers(env) if isinstance(w, TimeLimit)]
-    return min(limits, default=None)
+    """The step at which the env's ``TimeLimit`` wrapper(s) truncate (``None``: never); each
+    wrapper's ``spec.max_episode_steps`` is its own limit."""
+    limits = [w.spec.max_episode_steps for w in _wrappers(env) if isinstance(w, TimeLimit)]
+    return min((limit for limit in limits if limit is not None), default=None)
+
+
+def has_table(env: gym.Env) -> bool:
+    """Whether ``env`` exposes its model as toy_text does (``P``, ``initial_state_distrib``)."""
+    base = env.unwrapped
+    return getattr(base, "P", None) is not None and (
+        getattr(base, "initial_state_distrib", None) is not None
+    )
 
 
 def _cumulative(probs: np.ndarray) -> np.ndarray:
@@ -233,10 +250,10 @@ class OutcomeTable:
     @classmethod
     def from_env(cls, env: gym.Env) -> OutcomeTable | None:
         """The table of ``env`` (``None`` when it has no ``P``: use :class:`RolloutCollector`)."""
-        base = env.unwrapped
-        table, initial = getattr(base, "P", None), getattr(base, "initial_state_distrib", None)
-        if table is None or initial is None:
+        if not has_table(env):
             return None
+        base = env.unwrapped
+        table, initial = base.P, base.initial_state_distrib
         n_states, n_actions = int(base.observation_space.n), int(base.action_space.n)
         width = max(len(table[s][a]) for s in range(n_states) for a in range(n_actions))
         shape = (n_states * n_actions, width)
@@ -363,7 +380,7 @@ def make_collector(
     A wrapper that may change the dynamics (any but those ``gymnasium.make`` adds) is honoured
     by stepping the env, with a warning.
     """
-    if n_envs > 1 and OutcomeTable.from_env(env) is not None:
+    if n_envs > 1 and has_table(env):
         wrapper = _table_unsafe_wrapper(env)
         if wrapper is None:
             return TabularVectorCollector(env, seed, n_envs, max_episode_steps)

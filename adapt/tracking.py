@@ -10,6 +10,7 @@ every run, however it ends, so an interrupted run keeps everything it measured.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import subprocess
@@ -67,9 +68,14 @@ def sqlite_lock(url: str) -> Iterator[None]:
 
 
 def client() -> MlflowClient:
-    """A client of the project's store (built under :func:`sqlite_lock`: building it creates a
-    new store's schema)."""
-    uri = tracking_uri()
+    """The client of the current store (``tracking_uri()``), one per store and process."""
+    return _client_for(tracking_uri())
+
+
+@functools.cache
+def _client_for(uri: str) -> MlflowClient:
+    """Built once, under :func:`sqlite_lock`: building the first client creates a new store's
+    schema, which processes started together would race to do."""
     with sqlite_lock(uri):
         return MlflowClient(tracking_uri=uri)
 

@@ -210,6 +210,7 @@ stages:
       - results/fig4_39/trials.csv
       - pipelines/py
       - pipelines/claims.py
+      - pipelines/rules.py
       - pipelines/report.py
       - pipelines/export.py
       - pipelines/spec.py

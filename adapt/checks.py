@@ -19,7 +19,18 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
-__all__ = ["BOOLEAN", "Annotated", "Rule", "integer", "number", "one_of", "rule", "rules_of"]
+__all__ = [
+    "BOOLEAN",
+    "Annotated",
+    "Joint",
+    "Rule",
+    "integer",
+    "joint_rules_of",
+    "number",
+    "one_of",
+    "rule",
+    "rules_of",
+]
 
 
 def _is_int(value: Any) -> bool:
@@ -65,6 +76,39 @@ def one_of(options: Sequence[str]) -> Rule:
 
 
 BOOLEAN = Rule(lambda v: isinstance(v, bool), "true or false")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A rule on several parameters together, declared by the class that takes them (its
+    ``joint_rules``): ``check(**values)`` over ``keys``; a breach names the first key."""
+
+    keys: tuple[str, ...]
+    check: Callable[..., bool]
+    allowed: str
+
+    def breach(self, values: typing.Mapping[str, Any], prefix: str = "") -> str | None:
+        """The one-line complaint (``features.num_features=7: must be even with
+        features.sine=true``), or None when the rule holds or a key is absent."""
+        if not all(k in values for k in self.keys):
+            return None
+        if self.check(**{k: values[k] for k in self.keys}):
+            return None
+        key = self.keys[0]
+        return f"{prefix}{key}={values[key]}: must be {self.allowed.format(prefix=prefix)}"
+
+
+def joint_rules_of(cls: type) -> tuple[Joint, ...]:
+    """The class's rules on several parameters at once (none unless it declares them)."""
+    return tuple(getattr(cls, "joint_rules", ()))
+
+
+def check_joint(cls: type, prefix: str = "", **values: Any) -> None:
+    """Raise ``ValueError`` with the first breached joint rule of ``cls``."""
+    for joint in joint_rules_of(cls):
+        complaint = joint.breach(values, prefix)
+        if complaint:
+            raise ValueError(complaint)
 
 
 def rule(r: Rule) -> dict[str, Rule]:

@@ -19,7 +19,7 @@ from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
 import adapt.envs  # noqa: F401  (registers the adapt/ ids checked by env.id)
-from adapt.checks import BOOLEAN, Rule, integer, number, rule, rules_of
+from adapt.checks import BOOLEAN, Rule, integer, joint_rules_of, number, rule, rules_of
 
 CONF_DIR = Path(__file__).resolve().parent / "conf"  # shipped with the package
 
@@ -111,14 +111,14 @@ def check_node(node: DictConfig, rules: dict[str, Rule], prefix: str) -> None:
             raise ConfigError(f"{prefix}{key}={value}: must be {checked.allowed}")
 
 
-def _constructor_rules(node: DictConfig) -> dict[str, Rule]:
+def _constructor_class(node: DictConfig) -> type | None:
     target = node.get("_target_")
     if not isinstance(target, str):
-        return {}
+        return None
     try:
-        return rules_of(get_class(target))
+        return get_class(target)
     except (ImportError, AttributeError, ValueError, TypeError):
-        return {}  # e.g. gymnasium.make, a function: its kwargs are the env's
+        return None  # e.g. gymnasium.make, a function: its kwargs are the env's
 
 
 def validate(cfg: DictConfig) -> None:
@@ -131,12 +131,12 @@ def validate(cfg: DictConfig) -> None:
     for path in ("algorithm", "features"):
         node = cfg.get(path)
         if isinstance(node, DictConfig):
-            check_node(node, _constructor_rules(node), f"{path}.")
-    features = cfg.get("features")
-    if features is not None and features.get("sine") and features.num_features % 2:
-        raise ConfigError(
-            f"features.num_features={features.num_features}: must be even with features.sine=true"
-        )
+            klass = _constructor_class(node)
+            check_node(node, rules_of(klass) if klass else {}, f"{path}.")
+            for joint in joint_rules_of(klass) if klass else ():
+                complaint = joint.breach(node, f"{path}.")
+                if complaint:
+                    raise ConfigError(complaint)
     if cfg.get("n") is not None and not cfg.get("env_sized", False):  # the env file says
         raise ConfigError(f"n={cfg.n}: env {cfg.env.get('id', '?')} has no size parameter; drop n")
 

@@ -47,18 +47,10 @@ def _seeds(seeds: set[int]) -> str:
 
 
 def evaluate(tables: Tables) -> dict[int, Result]:
-    results = {}
-    for claim in CLAIMS:
-        if claim.evaluate is None:
-            results[claim.number] = Result(missing=[claim.blocked])
-        else:
-            results[claim.number] = claim.evaluate(tables)
-    return results
+    return {claim.number: claim.evaluate(tables) for claim in CLAIMS}
 
 
 def verdict_text(claim: Claim, result: Result) -> str:
-    if claim.evaluate is None:
-        return f"**{INCONCLUSIVE}** (blocked: no data)"
     verdicts = claim.verdicts(result)
     if list(verdicts) == ["all"]:
         return f"**{verdicts['all']}**"

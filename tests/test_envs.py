@@ -134,7 +134,7 @@ def tabular_envs() -> list[gymnasium.Env]:
         DeepSeaThesisCodeEnv(size=2),
         DeepSeaThesisCodeEnv(size=6, randomize_actions=True, mapping_seed=1),
         RiverSwimEnv(),
-        RiverSwimEnv(n_states=2, p_right_success=0.3, p_right_stay=0.7, p_right_back=0.0),
+        RiverSwimEnv(n_states=2, p_right=(0.3, 0.7, 0.0)),
     ]
 
 
@@ -214,9 +214,10 @@ def test_riverswim_truncates_at_20() -> None:
     "kwargs",
     [
         {"n_states": 1},
-        {"p_right_success": 0.5},
-        {"p_right_success": -0.05, "p_right_stay": 1.0, "p_right_back": 0.05},
-        {"p_right_success": float("nan")},
+        {"p_right": (0.5, 0.6, 0.05)},
+        {"p_right": (-0.05, 1.0, 0.05)},
+        {"p_right": (float("nan"), 0.6, 0.05)},
+        {"p_right": (0.5, 0.5)},
     ],
 )
 def test_riverswim_validation(kwargs) -> None:

@@ -24,7 +24,7 @@ from scipy import stats as scipy_stats
 
 from adapt import names
 from adapt.config import CONF_DIR
-from pipelines import claims, export, plot, report, run, spec
+from pipelines import claims, export, plot, report, rules, run, spec
 from pipelines.stats import (
     Estimate,
     area_under_curve,
@@ -355,8 +355,14 @@ def test_code_fingerprint_follows_the_code_that_decides_results(tmp_path: Path) 
     shutil.copy2(ROOT / "pyproject.toml", tmp_path)
     sweep = run.RESULT_CODE + run.SWEEP_CODE
     before, sweep_before = run.code_fingerprint(tmp_path), run.code_fingerprint(tmp_path, sweep)
-    for name in ("hydra_plugins/adapt_sweeper/_loop.py", "adapt/contour.py", "adapt/tracking.py",
-                 "adapt/config.py", "pipelines/plot.py", "pipelines/claims.py"):
+    for name in (
+        "hydra_plugins/adapt_sweeper/_loop.py",
+        "adapt/contour.py",
+        "adapt/tracking.py",
+        "adapt/config.py",
+        "pipelines/plot.py",
+        "pipelines/claims.py",
+    ):
         with (tmp_path / name).open("a") as handle:
             handle.write("# an orchestration edit\n")
     assert run.code_fingerprint(tmp_path) == before  # the runs stay valid
@@ -465,26 +471,26 @@ def _e(low, high, value=None, n=10):
 
 
 def test_better_rule() -> None:
-    assert claims.better_outcome(_e(0.1, 0.5)) is True
-    assert claims.better_outcome(_e(-0.5, -0.1)) is False
-    assert claims.better_outcome(_e(0.0, 0.0)) is False  # equal is not better
-    assert claims.better_outcome(_e(-0.1, 0.3)) is None
-    assert claims.better_outcome(Estimate(1.0, np.nan, np.nan, 1)) is None
-    assert claims.worse_outcome(_e(-0.5, -0.1)) is True
-    assert claims.worse_outcome(_e(0.1, 0.5)) is False
-    assert claims.worse_outcome(_e(0.0, 0.0)) is False  # equal is not worse
-    assert claims.worse_outcome(_e(-0.1, 0.3)) is None
-    assert claims.worse_outcome(Estimate(-1.0, np.nan, np.nan, 1)) is None
+    assert rules.ABOVE_ZERO.decide(_e(0.1, 0.5)) is True
+    assert rules.ABOVE_ZERO.decide(_e(-0.5, -0.1)) is False
+    assert rules.ABOVE_ZERO.decide(_e(0.0, 0.0)) is False  # equal is not better
+    assert rules.ABOVE_ZERO.decide(_e(-0.1, 0.3)) is None
+    assert rules.ABOVE_ZERO.decide(Estimate(1.0, np.nan, np.nan, 1)) is None
+    assert rules.BELOW_ZERO.decide(_e(-0.5, -0.1)) is True
+    assert rules.BELOW_ZERO.decide(_e(0.1, 0.5)) is False
+    assert rules.BELOW_ZERO.decide(_e(0.0, 0.0)) is False  # equal is not worse
+    assert rules.BELOW_ZERO.decide(_e(-0.1, 0.3)) is None
+    assert rules.BELOW_ZERO.decide(Estimate(-1.0, np.nan, np.nan, 1)) is None
 
 
 def test_near_optimal_rule() -> None:
-    assert claims.near_optimal_outcome(_e(0.9, 0.99), 0.99) is True
-    assert claims.near_optimal_outcome(_e(0.1, 0.5), 0.99) is False
-    assert claims.near_optimal_outcome(_e(0.5, 0.95), 0.99) is None
-    assert claims.near_optimal_outcome(_e(-14.0, -13.0), -13.0) is True  # negative optimum
-    assert claims.fails_outcome(_e(0.0, 0.1), 1.0) is True
-    assert claims.fails_outcome(_e(0.95, 1.0), 1.0) is False
-    assert claims.fails_outcome(_e(0.4, 0.95), 1.0) is None
+    assert rules.NEAR_OPTIMUM.decide(_e(0.9, 0.99), 0.99) is True
+    assert rules.NEAR_OPTIMUM.decide(_e(0.1, 0.5), 0.99) is False
+    assert rules.NEAR_OPTIMUM.decide(_e(0.5, 0.95), 0.99) is None
+    assert rules.NEAR_OPTIMUM.decide(_e(-14.0, -13.0), -13.0) is True  # negative optimum
+    assert rules.FAILS.decide(_e(0.0, 0.1), 1.0) is True
+    assert rules.FAILS.decide(_e(0.95, 1.0), 1.0) is False
+    assert rules.FAILS.decide(_e(0.4, 0.95), 1.0) is None
 
 
 @pytest.mark.parametrize(
@@ -503,18 +509,18 @@ def test_near_optimal_rule() -> None:
 )
 def test_success_count_rules(k, n, mostly, sometimes_60, rarely) -> None:
     rate = binomial_ci(k, n)
-    assert claims.MOSTLY.outcome(rate) is mostly
-    assert claims.sometimes(0.6).outcome(rate) is sometimes_60
-    assert claims.RARELY.outcome(rate) is rarely
+    assert rules.MOSTLY.decide(rate) is mostly
+    assert rules.sometimes(0.6).decide(rate) is sometimes_60
+    assert rules.RARELY.decide(rate) is rarely
 
 
 def test_share_rules_for_contour_trials() -> None:
-    assert claims.share_outcome(binomial_ci(45, 50), binomial_ci(5, 50)) is True
-    assert claims.share_outcome(binomial_ci(5, 50), binomial_ci(45, 50)) is False
-    assert claims.share_outcome(binomial_ci(0, 3), binomial_ci(0, 3)) is None
-    assert claims.MAJORITY.outcome(binomial_ci(40, 50)) is True
-    assert claims.MAJORITY.outcome(binomial_ci(10, 50)) is False
-    assert claims.MAJORITY.outcome(binomial_ci(2, 3)) is None
+    assert rules.ABOVE_OTHER.decide(binomial_ci(45, 50), binomial_ci(5, 50)) is True
+    assert rules.ABOVE_OTHER.decide(binomial_ci(5, 50), binomial_ci(45, 50)) is False
+    assert rules.ABOVE_OTHER.decide(binomial_ci(0, 3), binomial_ci(0, 3)) is None
+    assert rules.MAJORITY.decide(binomial_ci(40, 50)) is True
+    assert rules.MAJORITY.decide(binomial_ci(10, 50)) is False
+    assert rules.MAJORITY.decide(binomial_ci(2, 3)) is None
 
 
 def _trial(figure, panel, objective, study, number, batch, epochs, value, optimum, **extra):
@@ -555,26 +561,31 @@ def _contour_trials() -> pd.DataFrame:
 def test_contour_claim_from_a_trials_table(tmp_path: Path) -> None:
     (tmp_path / "fig4_09").mkdir()
     _contour_trials().to_csv(tmp_path / "fig4_09" / "trials.csv", index=False)
-    result = claims.claim_contour_frozenlake(claims.Tables(tmp_path))
+    result = claims.claim(4).evaluate(claims.Tables(tmp_path))
     assert result.verdicts() == {"printed J": "not reproduced", "consistent J": "reproduced"}
     assert result.trials == "20 complete trials × 3 seed(s) per study"
 
 
-@pytest.mark.parametrize("small_batches_worse", [True, False])
-def test_temperature_batch_claim_follows_the_sign(tmp_path: Path, small_batches_worse) -> None:
-    """Claim 11: trials with batches under 3,000 doing worse than the rest support it."""
+def _temperature_trials(root: Path, small_batches_worse: bool) -> claims.Tables:
+    """Claim 11's studies: 40 trials per objective, batches 500 … 4,790 (23 under 3,000)."""
     rows = []
     for objective in ("consistent J", "printed J"):
         for number in range(40):
-            batch = 500 + 110 * number  # 500 … 4,790: 23 trials under 3,000
+            batch = 500 + 110 * number
             small = batch < 3000
             low = small if small_batches_worse else not small
             value = (-30.0 if low else -15.0) + 0.1 * (number % 3)
             panel, study = f"ADAPT, {objective} (x)", f"fig4_39/{objective}"
             rows.append(_trial("fig4_39", panel, objective, study, number, batch, 50, value, -12.6))
-    (tmp_path / "fig4_39").mkdir()
-    pd.DataFrame(rows).to_csv(tmp_path / "fig4_39" / "trials.csv", index=False)
-    result = claims.claim_contour_temperature(claims.Tables(tmp_path))
+    (root / "fig4_39").mkdir(parents=True)
+    pd.DataFrame(rows).to_csv(root / "fig4_39" / "trials.csv", index=False)
+    return claims.Tables(root)
+
+
+@pytest.mark.parametrize("small_batches_worse", [True, False])
+def test_temperature_batch_claim_follows_the_sign(tmp_path: Path, small_batches_worse) -> None:
+    """Claim 11: trials with batches under 3,000 doing worse than the rest support it."""
+    result = claims.claim(11).evaluate(_temperature_trials(tmp_path, small_batches_worse))
     expected = claims.REPRODUCED if small_batches_worse else claims.NOT_REPRODUCED
     assert result.verdicts() == {"printed J": expected, "consistent J": expected}
 
@@ -691,10 +702,10 @@ def test_verdicts_per_objective_and_protocol() -> None:
     assert claims.verdict([]) == claims.INCONCLUSIVE
     result = claims.Result(
         [
-            claims.Check("shared", True),
-            claims.Check("p", False, "printed", "thesis code"),
-            claims.Check("p", True, "printed", "text"),
-            claims.Check("c", True, "consistent"),
+            claims.Decided("shared", True),
+            claims.Decided("p", False, "printed", "thesis code"),
+            claims.Decided("p", True, "printed", "text"),
+            claims.Decided("c", True, "consistent"),
         ]
     )
     assert result.verdicts() == {"printed J": "not reproduced", "consistent J": "reproduced"}
@@ -709,9 +720,11 @@ def test_verdicts_per_objective_and_protocol() -> None:
     assert result.verdicts(by_objective=False) == {"all": "not reproduced"}
 
 
-def _river_swim_tables(tmp_path: Path, adapt_final: float) -> claims.Tables:
+def _river_swim_tables(
+    tmp_path: Path, adapt_final: float = 1.0, finals: dict[str, float] | None = None
+) -> claims.Tables:
     records, histories = [], {}
-    finals = {"adapt": adapt_final, "counting": 1.0, "ppo": 0.3, "reinforce": 0.05}
+    finals = finals or {"adapt": adapt_final, "counting": 1.0, "ppo": 0.3, "reinforce": 0.05}
     for label, final in finals.items():
         for seed in range(5):
             run_id = f"{label}{seed}"
@@ -757,12 +770,12 @@ def test_an_objective_one_protocol_has_no_check_of_is_not_run() -> None:
 
 
 def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
-    good = claims.claim_river_swim(_river_swim_tables(tmp_path / "good", adapt_final=1.0))
+    good = claims.claim(9).evaluate(_river_swim_tables(tmp_path / "good", adapt_final=1.0))
     assert good.verdicts() == {"printed J": "reproduced", "consistent J": "reproduced"}
-    bad = claims.claim_river_swim(_river_swim_tables(tmp_path / "bad", adapt_final=0.2))
+    bad = claims.claim(9).evaluate(_river_swim_tables(tmp_path / "bad", adapt_final=0.2))
     assert bad.verdicts() == {"printed J": "not reproduced", "consistent J": "not reproduced"}
     assert good.seeds == {0, 1, 2, 3, 4}
-    missing = claims.claim_river_swim(claims.Tables(tmp_path / "none"))
+    missing = claims.claim(9).evaluate(claims.Tables(tmp_path / "none"))
     assert missing.verdicts() == {"printed J": "inconclusive", "consistent J": "inconclusive"}
 
 
@@ -772,8 +785,8 @@ def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
 )
 def test_inconsistently_rule(k, n, expected) -> None:
     """ "Learns, albeit inconsistently": neither every run nor none; 0/n and n/n contradict it."""
-    assert claims.INCONSISTENTLY.outcome(binomial_ci(k, n)) is expected
-    assert claims.INCONSISTENTLY.outcome(binomial_ci(0, 0)) is None
+    assert rules.INCONSISTENTLY.decide(binomial_ci(k, n)) is expected
+    assert rules.INCONSISTENTLY.decide(binomial_ci(0, 0)) is None
 
 
 #: the thesis' Deep Sea success counts out of 10 (§4.2.1; unstated ones: 5)
@@ -821,12 +834,12 @@ def test_deep_sea_claims_are_decided_per_protocol(tmp_path: Path) -> None:
         claim = next(c for c in claims.CLAIMS if c.number == number)
         verdicts = claim.verdicts(claim.evaluate(tables))
         assert verdicts == {s: claims.REPRODUCED for s in (*scopes, "thesis code, consistent J")}
-    objectives = claims.claim_objectives(tables)
+    objectives = claims.claim(13).evaluate(tables)
     assert objectives.verdicts(by_protocol=True, by_objective=False) == {
         "text": claims.NOT_REPRODUCED,
         "thesis code": claims.NOT_REPRODUCED,
     }
-    code = claims.claim_thesis_code(tables)
+    code = claims.claim(14).evaluate(tables)
     assert code.verdicts(by_objective=False) == {"all": claims.REPRODUCED}
     assert [c.text.split(":")[0] for c in code.checks] == [
         f"N={n}, thesis code" for n in (9, 10, 11, 12)
@@ -849,25 +862,25 @@ def test_deep_sea_claims_fail_where_the_runs_do(tmp_path: Path) -> None:
         return _thesis(group, label, protocol)
 
     tables = _deep_sea_tables(tmp_path, wins)
-    claim7 = claims.claim_deep_sea_small(tables).verdicts(by_protocol=True)
+    claim7 = claims.claim(7).evaluate(tables).verdicts(by_protocol=True)
     assert claim7 == {
         "text, printed J": claims.NOT_REPRODUCED,
         "text, consistent J": claims.REPRODUCED,
         "thesis code, printed J": claims.NOT_REPRODUCED,
         "thesis code, consistent J": claims.NOT_REPRODUCED,
     }
-    claim8 = claims.claim_deep_sea_large(tables).verdicts(by_protocol=True)
+    claim8 = claims.claim(8).evaluate(tables).verdicts(by_protocol=True)
     assert claim8["text, printed J"] == claims.NOT_REPRODUCED
     assert claim8["thesis code, consistent J"] == claims.REPRODUCED
-    objectives = claims.claim_objectives(tables)
+    objectives = claims.claim(13).evaluate(tables)
     assert set(objectives.verdicts(by_protocol=True, by_objective=False).values()) == {
         claims.REPRODUCED
     }
-    code = claims.claim_thesis_code(tables)
+    code = claims.claim(14).evaluate(tables)
     assert code.verdicts(by_objective=False) == {"all": claims.NOT_REPRODUCED}
     assert all(c.outcome is False for c in code.checks)  # 0/10 contradicts every one of them
     results = {c.number: claims.Result() for c in claims.CLAIMS}
-    results[7] = claims.claim_deep_sea_small(tables)
+    results[7] = claims.claim(7).evaluate(tables)
     rows = report.protocol_section(results)
     assert "| 7 | consistent J | reproduced | not reproduced | yes |" in rows
     assert "| 7 | printed J | not reproduced | not reproduced | no |" in rows
@@ -884,7 +897,7 @@ def test_objective_differences_name_the_protocol_not_what_follows_it(tmp_path: P
 def test_thesis_code_claim_needs_all_four_groups(tmp_path: Path) -> None:
     tables = _deep_sea_tables(tmp_path, _thesis)
     shutil.rmtree(tmp_path / "fig4_31")
-    code = claims.claim_thesis_code(claims.Tables(tmp_path))
+    code = claims.claim(14).evaluate(claims.Tables(tmp_path))
     assert code.verdicts(by_objective=False) == {"all": claims.INCONCLUSIVE}
     assert code.missing == ["no table results/fig4_31/"]
     assert tables.runs("fig4_27") is not None
@@ -918,7 +931,7 @@ def test_deep_sea_contour_claim_per_protocol(tmp_path: Path, holds: bool) -> Non
     for figure in figures:
         (tmp_path / figure).mkdir()
         _deep_sea_trials(holds).to_csv(tmp_path / figure / "trials.csv", index=False)
-    result = claims.claim_contour_deep_sea(claims.Tables(tmp_path))
+    result = claims.claim(6).evaluate(claims.Tables(tmp_path))
     expected = claims.REPRODUCED if holds else claims.NOT_REPRODUCED
     assert result.verdicts(by_protocol=True) == {
         "text, printed J": expected,
@@ -938,11 +951,11 @@ def test_deep_sea_contour_claim_reads_tables_without_a_protocol_column(tmp_path:
     for figure in {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}:
         (tmp_path / figure).mkdir()
         trials.to_csv(tmp_path / figure / "trials.csv", index=False)
-    result = claims.claim_contour_deep_sea(claims.Tables(tmp_path))
+    result = claims.claim(6).evaluate(claims.Tables(tmp_path))
     verdicts = result.verdicts(by_protocol=True)
     assert verdicts["text, consistent J"] == verdicts["text, printed J"] == claims.REPRODUCED
     assert verdicts["thesis code, printed J"] == claims.NOT_RUN  # no thesis-code studies
-    assert result.missing == ["no thesis code studies in the trials tables"]
+    assert result.missing == ["no thesis code runs or studies in the tables"]
 
 
 def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
@@ -1169,23 +1182,125 @@ def _temperature_online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
     return _level_tables(tmp_path, {"fig4_40": conditions})
 
 
+def _frozenlake_trials(root: Path, holds: bool) -> claims.Tables:
+    """Claim 4: ADAPT near-optimal in 18 of 20 trials and Counting in 2 (the mirror: swapped)."""
+    adapt, counting = (18, 2) if holds else (2, 18)
+    rows = []
+    for panel, objective, good in (
+        ("Counting (x)", "-", counting),
+        ("ADAPT, consistent J (x)", "consistent J", adapt),
+        ("ADAPT, printed J (x)", "printed J", adapt),
+    ):
+        for number in range(20):
+            value = 0.74 if number < good else 0.1
+            row = (panel, objective, panel, number, 100 + 37 * (number % 5), 1 + number, value)
+            rows.append(_trial("fig4_09", *row, 0.744))
+    (root / "fig4_09").mkdir(parents=True)
+    pd.DataFrame(rows).to_csv(root / "fig4_09" / "trials.csv", index=False)
+    return claims.Tables(root)
+
+
+def _contour_deep_sea_tables(root: Path, holds: bool) -> claims.Tables:
+    """Claim 6 in every contour figure. Holds: more epochs and batches of 3,000–4,000 do
+    better, Counting is near-optimal in 8/40 trials (both, inside and many epochs), ADAPT in
+    28/40 (either). Mirror: fewer epochs and other batches do better, Counting is near-optimal
+    in every trial, ADAPT in none."""
+    rows = []
+    for protocol, studies in claims.CONTOUR_STUDIES.items():
+        optimum = 0.99 if protocol == "text" else 0.991
+        for panel, objective in studies:
+            for number in range(40):
+                batch = (1000, 2000, 3200, 3800, 4800)[number % 5]
+                epochs = (10, 30, 60, 90)[number // 5 % 4]
+                inside, many = 3000 <= batch <= 4000, epochs >= 60
+                if holds:
+                    good = (inside and many) if panel == "Counting" else (inside or many)
+                    value = optimum if good else 0.3 + 0.001 * epochs
+                elif panel == "Counting":  # near-optimal everywhere, less so with epochs
+                    value = optimum - 0.0005 * epochs - 0.01 * inside
+                else:
+                    value = 0.3 - 0.001 * epochs - 0.1 * inside
+                title = f"{panel}, {objective} (x)" if panel == "ADAPT" else panel
+                row = (title, objective, f"{protocol}/{panel}/{objective}", number, batch, epochs)
+                rows.append(_trial("fig4_21", *row, value, optimum, protocol=protocol))
+    for figure in {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}:
+        (root / figure).mkdir(parents=True)
+        pd.DataFrame(rows).to_csv(root / figure / "trials.csv", index=False)
+    return claims.Tables(root)
+
+
+def _success_tables(thesis: dict[tuple[str, str], int], mirror: dict[tuple[str, str], int]):
+    """The Deep Sea tables of a success-count claim: the thesis' counts where it holds, the
+    ``mirror`` counts (each contradicting its rule) where it fails."""
+
+    def tables(root: Path, holds: bool) -> claims.Tables:
+        counts = thesis if holds else mirror
+        return _deep_sea_tables(root, lambda group, label, protocol: counts.get((group, label), 5))
+
+    return tables
+
+
+ADAPTS = ("adapt-printed", "adapt-consistent")
+SMALL_HOLDS = {("fig4_27", a): 10 for a in (*ADAPTS, "ppo")} | {("fig4_28", a): 10 for a in ADAPTS}
+SMALL_HOLDS |= {("fig4_28", "counting"): 0}
+SMALL_MIRROR = {k: 10 - v for k, v in SMALL_HOLDS.items()}
+FAILING = ("a2c", "reinforce", "counting")
+LARGE_HOLDS = {(g, b): 0 for g in ("fig4_31", "fig4_32") for b in FAILING}
+LARGE_HOLDS |= {("fig4_32", a): 6 for a in ADAPTS} | {("fig4_32", "ppo"): 4}
+LARGE_MIRROR = {k: 10 if k[1] in FAILING else 0 for k in LARGE_HOLDS}
+PRINTED_NEVER = {(g, "adapt-printed"): 0 for g in claims.DEEP_SEA_GROUPS}
+PRINTED_ALWAYS = {k: 10 for k in PRINTED_NEVER}
+
+
+def _thesis_code_tables(root: Path, holds: bool) -> claims.Tables:
+    """Claim 14: the thesis code's ADAPT-printed ends optimal 10, 10, 5, 6 of 10 times at
+    N = 9–12; the mirror: never."""
+    counts = dict(zip(claims.DEEP_SEA_GROUPS, (10, 10, 5, 6) if holds else (0,) * 4, strict=True))
+    return _deep_sea_tables(
+        root,
+        lambda group, label, protocol: (
+            counts[group] if (label, protocol) == ("adapt-printed", "thesis_code") else 5
+        ),
+    )
+
+
+def _river_swim_claim_tables(root: Path, holds: bool) -> claims.Tables:
+    """Claim 9: ADAPT and Counting converge, PPO does not, REINFORCE fails; mirrored."""
+    finals = {"adapt": 1.0, "counting": 1.0, "ppo": 0.3, "reinforce": 0.05}
+    if not holds:
+        finals = {"adapt": 0.2, "counting": 0.2, "ppo": 1.0, "reinforce": 1.0}
+    return _river_swim_tables(root, finals=finals)
+
+
 @pytest.mark.parametrize(
-    ("claim", "tables"),
+    ("number", "tables"),
     [
-        (claims.claim_optimizers, _optimizer_tables),
-        (claims.claim_sample_efficiency, _sample_efficiency_tables),
-        (claims.claim_learning_rates, _learning_rate_tables),
-        (claims.claim_online, _online_tables),
-        (claims.claim_temperature_offline, _temperature_offline_tables),
-        (claims.claim_temperature_online, _temperature_online_tables),
+        (1, _optimizer_tables),
+        (2, _sample_efficiency_tables),
+        (3, _learning_rate_tables),
+        (4, _frozenlake_trials),
+        (5, _online_tables),
+        (6, _contour_deep_sea_tables),
+        (7, _success_tables(SMALL_HOLDS, SMALL_MIRROR)),
+        (8, _success_tables(LARGE_HOLDS, LARGE_MIRROR)),
+        (9, _river_swim_claim_tables),
+        (10, _temperature_offline_tables),
+        (11, _temperature_trials),
+        (12, _temperature_online_tables),
+        (13, _success_tables(PRINTED_NEVER, PRINTED_ALWAYS)),
+        (14, _thesis_code_tables),
     ],
-    ids=["optimizers", "sample-efficiency", "learning-rates", "online", "rff", "temperature"],
+    ids=lambda value: f"claim{value}" if isinstance(value, int) else "",
 )
-def test_claim_holds_on_its_table_and_fails_on_the_mirror(claim, tables, tmp_path: Path) -> None:
-    holds = claim(tables(tmp_path / "holds", True))
-    fails = claim(tables(tmp_path / "fails", False))
+def test_claim_holds_on_its_table_and_fails_on_the_mirror(number, tables, tmp_path: Path) -> None:
+    """Every claim's every check: True on a table built for it, False on the same builder's
+    mirror; so every check of every claim can be decided both ways."""
+    claim = claims.claim(number)
+    holds = claim.evaluate(tables(tmp_path / "holds", True))
+    fails = claim.evaluate(tables(tmp_path / "fails", False))
+    assert not holds.missing and not fails.missing
     assert holds.checks and all(c.outcome is True for c in holds.checks), holds.checks
     assert len(fails.checks) == len(holds.checks)
     assert all(c.outcome is False for c in fails.checks), fails.checks
-    assert set(holds.verdicts().values()) == {claims.REPRODUCED}
-    assert set(fails.verdicts().values()) == {claims.NOT_REPRODUCED}
+    assert set(claim.verdicts(holds).values()) - {claims.NOT_RUN} == {claims.REPRODUCED}
+    assert set(claim.verdicts(fails).values()) - {claims.NOT_RUN} == {claims.NOT_REPRODUCED}

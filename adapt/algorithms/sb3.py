@@ -125,11 +125,7 @@ class StableBaselinesAgent(Agent):
             probs = policy.get_distribution(obs_tensor).distribution.probs
         return probs.cpu().numpy()
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, Any]:
-        return self.model.predict(observation, state, episode_start, deterministic)
+    def predict(self, *args: Any, **kwargs: Any) -> tuple[np.ndarray, Any]:
+        """SB3's own ``predict`` (its sampling and its RNG), with :meth:`Agent.predict`'s
+        arguments: ``observation, state, episode_start, deterministic``."""
+        return self.model.predict(*args, **kwargs)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from gymnasium import spaces
 
@@ -22,19 +24,24 @@ def bsuite_action_mapping(size: int, randomize_actions: bool, mapping_seed: int)
 
 class _DeepSeaBase(TabularEnv):
     """An N x N grid, start (0, 0), one row down per step, left or right; the table ``P`` is
-    built from :meth:`_move`, which the variants define."""
+    built from :meth:`_move`, which the variants define, with their smallest ``size`` and
+    whether the action mapping is random unless told (``randomize_actions=None``)."""
+
+    min_size: ClassVar[int]
+    randomize_by_default: ClassVar[bool]
 
     def __init__(
         self,
-        size: int,
-        randomize_actions: bool,
-        mapping_seed: int,
-        move_cost: float,
-        render_mode: str | None,
-        min_size: int,
+        size: int = 10,
+        randomize_actions: bool | None = None,
+        mapping_seed: int = 42,
+        move_cost: float = 0.01,
+        render_mode: str | None = None,
     ) -> None:
-        if size < min_size:
-            raise ValueError(f"size must be >= {min_size}, got {size}")
+        if size < self.min_size:
+            raise ValueError(f"size must be >= {self.min_size}, got {size}")
+        if randomize_actions is None:
+            randomize_actions = self.randomize_by_default
         self.render_mode = render_mode
         self.size = n = int(size)
         self.move_cost = float(move_cost)
@@ -127,15 +134,8 @@ class DeepSeaEnv(_DeepSeaBase):
       and the default `mapping_seed` is 42 (was 0), so the mapping equals bsuite's.
     """
 
-    def __init__(
-        self,
-        size: int = 10,
-        randomize_actions: bool = True,
-        mapping_seed: int = 42,
-        move_cost: float = 0.01,
-        render_mode: str | None = None,
-    ) -> None:
-        super().__init__(size, randomize_actions, mapping_seed, move_cost, render_mode, min_size=1)
+    min_size = 1
+    randomize_by_default = True
 
     def _move(self, row: int, col: int, right: bool) -> tuple[int, float, bool]:
         n = self.size
@@ -219,15 +219,8 @@ class DeepSeaThesisCodeEnv(_DeepSeaBase):
     * v0: Initial version
     """
 
-    def __init__(
-        self,
-        size: int = 10,
-        randomize_actions: bool = False,
-        mapping_seed: int = 42,
-        move_cost: float = 0.01,
-        render_mode: str | None = None,
-    ) -> None:
-        super().__init__(size, randomize_actions, mapping_seed, move_cost, render_mode, min_size=2)
+    min_size = 2
+    randomize_by_default = False
 
     def _move(self, row: int, col: int, right: bool) -> tuple[int, float, bool]:
         n = self.size

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from gymnasium import spaces
 
@@ -19,16 +21,16 @@ class RiverSwimEnv(TabularEnv):
 
     ## Description
     The agent swims in a row of `n_states` states and starts at the leftmost one. Swimming left
-    always succeeds. Swimming right succeeds with probability `p_right_success`, leaves the agent
-    in place with probability `p_right_stay` and pushes it one state back to the left with
-    probability `p_right_back`. Moves are clipped at both ends of the river. Thesis §4.2.2.
+    always succeeds. Swimming right, with the probabilities `p_right = (success, stay, back)`,
+    succeeds, leaves the agent in place or pushes it one state back to the left. Moves are
+    clipped at both ends of the river. Thesis §4.2.2.
 
     ## Action Space
     `Discrete(2)`:
 
     - 0: swim left, to `max(s - 1, 0)` with probability 1
-    - 1: swim right, to `min(s + 1, n - 1)` w.p. `p_right_success`, stay w.p. `p_right_stay`,
-      `max(s - 1, 0)` w.p. `p_right_back`
+    - 1: swim right, to `min(s + 1, n - 1)`, `s` or `max(s - 1, 0)` with the probabilities
+      `p_right`
 
     ## Observation Space
     `Discrete(n_states)`, the index of the current state (0 is the leftmost).
@@ -49,9 +51,10 @@ class RiverSwimEnv(TabularEnv):
     ## Arguments
     ```python
     import gymnasium as gym
-    gym.make("adapt/RiverSwim-v0", n_states=6, p_right_success=0.35, p_right_stay=0.6,
-             p_right_back=0.05, reward_left=0.005, reward_right=1.0)
+    gym.make("adapt/RiverSwim-v0", n_states=6, p_right=(0.35, 0.6, 0.05), reward_left=0.005,
+             reward_right=1.0)
     ```
+    `p_right` is one distribution (success, stay, back): non-negative, summing to 1.
 
     The true model is exposed as in toy_text: `P[s][a]` is a list of
     `(probability, next_state, reward, terminated)` with each next state listed once
@@ -60,21 +63,23 @@ class RiverSwimEnv(TabularEnv):
 
     ## Version History
     * v0: Initial version
+    * v0 (revised): the three right-swim probabilities are one argument, `p_right` (they were
+      `p_right_success`, `p_right_stay`, `p_right_back`).
     """
 
     def __init__(
         self,
         n_states: int = 6,
-        p_right_success: float = 0.35,
-        p_right_stay: float = 0.6,
-        p_right_back: float = 0.05,
+        p_right: Sequence[float] = (0.35, 0.6, 0.05),
         reward_left: float = 0.005,
         reward_right: float = 1.0,
         render_mode: str | None = None,
     ) -> None:
         if n_states < 2:
             raise ValueError(f"n_states must be >= 2, got {n_states}")
-        probs = (float(p_right_success), float(p_right_stay), float(p_right_back))
+        probs = tuple(float(p) for p in p_right)
+        if len(probs) != 3:
+            raise ValueError(f"p_right must be (success, stay, back), got {probs}")
         if not (all(p >= 0 for p in probs) and abs(sum(probs) - 1.0) <= 1e-9):
             raise ValueError(f"right-swim probabilities must be >= 0 and sum to 1, got {probs}")
         total = sum(probs)

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from adapt.checks import Annotated, integer, number
+from adapt.checks import Annotated, Joint, check_joint, integer, number
 from adapt.data import TransitionBuffer
 from adapt.features.base import Features
 
@@ -55,6 +55,14 @@ class RandomFourierFeatures(Features):
             ``algorithm.buffer_size`` is null (memory stays bounded).
     """
 
+    joint_rules = (
+        Joint(
+            ("num_features", "sine"),
+            lambda num_features, sine: not sine or num_features % 2 == 0,
+            "even with {prefix}sine=true",
+        ),
+    )
+
     def __init__(
         self,
         observation_space: gym.Space,
@@ -66,10 +74,7 @@ class RandomFourierFeatures(Features):
         seed: Annotated[int, integer(0)] = 0,
         max_transitions: Annotated[int, integer(1)] = 100_000,
     ) -> None:
-        if sine and num_features % 2:
-            raise ValueError(
-                f"features.num_features={num_features}: must be even with features.sine=true"
-            )
+        check_joint(type(self), "features.", num_features=num_features, sine=sine)
         self.n_actions = int(action_space.n)
         self.obs_dim = int(np.prod(observation_space.shape)) if observation_space.shape else 1
         self.dim = num_features

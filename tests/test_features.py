@@ -144,7 +144,7 @@ def test_unknown_kernel_is_refused() -> None:
 
 def test_odd_num_features_with_sine_is_refused() -> None:
     """D/2 (cos, sin) pairs cannot make an odd D; before the fix φ silently had D − 1 entries."""
-    with pytest.raises(ValueError, match="num_features=31"):
+    with pytest.raises(ValueError, match="num_features=31: must be even with features.sine"):
         features(num_features=31, sine=True)
     cos_only = features(num_features=31, sine=False)  # D frequencies: any D
     assert cos_only.dim == 31 and cos_only.encode_all(OBS).shape[-1] == 31

@@ -31,6 +31,10 @@ BAD_INPUTS = [
         ["env=temperature", "features=rff", "features.kernel=foo"],
         "features.kernel=foo: must be one of gaussian, laplace, cauchy",
     ),
+    (
+        ["env=temperature", "features=rff", "features.num_features=31"],
+        "features.num_features=31: must be even with features.sine=true",
+    ),
     (["seed=abc"], "seed=abc: must be an integer >= 0"),
     (["env=temperature"], "features=onehot: needs a Discrete observation space"),
     (["env=taxi", "n=5"], "n=5: env Taxi-v4 has no size parameter"),

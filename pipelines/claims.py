@@ -495,10 +495,7 @@ class TrialDifference(Statistic):
 
     study: Study
     split: Split
-
-    @property
-    def what(self) -> str:
-        return f"mean trial value, {self.split.name} (bootstrap CI)"
+    what = property(lambda self: f"mean trial value, {self.split.name} (bootstrap CI)")
 
     def measure(self, tables: Tables) -> Measurement:
         inside, outside = self.split.sides(self.study.trials(tables))

@@ -903,35 +903,10 @@ def test_thesis_code_claim_needs_all_four_groups(tmp_path: Path) -> None:
     assert tables.runs("fig4_27") is not None
 
 
-def _deep_sea_trials(holds: bool) -> pd.DataFrame:
-    """Claim 6's studies (text: Counting, ADAPT both J; thesis code: Counting, ADAPT printed),
-    40 trials each. ``holds``: more epochs and batches of 3,000–4,000 do better, Counting is
-    rarely near-optimal and ADAPT mostly; else every trial is at the optimum."""
-    rows = []
-    for protocol, studies in claims.CONTOUR_STUDIES.items():
-        optimum = 0.99 if protocol == "text" else 0.991
-        for panel, objective in studies:
-            for number in range(40):
-                batch = (1000, 2000, 3200, 3800, 4800)[number % 5]
-                epochs = (10, 30, 60, 90)[number // 5 % 4]
-                inside, many = 3000 <= batch <= 4000, epochs >= 60
-                good = (inside and many) if panel == "Counting" else (inside or many)
-                value = optimum if good or not holds else 0.3 + 0.001 * epochs
-                title = f"{panel}, {objective} (x)" if panel == "ADAPT" else panel
-                study = f"{protocol}/{panel}/{objective}"
-                row = (title, objective, study, number, batch, epochs, value, optimum)
-                rows.append(_trial("fig4_21", *row, protocol=protocol))
-    return pd.DataFrame(rows)
-
-
 @pytest.mark.parametrize("holds", [True, False])
 def test_deep_sea_contour_claim_per_protocol(tmp_path: Path, holds: bool) -> None:
     """Claim 6 on text and thesis-code studies; the thesis code has no consistent-J study."""
-    figures = {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}
-    for figure in figures:
-        (tmp_path / figure).mkdir()
-        _deep_sea_trials(holds).to_csv(tmp_path / figure / "trials.csv", index=False)
-    result = claims.claim(6).evaluate(claims.Tables(tmp_path))
+    result = claims.claim(6).evaluate(_contour_deep_sea_tables(tmp_path, holds))
     expected = claims.REPRODUCED if holds else claims.NOT_REPRODUCED
     assert result.verdicts(by_protocol=True) == {
         "text, printed J": expected,
@@ -1200,8 +1175,9 @@ def _frozenlake_trials(root: Path, holds: bool) -> claims.Tables:
     return claims.Tables(root)
 
 
-def _contour_deep_sea_tables(root: Path, holds: bool) -> claims.Tables:
-    """Claim 6 in every contour figure. Holds: more epochs and batches of 3,000–4,000 do
+def _deep_sea_trials(holds: bool) -> pd.DataFrame:
+    """Claim 6's studies (text: Counting, ADAPT both J; thesis code: Counting, ADAPT printed),
+    40 trials each. Holds: more epochs and batches of 3,000–4,000 do
     better, Counting is near-optimal in 8/40 trials (both, inside and many epochs), ADAPT in
     28/40 (either). Mirror: fewer epochs and other batches do better, Counting is near-optimal
     in every trial, ADAPT in none."""
@@ -1223,9 +1199,14 @@ def _contour_deep_sea_tables(root: Path, holds: bool) -> claims.Tables:
                 title = f"{panel}, {objective} (x)" if panel == "ADAPT" else panel
                 row = (title, objective, f"{protocol}/{panel}/{objective}", number, batch, epochs)
                 rows.append(_trial("fig4_21", *row, value, optimum, protocol=protocol))
+    return pd.DataFrame(rows)
+
+
+def _contour_deep_sea_tables(root: Path, holds: bool) -> claims.Tables:
+    """:func:`_deep_sea_trials` as the trials table of every Deep Sea contour figure."""
     for figure in {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}:
         (root / figure).mkdir(parents=True)
-        pd.DataFrame(rows).to_csv(root / figure / "trials.csv", index=False)
+        _deep_sea_trials(holds).to_csv(root / figure / "trials.csv", index=False)
     return claims.Tables(root)
 
 

@@ -8,6 +8,7 @@ is also computed exactly on the true model (``eval/exact_return``).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
@@ -40,23 +41,41 @@ class Evaluator:
         )
         if self.optimal_return is None and hasattr(env.unwrapped, "optimal_return"):
             self.optimal_return = float(env.unwrapped.optimal_return(self.horizon))
+        self._known: dict[bytes, dict[str, float]] = {}
 
     def __call__(self, agent: Agent, sampled: bool = True) -> dict[str, float]:
-        metrics = {"eval/return": self.sampled_return(agent)} if sampled else {}
-        if self.model is not None:
-            greedy, _ = agent.predict(np.arange(self.model.n_states), deterministic=True)
-            table = np.eye(self.model.n_actions)[np.asarray(greedy, dtype=np.int64)]
-            metrics["eval/exact_return"] = policy_return(self.model, self.horizon, table)
+        if self.model is None:
+            return {"eval/return": self.sampled_return(agent)} if sampled else {}
+        greedy, _ = agent.predict(np.arange(self.model.n_states), deterministic=True)
+        greedy = np.asarray(greedy, dtype=np.int64)
+        # both metrics are functions of the greedy table alone (the episodes' seeds are fixed),
+        # so a table evaluated before is not evaluated again (exploitation-only runs evaluate
+        # every epoch, mostly the same greedy policy)
+        known = self._known.setdefault(greedy.tobytes(), {})
+        metrics = {}
+        if sampled:
+            if "eval/return" not in known:
+                known["eval/return"] = self._episodes(lambda obs: int(greedy[int(obs)]))
+            metrics["eval/return"] = known["eval/return"]
+        if "eval/exact_return" not in known:
+            table = np.eye(self.model.n_actions)[greedy]
+            known["eval/exact_return"] = policy_return(self.model, self.horizon, table)
+        metrics["eval/exact_return"] = known["eval/exact_return"]
         return metrics
 
     def sampled_return(self, agent: Agent) -> float:
+        """Mean return of the greedy ``agent`` over the evaluation episodes."""
+        return self._episodes(
+            lambda obs: int(agent.predict(np.asarray(obs)[None], deterministic=True)[0][0])
+        )
+
+    def _episodes(self, act: Callable[[object], int]) -> float:
         returns = []
         for episode in range(self.episodes):
             obs, _ = self.env.reset(seed=self.seed + episode)
             total, done, steps = 0.0, False, 0
             while not done and steps < self.horizon:
-                action, _ = agent.predict(np.asarray(obs)[None], deterministic=True)
-                obs, reward, terminated, truncated, _ = self.env.step(int(action[0]))
+                obs, reward, terminated, truncated, _ = self.env.step(act(obs))
                 total += float(reward)
                 steps += 1
                 done = terminated or truncated

@@ -5,7 +5,9 @@ Every run of every job lands in one store: ``MLFLOW_TRACKING_URI`` if set, other
 package, else the current folder); a SQLite store keeps its artifacts beside it, in
 ``mlartifacts/`` of the store's folder.
 Metrics are buffered and written with ``log_batch``; the buffer is flushed at the end of
-every run, however it ends, so an interrupted run keeps everything it measured.
+every run, however it ends, so an interrupted run keeps everything it measured. Every run also
+keeps the series it logged as one artifact, ``metrics.csv`` (:data:`SERIES_ARTIFACT`), so that
+the pipeline's exports read a run's curves in one file instead of one query per metric.
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ def _checkout() -> Path | None:
 PROJECT_ROOT = _checkout() or Path.cwd()
 MAX_PARAMS_PER_BATCH = 100
 MAX_METRICS_PER_BATCH = 1000
+#: every metric a run logged, one row per (key, step): the last value logged at a step
+SERIES_ARTIFACT = "metrics.csv"
 
 
 def home() -> Path:
@@ -182,11 +186,13 @@ class TrackedRun:
         for i in range(0, len(items), MAX_PARAMS_PER_BATCH):
             self.client.log_batch(self.run_id, params=items[i : i + MAX_PARAMS_PER_BATCH])
         self._metrics: list[Metric] = []
+        self._series: dict[str, dict[int, float]] = {}
         self._flush_seconds = flush_seconds
         self._last_flush = time.monotonic()
 
     def log_metric(self, key: str, value: float, step: int) -> None:
         self._metrics.append(Metric(key, float(value), int(time.time() * 1000), int(step)))
+        self._series.setdefault(key, {})[int(step)] = float(value)
         if (
             len(self._metrics) >= MAX_METRICS_PER_BATCH
             or time.monotonic() - self._last_flush > self._flush_seconds
@@ -209,8 +215,13 @@ class TrackedRun:
         self.client.log_artifact(self.run_id, str(path), artifact_path)
 
     def end(self, status: str = "FINISHED") -> None:
-        self.flush()
-        self.client.set_terminated(self.run_id, status=status)
+        try:
+            self.flush()
+            if self._series:
+                with tempfile.TemporaryDirectory() as folder:
+                    self.log_artifact(write_series(self._series, Path(folder)))
+        finally:
+            self.client.set_terminated(self.run_id, status=status)
 
     def __enter__(self) -> TrackedRun:
         return self
@@ -224,6 +235,34 @@ class TrackedRun:
             self.set_tags({"error": f"{exc_type.__name__}: {exc}"[:5000]})
         finally:
             self.end(RunStatus.to_string(status))
+
+
+def write_series(series: Mapping[str, Mapping[int, float]], folder: Path) -> Path:
+    """:data:`SERIES_ARTIFACT` of ``series`` ({key: {step: value}}) in ``folder``: rows
+    ``key,step,value``, values as ``repr`` (read back exactly)."""
+    import csv
+
+    path = folder / SERIES_ARTIFACT
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["key", "step", "value"])
+        for key, points in series.items():
+            writer.writerows((key, step, repr(value)) for step, value in sorted(points.items()))
+    return path
+
+
+def read_series(text: str, keys: list[str] | tuple[str, ...]) -> dict[str, list[tuple[int, float]]]:
+    """``{key: [(step, value), ...]}`` sorted by step, from a :data:`SERIES_ARTIFACT`'s text."""
+    import csv
+    import io
+
+    histories: dict[str, list[tuple[int, float]]] = {key: [] for key in keys}
+    rows = csv.reader(io.StringIO(text))
+    next(rows, None)  # the header
+    for key, step, value in rows:
+        if key in histories:
+            histories[key].append((int(step), float(value)))
+    return {key: sorted(points) for key, points in histories.items()}
 
 
 def write_learning_curve(
@@ -295,6 +334,7 @@ def experiment_runs(experiment: str, mlflow_client: MlflowClient | None = None) 
         {
             "run_id": run.info.run_id,
             "run_name": run.info.run_name,
+            "artifact_uri": run.info.artifact_uri,
             "status": run.info.status,
             "start_time": run.info.start_time,
             "end_time": run.info.end_time,
@@ -320,6 +360,23 @@ def metric_histories(
                 by_step[metric.step] = (metric.timestamp, metric.value)
         histories[key] = [(step, value) for step, (_, value) in sorted(by_step.items())]
     return histories
+
+
+def run_series(
+    run: Mapping[str, Any],
+    keys: list[str] | tuple[str, ...],
+    mlflow_client: MlflowClient | None = None,
+) -> dict[str, list[tuple[int, float]]]:
+    """The metric series ``keys`` of ``run`` (a dict of :func:`experiment_runs`), as
+    :func:`metric_histories` returns them: from its :data:`SERIES_ARTIFACT` (one file read),
+    else — a run logged before it had one — one metric history query per key."""
+    from mlflow.artifacts import load_text
+
+    try:
+        text = load_text(f"{run['artifact_uri'].rstrip('/')}/{SERIES_ARTIFACT}")
+    except (MlflowException, OSError):
+        return metric_histories(run["run_id"], keys, mlflow_client)
+    return read_series(text, keys)
 
 
 def set_run_tags(

@@ -27,6 +27,7 @@ from adapt.data import TabularVectorCollector
 from adapt.features.onehot import OneHotFeatures, TabularRidgeFit
 from adapt.policies import SoftmaxPolicy
 from adapt.tabular import TabularModel, TransitionCounts
+from benchmarks import overhead
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results.md"
@@ -333,6 +334,7 @@ BENCHMARKS = {
     "e": bench_e,
     "f": bench_f,
     "g": bench_g,
+    "h": overhead.bench_h,
 }
 
 
@@ -360,7 +362,11 @@ def main() -> None:
     parser.add_argument(
         "--only", default="".join(BENCHMARKS), help="letters of the benchmarks to run, e.g. abc"
     )
+    parser.add_argument(
+        "--base", default=overhead.BASE, help="(h): the commit before the cuts, to compare with"
+    )
     args = parser.parse_args()
+    overhead.BASE = args.base
     os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
     torch.set_num_threads(1)
     rows = []

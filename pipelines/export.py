@@ -263,14 +263,13 @@ def read_curves(group: str, root: Path | None = None) -> pd.DataFrame:
 
 
 def export_group(group: str, runs: Iterable[Mapping], folder: Path | None = None) -> dict:
-    """Fetch the metric histories of ``runs`` (dicts from ``adapt.tracking.experiment_runs``)
-    and write the group's tables."""
-    from adapt.tracking import client, metric_histories
+    """Read the metric series of ``runs`` (dicts from ``adapt.tracking.experiment_runs``: each
+    run's ``metrics.csv`` artifact, one file, not a query per metric) and write the group's
+    tables."""
+    from adapt.tracking import client, run_series
 
     mlflow_client = client()
     records = list(runs)
-    histories = {
-        r["run_id"]: metric_histories(r["run_id"], HISTORY_KEYS, mlflow_client) for r in records
-    }
+    histories = {r["run_id"]: run_series(r, HISTORY_KEYS, mlflow_client) for r in records}
     curves = curves_table(group, records, histories)
     return write_tables(curves, folder or RESULTS / group)

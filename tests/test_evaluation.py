@@ -304,3 +304,48 @@ def test_run_monitor_exploitation_only_samples_every_every_epochs_and_at_the_end
     assert steps["eval/exact_return"] == list(range(1, 11))
     assert steps["eval/return"] == [4, 8, 10]
     assert [row["step"] for row in monitor.history] == list(range(1, 11))
+
+
+# ---------------------------------------------------------------- a greedy table is evaluated once
+
+
+class CountingAgent(TableAgent):
+    """A :class:`TableAgent` whose table can change, counting its ``predict`` calls."""
+
+    def __init__(self, actions: np.ndarray, n_actions: int) -> None:
+        super().__init__(actions, n_actions)
+        self.calls = 0
+
+    def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        return super().action_probabilities(obs)
+
+
+@pytest.mark.parametrize(
+    "make", [lambda: frozen_lake(True), deep_sea], ids=["FrozenLake", "Deep Sea"]
+)
+def test_an_evaluation_equals_the_per_step_predict_path_and_is_not_repeated(make) -> None:
+    """Both metrics are functions of the greedy table (the episodes' seeds are fixed): they
+    equal the episodes stepped with ``agent.predict`` and the exact return of the table, and a
+    table seen before is not evaluated again (no env step), a new one is."""
+    env = StepCounter(make())
+    evaluator = Evaluator(env, episodes=5, max_steps=MAX_STEPS, seed=7)
+    n_states, n_actions = evaluator.model.n_states, evaluator.model.n_actions
+    rng = np.random.default_rng(0)
+    tables = [rng.integers(n_actions, size=n_states) for _ in range(3)]
+    for table in tables:
+        agent = CountingAgent(table, n_actions)
+        reference = {
+            "eval/return": Evaluator(make(), 5, MAX_STEPS, seed=7).sampled_return(agent),
+            "eval/exact_return": policy_return(
+                evaluator.model, evaluator.horizon, np.eye(n_actions)[table]
+            ),
+        }
+        steps = sum(env.lengths)
+        assert evaluator(agent) == reference
+        assert sum(env.lengths) > steps
+        steps, agent.calls = sum(env.lengths), 0
+        assert evaluator(agent) == reference  # the same table again: no episode is run
+        exact = {"eval/exact_return": reference["eval/exact_return"]}
+        assert evaluator(agent, sampled=False) == exact
+        assert sum(env.lengths) == steps and agent.calls == 2  # the greedy table, once a call

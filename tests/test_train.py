@@ -239,3 +239,55 @@ def test_experiments_open_in_the_model_training_view(tmp_path, monkeypatch) -> N
     tags = client.get_experiment(old).tags
     assert tags["mlflow.experimentKind"] == "custom_model_development"
     assert tags["mlflow.note.content"] == "my notes"  # what a user wrote stays
+
+
+@pytest.mark.slow
+def test_the_seeds_of_a_multirun_equal_their_runs_in_processes_of_their_own(
+    tmp_path, monkeypatch
+) -> None:
+    """Seeds run one after another in one process (a pipeline command) log the same curves as
+    each seed run alone in its own process: nothing carries over from one run to the next.
+    Read back through the runs' ``metrics.csv`` artifacts, equal to their metric histories."""
+    from adapt.tracking import experiment_runs, metric_histories, run_series
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)
+    keys = ("eval/return", "eval/exact_return", "train/objective", "train/episode_return")
+    small = [
+        "env=deepsea",
+        "n=5",
+        "total_timesteps=1500",
+        "eval.every=500",
+        "progress=false",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+        f"hydra.run.dir={tmp_path / 'run'}",
+    ]
+    for algorithm, extra in (("counting", ["algorithm.batch_size=500"]), ("ppo", [])):
+        for args in (
+            ["--multirun", "seed=0,1", "experiment_name=together"],
+            ["seed=1", "experiment_name=alone"],
+        ):
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "adapt.train",
+                    *args,
+                    f"algorithm={algorithm}",
+                    *small,
+                    *extra,
+                ],
+                check=True,
+                capture_output=True,
+                cwd=tmp_path,
+            )
+        together = [r for r in experiment_runs("together") if r["tags"]["algorithm"] == algorithm]
+        alone = [r for r in experiment_runs("alone") if r["tags"]["algorithm"] == algorithm]
+        assert [r["params"]["seed"] for r in together] == ["0", "1"] and len(alone) == 1
+        assert all(r["status"] == "FINISHED" for r in [*together, *alone])
+        series = [run_series(r, keys) for r in (together[1], alone[0])]
+        assert series[0] == series[1]
+        assert len(series[0]["eval/return"]) >= 3
+        assert series[0] == metric_histories(together[1]["run_id"], keys)
+        if algorithm == "counting":  # another seed, other data: another objective curve
+            assert run_series(together[0], keys)["train/objective"] != series[0]["train/objective"]

@@ -1,0 +1,365 @@
+"""Where a run's wall time goes (issue 15), per run kind, before and after the overhead cuts.
+
+Each run kind is one representative job of a full-profile group (its config composed as the
+pipeline composes it; the SB3 kinds at a fifth of their budget, their cost being linear in the
+steps), trained with ``time.perf_counter`` sections wrapped around the public entry points of
+each part: MLflow writes (``TrackedRun``), the learning-curve artifact (matplotlib), building
+the run (``instantiate``), the optimal return (dynamic programming), greedy evaluation (the
+greedy table, the sampled episodes, the exact return), collection (our collectors; SB3's
+``collect_rollouts``), model fitting, epochs (one Adam step on J; REINFORCE's per-episode
+update) and SB3's gradient steps (``train``). Sections are exclusive: time spent in a nested
+section (an evaluation inside SB3's rollout callback) is counted there only.
+
+Every kind runs in a fresh interpreter (its start and imports are measured: ``process start
++ imports``) with a fresh MLflow store, after one small warm-up run that pays the once-per-
+process costs (store schema, lazy imports: ``first run extra``), once on the code *before* the
+cuts (a detached git worktree of ``--base``) and once on the committed code (one of ``HEAD``),
+one after the other, so both see the same load. The two runs' evaluation histories are
+compared: the cuts must not change a number.
+
+This file runs as a script in the worker processes (``python benchmarks/overhead.py worker
+...``) so that the base tree's ``adapt`` is imported there, never this tree's.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+#: the last commit of main before issue 15's cuts (``python -m benchmarks --base`` overrides)
+BASE = "e21b9bf"
+
+
+def load() -> str:
+    """The 1-minute load average (``uptime``'s first number) as text."""
+    return f"{os.getloadavg()[0]:.1f}"
+
+
+class Sections:
+    """Exclusive wall time per section of wrapped callables (``time.perf_counter``)."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = defaultdict(float)
+        self._stack: list[float] = []
+
+    def wrap(self, owner: object, name: str, section: str) -> None:
+        if isinstance(owner, type) and name not in owner.__dict__:
+            return  # not defined by this class (e.g. the base tree's)
+        original = getattr(owner, name, None)
+        if original is None:
+            return
+
+        @functools.wraps(original)
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            self._stack.append(0.0)
+            try:
+                return original(*args, **kwargs)
+            finally:
+                elapsed = time.perf_counter() - start
+                inner = self._stack.pop()
+                self.seconds[section] += elapsed - inner
+                if self._stack:
+                    self._stack[-1] += elapsed
+
+        setattr(owner, name, timed)
+
+
+def _instrument(sections: Sections) -> None:
+    import stable_baselines3
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+
+    import adapt.runner
+    from adapt import data, evaluation, tracking
+    from adapt.algorithms.adapt import ADAPT
+    from adapt.algorithms.base import ModelBasedPolicyGradient
+    from adapt.algorithms.counting import Counting
+    from adapt.algorithms.reinforce import Reinforce
+
+    sections.wrap(tracking.TrackedRun, "__init__", "mlflow: create run + params")
+    sections.wrap(tracking.TrackedRun, "flush", "mlflow: metrics")
+    sections.wrap(tracking.TrackedRun, "log_artifact", "mlflow: artifacts")
+    for method in ("set_tags", "end"):
+        sections.wrap(tracking.TrackedRun, method, "mlflow: tags, end")
+    sections.wrap(adapt.runner, "write_learning_curve", "learning-curve PNG+CSV")
+    sections.wrap(adapt.runner, "instantiate", "build env/agent")
+    sections.wrap(evaluation.Evaluator, "__init__", "optimal return (DP)")
+    sections.wrap(evaluation.Evaluator, "__call__", "evaluation: greedy table")
+    sections.wrap(evaluation.Evaluator, "sampled_return", "evaluation: episodes")
+    sections.wrap(evaluation.Evaluator, "_episodes", "evaluation: episodes")
+    sections.wrap(evaluation, "policy_return", "evaluation: exact return")
+    for collector in (data.RolloutCollector, data.TabularVectorCollector):
+        sections.wrap(collector, "collect", "collection")
+    sections.wrap(OnPolicyAlgorithm, "collect_rollouts", "collection")
+    for cls in (ADAPT, Counting):
+        sections.wrap(cls, "fit", "model fit")
+    sections.wrap(ModelBasedPolicyGradient, "_ascend", "epochs")
+    sections.wrap(Reinforce, "update", "epochs")
+    for cls in (stable_baselines3.PPO, stable_baselines3.A2C):
+        sections.wrap(cls, "train", "SB3 gradient steps")
+
+
+@dataclass(frozen=True)
+class RunKind:
+    name: str
+    group: str
+    overrides: tuple[str, ...]
+
+
+DEEP_SEA = ("protocol=text", "seed=0")
+FIFTH = "total_timesteps=20000"
+#: one representative job per kind of a full-profile group (params.yaml's sweeps)
+RUN_KINDS = (
+    RunKind(
+        "ADAPT one-hot online, Deep Sea N=10, 100k steps (fig4_28)",
+        "fig4_28",
+        (
+            "algorithm=adapt",
+            "algorithm.objective=consistent",
+            "optimizer.lr=0.0015",
+            "algorithm.batch_size=4000",
+            "algorithm.epochs=62",
+            *DEEP_SEA,
+        ),
+    ),
+    RunKind(
+        "Counting online, Deep Sea N=10, 100k steps (fig4_28)",
+        "fig4_28",
+        (
+            "algorithm=counting",
+            "optimizer.lr=0.0015",
+            "algorithm.batch_size=4000",
+            "algorithm.epochs=62",
+            *DEEP_SEA,
+        ),
+    ),
+    RunKind(
+        "REINFORCE, Deep Sea N=10, 100k steps (fig4_28)",
+        "fig4_28",
+        ("algorithm=reinforce", "optimizer.lr=0.0015", *DEEP_SEA),
+    ),
+    RunKind(
+        "PPO, Deep Sea N=10, 20k of its 100k steps (fig4_28)",
+        "fig4_28",
+        ("algorithm=ppo", FIFTH, *DEEP_SEA),
+    ),
+    RunKind(
+        "A2C, Deep Sea N=10, 20k of its 100k steps (fig4_28)",
+        "fig4_28",
+        ("algorithm=a2c", FIFTH, *DEEP_SEA),
+    ),
+    RunKind(
+        "ADAPT one-hot exploitation-only, CliffWalking 20k steps, 1,000 epochs (fig4_07)",
+        "fig4_07",
+        ("algorithm=adapt", "algorithm.objective=consistent", "optimizer.lr=0.01", "seed=0"),
+    ),
+    RunKind(
+        "Counting exploitation-only, Taxi 75k steps, 1,000 epochs (fig4_08)",
+        "fig4_08",
+        ("algorithm=counting", "optimizer.lr=0.01", "seed=0"),
+    ),
+    RunKind(
+        "ADAPT RFF exploitation-only, Temperature 10k steps, 100 epochs (fig4_35)",
+        "fig4_35",
+        (
+            "algorithm=adapt",
+            "features.kernel=gaussian",
+            "features.sine=true",
+            "algorithm.objective=consistent",
+            "seed=0",
+        ),
+    ),
+    RunKind(
+        "ADAPT RFF online, Temperature 20k steps (fig4_40)",
+        "fig4_40",
+        (
+            "algorithm=adapt",
+            "algorithm.objective=consistent",
+            "optimizer.lr=0.01",
+            "algorithm.batch_size=4000",
+            "algorithm.epochs=45",
+            "seed=0",
+        ),
+    ),
+    RunKind(
+        "PPO, River Swim, 40k of its 200k steps (fig4_34)",
+        "fig4_34",
+        ("algorithm=ppo", "total_timesteps=40000", "seed=0"),
+    ),
+)
+WARM_UP = RunKind(
+    "warm-up",
+    "fig4_28",
+    ("algorithm=counting", "total_timesteps=400", "algorithm.batch_size=200", "seed=1"),
+)
+
+
+# --- the worker (a fresh interpreter on one source tree) --------------------------------------
+
+
+def _compose(group: str, overrides: tuple[str, ...]):
+    from hydra import compose, initialize_config_dir
+
+    from adapt.config import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose("train", overrides=[f"experiment={group}", *overrides, "progress=false"])
+
+
+def _timed_run(kind: RunKind, sections: Sections | None = None) -> dict:
+    from adapt import train
+
+    start = time.perf_counter()
+    cfg = _compose(kind.group, kind.overrides)
+    composed = time.perf_counter() - start
+    before = dict(sections.seconds) if sections else {}
+    start = time.perf_counter()
+    _, history, _ = train.run_tracked(cfg)
+    total = time.perf_counter() - start
+    parts = {"compose config": composed}
+    if sections:
+        parts.update({k: v - before.get(k, 0.0) for k, v in sections.seconds.items()})
+        parts["other (tags, validation, callbacks)"] = total + composed - sum(parts.values())
+    return {"total": total + composed, "parts": parts, "history": history}
+
+
+def worker(started: float, kind_index: int) -> dict:
+    """Run the warm-up and kind ``kind_index`` in this process (fresh MLflow store)."""
+    import stable_baselines3  # noqa: F401
+
+    import adapt.train
+
+    startup = time.time() - started  # interpreter start + imports (wall clock since spawn)
+    os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
+    with tempfile.TemporaryDirectory() as folder:
+        os.environ["MLFLOW_TRACKING_URI"] = f"sqlite:///{folder}/mlflow.db"
+        warm = _timed_run(WARM_UP)
+        again = _timed_run(WARM_UP)
+        sections = Sections()
+        _instrument(sections)
+        load_before = load()
+        result = _timed_run(RUN_KINDS[kind_index], sections)
+    return {
+        "adapt": str(Path(adapt.train.__file__).resolve().parents[1]),
+        "startup": startup,
+        "first_run_extra": warm["total"] - again["total"],
+        "load": f"{load_before}/{load()}",
+        **result,
+    }
+
+
+# --- the driver ------------------------------------------------------------------------------
+
+
+@contextmanager
+def source_tree(commit: str) -> Iterator[Path]:
+    """A detached git worktree of ``commit`` for the block (removed afterwards)."""
+    folder = Path(tempfile.mkdtemp(prefix="adapt-base-"))
+    tree = folder / "tree"
+    subprocess.run(
+        ["git", "worktree", "add", "--detach", str(tree), commit],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+    )
+    try:
+        yield tree
+    finally:
+        subprocess.run(
+            ["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, capture_output=True
+        )
+        os.rmdir(folder)
+
+
+def run_worker(tree: Path, kind_index: int) -> dict:
+    """:func:`worker` in a fresh interpreter importing ``adapt`` from ``tree``."""
+    env = {**os.environ, "PYTHONPATH": str(tree), "MLFLOW_DISABLE_TELEMETRY": "true"}
+    code = (
+        "import sys, json; sys.path.insert(0, sys.argv[1]); "
+        "import overhead; print('RESULT ' + json.dumps(overhead.worker(float(sys.argv[2]), "
+        "int(sys.argv[3]))))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(ROOT / "benchmarks"), repr(time.time()), str(kind_index)],
+        cwd=tree,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    return json.loads(out.split("RESULT ", 1)[1])
+
+
+def format_parts(parts: dict[str, float], total: float) -> str:
+    ordered = sorted(parts.items(), key=lambda item: -item[1])
+    return ", ".join(
+        f"{name} {seconds:.2f} s ({100 * seconds / total:.0f}%)"
+        for name, seconds in ordered
+        if seconds >= 0.01
+    )
+
+
+def same_numbers(a: list[dict], b: list[dict]) -> bool:
+    return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
+def bench_h(base: str | None = None, kinds: tuple[int, ...] | None = None) -> list[dict]:
+    """(h) where a run's wall time goes, per run kind: before (``base``) and after the cuts."""
+    base = base or BASE
+    rows = []
+    indices = kinds if kinds is not None else tuple(range(len(RUN_KINDS)))
+    dirty = subprocess.run(
+        ["git", "status", "--porcelain", "--untracked-files=no", "adapt", "pyproject.toml"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    if dirty:
+        print(
+            "  (h) note: uncommitted changes under adapt/ are not measured (HEAD is)",
+            file=sys.stderr,
+        )
+    with source_tree(base) as before_tree, source_tree("HEAD") as after_tree:
+        for index in indices:
+            kind = RUN_KINDS[index]
+            print(f"  (h) {kind.name} …", file=sys.stderr, flush=True)
+            before = run_worker(before_tree, index)
+            after = run_worker(after_tree, index)
+            for tree, result in ((before_tree, before), (after_tree, after)):
+                if Path(result["adapt"]) != tree.resolve():
+                    raise RuntimeError(f"worker imported adapt from {result['adapt']}, not {tree}")
+            same = same_numbers(before["history"], after["history"])
+            for label, result in (("before", before), ("after", after)):
+                rows.append(
+                    {
+                        "benchmark": f"(h) {kind.name}, {label}",
+                        "measured": f"{result['total']:.2f} s: "
+                        + format_parts(result["parts"], result["total"])
+                        + f"; process start + imports {result['startup']:.1f} s, first run "
+                        f"extra {result['first_run_extra']:.1f} s; load {result['load']}",
+                        "ratio": result["total"],
+                        "target": f"same numbers: {'yes' if same else 'NO'}"
+                        if label == "after"
+                        else f"base {base}",
+                        "met": same,
+                    }
+                )
+            rows[-1]["ratio"] = before["total"] / after["total"]
+            rows[-1]["measured"] += f" (speed-up {before['total'] / after['total']:.2f}x)"
+    return rows
+
+
+if __name__ == "__main__" and sys.argv[1:2] == ["worker"]:
+    print("RESULT " + json.dumps(worker(float(sys.argv[2]), int(sys.argv[3]))))

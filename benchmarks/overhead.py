@@ -282,8 +282,9 @@ def source_tree(commit: str) -> Iterator[Path]:
         os.rmdir(folder)
 
 
-def run_worker(tree: Path, kind_index: int) -> dict:
-    """:func:`worker` in a fresh interpreter importing ``adapt`` from ``tree``."""
+def run_worker(tree: Path, kind_index: int, script_dir: Path) -> dict:
+    """:func:`worker` (this file, from ``script_dir``) in a fresh interpreter importing
+    ``adapt`` from ``tree``."""
     env = {**os.environ, "PYTHONPATH": str(tree), "MLFLOW_DISABLE_TELEMETRY": "true"}
     code = (
         "import sys, json; sys.path.insert(0, sys.argv[1]); "
@@ -291,7 +292,7 @@ def run_worker(tree: Path, kind_index: int) -> dict:
         "int(sys.argv[3]))))"
     )
     out = subprocess.run(
-        [sys.executable, "-c", code, str(ROOT / "benchmarks"), repr(time.time()), str(kind_index)],
+        [sys.executable, "-c", code, str(script_dir), repr(time.time()), str(kind_index)],
         cwd=tree,
         env=env,
         check=True,
@@ -335,8 +336,9 @@ def bench_h(base: str | None = None, kinds: tuple[int, ...] | None = None) -> li
         for index in indices:
             kind = RUN_KINDS[index]
             print(f"  (h) {kind.name} …", file=sys.stderr, flush=True)
-            before = run_worker(before_tree, index)
-            after = run_worker(after_tree, index)
+            script_dir = after_tree / "benchmarks"  # the committed benchmark, not edits since
+            before = run_worker(before_tree, index, script_dir)
+            after = run_worker(after_tree, index, script_dir)
             for tree, result in ((before_tree, before), (after_tree, after)):
                 if Path(result["adapt"]) != tree.resolve():
                     raise RuntimeError(f"worker imported adapt from {result['adapt']}, not {tree}")

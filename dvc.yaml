@@ -1,11 +1,16 @@
 # `dvc repro`: run the experiments behind every thesis figure, export them to tidy tables, draw
 # the figures and write reports/claims.md. README, "Figures and claims (DVC)".
 #   run@<group>    python -m adapt.train --multirun experiment=<group> ... (pipelines/run.py), then
-#                  export the group's MLflow runs to results/<group>/ (curves.csv cached by DVC;
-#                  runs.csv and summary.csv committed). Resumable: finished runs are not re-run.
+#                  export the group's MLflow runs to results/<group>/curves.csv.gz. Resumable:
+#                  finished runs are not re-run.
+#   tables@<group> from curves.csv.gz (no MLflow): results/<group>/curves.csv (the same table
+#                  unpacked, git-ignored), runs.csv and summary.csv.
 #   plot@<figure>  figures/<figure>.png/.pdf from results/<group>/curves.csv only; also logged to
 #                  MLflow (experiment `figures`) with the ids of the runs drawn.
 #   report         reports/claims.md from every results/<group>/curves.csv.
+# curves.csv.gz (gzip'd, a few MB in all), runs.csv and summary.csv are committed (`cache: false`),
+# so a fresh clone's `dvc repro` finds the run stages up to date, unpacks the tables and draws
+# nothing that is already drawn, running no experiment (README, "Figures and claims").
 # The profile (smoke | full) and each group's sweeps are in params.yaml.
 stages:
   run:
@@ -62,7 +67,41 @@ stages:
         - sweeps.${item}
         - ${profile}.${item}
       outs:
-        - results/${item}/curves.csv
+        - results/${item}/curves.csv.gz:
+            cache: false
+
+  tables:
+    foreach:
+      - fig4_01
+      - fig4_02
+      - fig4_03
+      - fig4_04
+      - fig4_05
+      - fig4_06
+      - fig4_07
+      - fig4_08
+      - fig4_10
+      - fig4_11
+      - fig4_12
+      - fig4_27
+      - fig4_28
+      - fig4_31
+      - fig4_32
+      - fig4_34
+      - fig4_35
+      - fig4_37
+      - fig4_40
+    do:
+      cmd: sh pipelines/py -m pipelines.export ${item}
+      deps:
+        - results/${item}/curves.csv.gz
+        - pipelines/py
+        - pipelines/export.py
+        - pipelines/stats.py
+        - adapt/names.py
+      outs:
+        - results/${item}/curves.csv:
+            cache: false
         - results/${item}/runs.csv:
             cache: false
         - results/${item}/summary.csv:

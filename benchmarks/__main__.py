@@ -335,6 +335,7 @@ BENCHMARKS = {
     "f": bench_f,
     "g": bench_g,
     "h": overhead.bench_h,
+    "i": overhead.bench_i,
 }
 
 

@@ -259,6 +259,21 @@ def worker(started: float, kind_index: int) -> dict:
     }
 
 
+@contextmanager
+def temporary_store() -> Iterator[str]:
+    """A fresh SQLite MLflow store for the block (``MLFLOW_TRACKING_URI``)."""
+    previous = os.environ.get("MLFLOW_TRACKING_URI")
+    with tempfile.TemporaryDirectory() as folder:
+        os.environ["MLFLOW_TRACKING_URI"] = f"sqlite:///{folder}/mlflow.db"
+        try:
+            yield folder
+        finally:
+            if previous is None:
+                os.environ.pop("MLFLOW_TRACKING_URI", None)
+            else:
+                os.environ["MLFLOW_TRACKING_URI"] = previous
+
+
 # --- the driver ------------------------------------------------------------------------------
 
 
@@ -365,3 +380,72 @@ def bench_h(base: str | None = None, kinds: tuple[int, ...] | None = None) -> li
 
 if __name__ == "__main__" and sys.argv[1:2] == ["worker"]:
     print("RESULT " + json.dumps(worker(float(sys.argv[2]), int(sys.argv[3]))))
+
+
+# --- (i) exports: one query per run and metric vs one artifact per run --------------------------
+
+#: a Deep Sea group's runs as they log (fig4_28, 120 runs): (label, runs, objective points,
+#: checkpoints); exploitation-only groups log ~1,000 objective points and 1,000 checkpoints
+GROUP_RUNS = (
+    ("adapt-consistent", 40, 1550, 25),
+    ("counting", 20, 1550, 25),
+    ("reinforce", 20, 10000, 50),
+    ("ppo", 40, 0, 50),
+)
+
+
+def _synthetic_group(experiment: str) -> None:
+    """Runs logging the metric volumes of :data:`GROUP_RUNS` through ``TrackedRun``."""
+    import numpy as np
+
+    from adapt.tracking import TrackedRun
+
+    rng = np.random.default_rng(0)
+    for label, count, objective_points, checkpoints in GROUP_RUNS:
+        for seed in range(count):
+            params = {"seed": str(seed), "algorithm.objective": "consistent", "env.id": "x"}
+            tags = {"algorithm": label.split("-")[0], "label": label}
+            with TrackedRun(experiment, f"{label}/{seed}", tags=tags, params=params) as run:
+                run.log_metric("eval/optimal_return", 0.99, 0)
+                for epoch in range(objective_points):
+                    run.log_metric("train/objective", rng.random(), epoch)
+                for k in range(checkpoints + 1):
+                    step = k * 2000
+                    for key in ("eval/return", "eval/exact_return", "train/episode_return"):
+                        run.log_metric(key, rng.random(), step)
+                    run.log_metric("time/steps_per_second", 1000.0, step)
+
+
+def bench_i() -> list[dict]:
+    """(i) export of a Deep Sea group's 120 runs: metric histories vs ``metrics.csv``."""
+    from adapt.tracking import client, experiment_runs, metric_histories, run_series
+    from pipelines.export import HISTORY_KEYS, curves_table
+
+    with temporary_store():
+        _synthetic_group("export")
+        mlflow_client = client()
+        load_before = load()
+        start = time.perf_counter()
+        records = experiment_runs("export", mlflow_client)
+        query = time.perf_counter() - start
+        start = time.perf_counter()
+        old = {
+            r["run_id"]: metric_histories(r["run_id"], HISTORY_KEYS, mlflow_client) for r in records
+        }
+        per_metric = time.perf_counter() - start
+        start = time.perf_counter()
+        new = {r["run_id"]: run_series(r, HISTORY_KEYS, mlflow_client) for r in records}
+        per_run = time.perf_counter() - start
+        same = curves_table("export", records, old).equals(curves_table("export", records, new))
+    return [
+        {
+            "benchmark": f"(i) export of {len(records)} runs (a Deep Sea group's metric volumes): "
+            f"{len(HISTORY_KEYS)} metric-history queries per run vs one metrics.csv per run",
+            "measured": f"{per_metric:.1f} s vs {per_run:.1f} s (+ {query:.1f} s for the "
+            f"group's runs, one search); same curves table: {'yes' if same else 'NO'}; "
+            f"load {load_before}/{load()}",
+            "ratio": per_metric / per_run,
+            "target": "exports <= 2 min in all",
+            "met": same,
+        }
+    ]

@@ -1,9 +1,12 @@
 """MLflow runs of a run group → the tidy tables DVC tracks (``results/<group>/``).
 
-* ``curves.csv`` — one row per run × evaluation step: ``run_id``, the run's label, seed and
-  every config key that varies within the group, then the metrics logged at that step
-  (``eval/exact_return``, ``eval/return``, ``train/episode_return`` and, for exploitation-only
-  runs, where the step is the epoch, ``train/objective``) and the run's ``optimal_return``.
+* ``curves.csv.gz`` — one row per run × evaluation step (gzip'd CSV, committed: the figures
+  and the report are redrawn from it on a fresh clone, without the MLflow store; unpacked
+  beside it as ``curves.csv``, git-ignored, which the figures and claims read): ``run_id``,
+  the run's label, seed and every config key that varies within the group, then the metrics
+  logged at that step (``eval/exact_return``, ``eval/return``, ``train/episode_return`` and,
+  for exploitation-only runs, where the step is the epoch, ``train/objective``) and the run's
+  ``optimal_return``.
 * ``runs.csv`` — one row per run: its condition, status, final value and area under the curve
   of the primary metric, and whether it ended near-optimal.
 * ``summary.csv`` — one row per condition: seeds, means with 95% bootstrap intervals, and the
@@ -12,6 +15,9 @@
 The primary metric is ``eval/exact_return`` (the greedy policy's expected return on the true
 model) where the env has one, else ``eval/return`` (the mean of the sampled greedy episodes).
 Everything below ``export_group`` is a pure function of tables, tested on synthetic data.
+The run stage writes ``curves.csv.gz`` (:func:`export_group`); ``python -m pipelines.export
+<group>`` (the ``tables`` stage) unpacks it to ``curves.csv`` and writes ``runs.csv`` and
+``summary.csv``.
 """
 
 from __future__ import annotations
@@ -31,6 +37,12 @@ from pipelines.stats import (
 )
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
+#: the curves table of a group as committed, ``results/<group>/curves.csv.gz``
+PACKED = "curves.csv.gz"
+#: the same table unpacked (the same bytes, decompressed): what figures and claims read
+CURVES = "curves.csv"
+#: gzip without a time stamp: the same table is the same bytes (DVC hashes, git diffs)
+GZIP = {"method": "gzip", "mtime": 0, "compresslevel": 9}
 HISTORY_KEYS = (
     "eval/exact_return",
     "eval/return",
@@ -233,25 +245,44 @@ _RUN_FIELDS = {
 }
 
 
-def write_tables(curves: pd.DataFrame, folder: Path) -> dict[str, Path]:
-    """``curves.csv``, ``runs.csv`` and ``summary.csv`` of one group into ``folder``."""
+def write_curves(curves: pd.DataFrame, folder: Path) -> Path:
+    """``curves.csv.gz`` of one group into ``folder`` (values to 10 significant digits)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / PACKED
+    curves.to_csv(path, index=False, float_format="%.10g", compression=GZIP)
+    return path
+
+
+def unpack_curves(folder: Path) -> Path:
+    """``curves.csv`` from ``curves.csv.gz`` in ``folder``: the bytes that were packed."""
+    import gzip
+
+    path = folder / CURVES
+    path.write_bytes(gzip.decompress((folder / PACKED).read_bytes()))
+    return path
+
+
+def write_summaries(curves: pd.DataFrame, folder: Path) -> dict[str, Path]:
+    """``runs.csv`` and ``summary.csv`` of one group's curves into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     runs = runs_table(curves)
     summary = summary_table(runs)
-    paths = {
-        "curves": folder / "curves.csv",
-        "runs": folder / "runs.csv",
-        "summary": folder / "summary.csv",
-    }
-    curves.to_csv(paths["curves"], index=False, float_format="%.10g")
+    paths = {"runs": folder / "runs.csv", "summary": folder / "summary.csv"}
     runs.to_csv(paths["runs"], index=False, float_format="%.10g")
     summary.to_csv(paths["summary"], index=False, float_format="%.6g")
     return paths
 
 
+def write_tables(curves: pd.DataFrame, folder: Path) -> dict[str, Path]:
+    """``curves.csv.gz``, ``curves.csv``, ``runs.csv`` and ``summary.csv`` of one group into
+    ``folder`` (what the run and the tables stages write, in one call)."""
+    packed = write_curves(curves, folder)
+    return {"packed": packed, "curves": unpack_curves(folder), **write_summaries(curves, folder)}
+
+
 def read_curves(group: str, root: Path | None = None) -> pd.DataFrame:
     """``results/<group>/curves.csv`` with config values as strings (as logged)."""
-    path = (root or RESULTS) / group / "curves.csv"
+    path = (root or RESULTS) / group / CURVES
     table = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[""])
     for column in ("seed", "step"):
         table[column] = table[column].astype(int)
@@ -262,14 +293,35 @@ def read_curves(group: str, root: Path | None = None) -> pd.DataFrame:
     return table
 
 
-def export_group(group: str, runs: Iterable[Mapping], folder: Path | None = None) -> dict:
+def export_group(group: str, runs: Iterable[Mapping], folder: Path | None = None) -> Path:
     """Read the metric series of ``runs`` (dicts from ``adapt.tracking.experiment_runs``: each
     run's ``metrics.csv`` artifact, one file, not a query per metric) and write the group's
-    tables."""
+    curves table, ``results/<group>/curves.csv.gz``."""
     from adapt.tracking import client, run_series
 
     mlflow_client = client()
     records = list(runs)
     histories = {r["run_id"]: run_series(r, HISTORY_KEYS, mlflow_client) for r in records}
     curves = curves_table(group, records, histories)
-    return write_tables(curves, folder or RESULTS / group)
+    return write_curves(curves, folder or RESULTS / group)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m pipelines.export <group>``: ``curves.csv``, ``runs.csv`` and ``summary.csv``
+    from the group's ``curves.csv.gz`` (the ``tables`` stage; reads no MLflow)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m pipelines.export", description=main.__doc__)
+    parser.add_argument("group", help="run group, e.g. fig4_01")
+    parser.add_argument("--results", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    unpacked = unpack_curves(args.results / args.group)
+    paths = write_summaries(read_curves(args.group, args.results), args.results / args.group)
+    print(f"[{args.group}] wrote " + ", ".join(str(p) for p in [unpacked, *paths.values()]))
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

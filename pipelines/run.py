@@ -11,7 +11,7 @@
    commands running side by side (default: the number of CPUs). Output of each command goes
    to ``multirun/pipeline/<group>/<attempt>/``.
 4. Tags the runs (``pipeline.group``, ``pipeline.job``, ``pipeline.code``) and exports them to
-   ``results/<group>/`` (``pipelines.export``).
+   ``results/<group>/curves.csv.gz`` (``pipelines.export``; the ``tables`` stage summarises it).
 
 Interrupting (Ctrl-C, SIGTERM) stops the commands (their current runs end KILLED); the next
 invocation — e.g. ``dvc repro run@<group>`` — runs only what is still missing.
@@ -399,8 +399,9 @@ def main(argv: list[str] | None = None) -> int:
         from pipelines.export import export_group
 
         ordered = [chosen[job.key] for job in jobs]
-        paths = export_group(spec.group, ordered)
-        log("wrote " + ", ".join(str(p.relative_to(PROJECT_ROOT)) for p in paths.values()))
+        started_export = time.time()
+        path = export_group(spec.group, ordered)
+        log(f"wrote {path.relative_to(PROJECT_ROOT)} in {time.time() - started_export:.0f} s")
     log(f"done in {time.time() - started:.0f} s")
     return 0
 

@@ -7,6 +7,7 @@ in a copy of the project and checks that a second ``dvc repro`` does nothing.
 
 from __future__ import annotations
 
+import gzip
 import os
 import re
 import shutil
@@ -161,7 +162,15 @@ def test_runs_and_summary_tables() -> None:
 def test_write_and_read_tables_round_trip(tmp_path: Path) -> None:
     curves = synthetic_curves()
     paths = export.write_tables(curves, tmp_path / "g")
-    assert {p.name for p in paths.values()} == {"curves.csv", "runs.csv", "summary.csv"}
+    assert {p.name for p in paths.values()} == {
+        "curves.csv.gz",
+        "curves.csv",
+        "runs.csv",
+        "summary.csv",
+    }
+    assert gzip.decompress(paths["packed"].read_bytes()) == paths["curves"].read_bytes()
+    again = export.write_curves(curves, tmp_path / "again")
+    assert again.read_bytes() == paths["packed"].read_bytes()  # no time stamp: the same bytes
     back = export.read_curves("g", tmp_path)
     assert len(back) == len(curves)
     assert back["optimizer.lr"].tolist() == curves["optimizer.lr"].tolist()

@@ -151,12 +151,13 @@ stages:
         - figures/${key}.pdf:
             cache: false
 
-  # The Optuna contour figures (issue 3's sweeps: hydra_plugins/adapt_sweeper, adapt/contour.py):
-  # the studies of the preset's panels (both ADAPT objectives; for Deep Sea also Counting and
-  # ADAPT-printed under protocol=thesis_code), `python -m adapt.contour`, and the trials table.
+  # The Optuna contour figures (issue 3's sweeps: hydra_plugins/adapt_sweeper, adapt/contour.py).
+  # sweep@<figure>: the studies of the preset's panels (both ADAPT objectives; for Deep Sea also
+  # Counting and ADAPT-printed under protocol=thesis_code), then every trial into
+  # results/<figure>/trials.csv (committed). contour@<figure>: the figure from that table only.
   # a, b: the presets of the figure's two panels (Counting, ADAPT; one preset for 4.9, 4.29, 4.30,
   # 4.39); env selects the profile's overrides <profile>.contour_<env> in params.yaml.
-  contour:
+  sweep:
     foreach:
       fig4_09: {a: fig4_09, b: fig4_09, env: frozenlake}
       fig4_14: {a: fig4_14, b: fig4_15, env: deepsea}
@@ -175,7 +176,7 @@ stages:
       fig4_30: {a: fig4_30, b: fig4_30, env: deepsea}
       fig4_39: {a: fig4_39, b: fig4_39, env: temperature}
     do:
-      cmd: sh pipelines/py -m pipelines.contour ${key}
+      cmd: sh pipelines/py -m pipelines.contour ${key} --table-only
       deps:
         - adapt
         - hydra_plugins
@@ -202,11 +203,48 @@ stages:
         - profile
         - ${profile}.contour_${item.env}
       outs:
+        - results/${key}/trials.csv:
+            cache: false
+
+  contour:
+    foreach:
+      fig4_09: {a: fig4_09, b: fig4_09, env: frozenlake}
+      fig4_14: {a: fig4_14, b: fig4_15, env: deepsea}
+      fig4_15: {a: fig4_14, b: fig4_15, env: deepsea}
+      fig4_16: {a: fig4_16, b: fig4_17, env: deepsea}
+      fig4_17: {a: fig4_16, b: fig4_17, env: deepsea}
+      fig4_18: {a: fig4_18, b: fig4_22, env: deepsea}
+      fig4_19: {a: fig4_19, b: fig4_23, env: deepsea}
+      fig4_20: {a: fig4_20, b: fig4_24, env: deepsea}
+      fig4_21: {a: fig4_21, b: fig4_25, env: deepsea}
+      fig4_22: {a: fig4_18, b: fig4_22, env: deepsea}
+      fig4_23: {a: fig4_19, b: fig4_23, env: deepsea}
+      fig4_24: {a: fig4_20, b: fig4_24, env: deepsea}
+      fig4_25: {a: fig4_21, b: fig4_25, env: deepsea}
+      fig4_29: {a: fig4_29, b: fig4_29, env: deepsea}
+      fig4_30: {a: fig4_30, b: fig4_30, env: deepsea}
+      fig4_39: {a: fig4_39, b: fig4_39, env: temperature}
+    do:
+      cmd: sh pipelines/py -m pipelines.contour ${key} --from-table
+      deps:
+        - results/${key}/trials.csv
+        - pipelines/py
+        - pipelines/contour.py
+        - pipelines/export.py
+        - pipelines/plot.py
+        - pipelines/run.py
+        - pipelines/spec.py
+        - pipelines/stats.py
+        - adapt/names.py
+        - adapt/conf/algorithm
+        - adapt/conf/env
+        - adapt/conf/protocol
+      params:
+        - profile
+      outs:
         - figures/${key}.png:
             cache: false
         - figures/${key}.pdf:
-            cache: false
-        - results/${key}/trials.csv:
             cache: false
 
   report:

@@ -396,6 +396,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--sweeps-only", action="store_true", help="run the missing sweeps, write no outputs"
     )
+    parser.add_argument(
+        "--table-only",
+        action="store_true",
+        help="run the missing sweeps and write results/<figure>/trials.csv, draw nothing "
+        "(the sweep stage)",
+    )
+    parser.add_argument(
+        "--from-table",
+        action="store_true",
+        help="draw the figure from results/<figure>/trials.csv, run and read no study "
+        "(the contour stage)",
+    )
     args = parser.parse_args(argv)
     import os
 
@@ -403,6 +415,15 @@ def main(argv: list[str] | None = None) -> int:
 
     params = load_params()
     profile = args.profile or params["profile"]
+    trials = RESULTS / args.figure / "trials.csv"
+    if args.from_table:
+        table = pd.read_csv(trials)
+        fig = draw_contours(table, CONTOURS[args.figure], profile_note(profile))
+        files = save(fig, args.figure, FIGURES)
+        print(f"[{args.figure}] wrote {', '.join(str(p.relative_to(PROJECT_ROOT)) for p in files)}")
+        if not args.no_mlflow:
+            log_figure(args.figure, [*files, trials], sorted(set(table["study"])), "", profile)
+        return 0
     jobs = args.jobs or int(os.environ.get("ADAPT_PIPELINE_JOBS", os.cpu_count() or 1))
     fingerprint = code_fingerprint(paths=RESULT_CODE + SWEEP_CODE)
     base = [
@@ -438,32 +459,36 @@ def main(argv: list[str] | None = None) -> int:
         log("sweeps done")
         return 0
     table = trials_table(args.figure, studies)
+    (RESULTS / args.figure).mkdir(parents=True, exist_ok=True)
+    table.to_csv(trials, index=False, float_format="%.10g")
+    if args.table_only:
+        print(f"[{args.figure}] wrote {trials.relative_to(PROJECT_ROOT)}")
+        return 0
     fig = draw_contours(table, CONTOURS[args.figure], profile_note(profile))
     files = save(fig, args.figure, FIGURES)
-    (RESULTS / args.figure).mkdir(parents=True, exist_ok=True)
-    trials = RESULTS / args.figure / "trials.csv"
-    table.to_csv(trials, index=False, float_format="%.10g")
     print(
         f"[{args.figure}] wrote "
         f"{', '.join(str(p.relative_to(PROJECT_ROOT)) for p in [*files, trials])}"
     )
     if not args.no_mlflow:
-        from adapt.tracking import TrackedRun
-
         studied = sorted({p.study_name for *_, p in studies})
-        with TrackedRun(
-            "figures",
-            args.figure,
-            tags={
-                "figure": args.figure,
-                "source_studies": ",".join(studied),
-                "source_storage": storage(profile, fingerprint),
-                "profile": profile,
-            },
-        ) as tracked:
-            for path in [*files, trials]:
-                tracked.log_artifact(path)
+        log_figure(args.figure, [*files, trials], studied, storage(profile, fingerprint), profile)
     return 0
+
+
+def log_figure(figure: str, files: list, studies: list[str], store: str, profile: str) -> None:
+    """The figure and its table as artifacts of one run of MLflow experiment ``figures``."""
+    from adapt.tracking import TrackedRun
+
+    tags = {
+        "figure": figure,
+        "source_studies": ",".join(studies),
+        "source_storage": store or "results/" + figure + "/trials.csv",
+        "profile": profile,
+    }
+    with TrackedRun("figures", figure, tags=tags) as tracked:
+        for path in files:
+            tracked.log_artifact(path)
 
 
 if __name__ == "__main__":

@@ -1026,7 +1026,9 @@ def _copy_project(destination: Path) -> None:
 
 
 @pytest.mark.slow
-def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> None:
+def test_dvc_repro_of_two_figures_then_nothing_then_a_fresh_clone_redraws(
+    tmp_path: Path, monkeypatch
+) -> None:
     project = tmp_path / "project"
     _copy_project(project)
     params = project / "params.yaml"  # main may carry the full profile's outputs: run the smoke one
@@ -1061,6 +1063,37 @@ def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> N
     figures = experiment_runs("figures")
     assert sorted(r["tags"]["figure"] for r in figures) == ["fig4_03", "fig4_37"]
     assert int(figures[0]["tags"]["source_run_count"]) > 0
+
+    # a fresh clone (no DVC cache, an empty MLflow store) redraws from the committed tables alone
+    git = ["git", "-c", "user.name=test", "-c", "user.email=test@example.org"]
+    subprocess.run([*git, "add", "-A"], cwd=project, check=True)
+    subprocess.run([*git, "commit", "-qm", "outputs"], cwd=project, check=True)
+    committed = subprocess.run(
+        ["git", "ls-files"], cwd=project, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert "results/fig4_03/curves.csv.gz" in committed
+    assert "results/fig4_03/curves.csv" not in committed
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(project), str(clone)], check=True)
+    empty = {**env, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'empty.db'}"}
+    (clone / "figures" / "fig4_03.png").unlink()
+    dry = subprocess.run(
+        [*dvc, "--dry"], cwd=clone, env=empty, capture_output=True, text=True, timeout=120
+    )
+    assert dry.returncode == 0, dry.stdout[-3000:] + dry.stderr[-3000:]
+    stages = set(re.findall(r"Running stage '([^']+)'", dry.stdout))
+    assert stages == {"tables@fig4_03", "tables@fig4_37", "plot@fig4_03"}, dry.stdout
+    redraw = subprocess.run(dvc, cwd=clone, env=empty, capture_output=True, text=True, timeout=300)
+    assert redraw.returncode == 0, redraw.stdout[-3000:] + redraw.stderr[-3000:]
+    assert set(re.findall(r"Running stage '([^']+)'", redraw.stdout)) == stages
+    assert (clone / "figures" / "fig4_03.png").stat().st_size > 10_000
+    status = subprocess.run(
+        [sys.executable, "-m", "dvc", "status", "plot@fig4_03", "plot@fig4_37"],
+        cwd=clone, env=empty, capture_output=True, text=True, timeout=120,
+    )
+    assert "up to date" in status.stdout, status.stdout
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", empty["MLFLOW_TRACKING_URI"])
+    assert experiment_runs("fig4_03") == []  # no experiment ran
 
 
 # --- every claim both ways: one synthetic table where it holds, its mirror where it fails ----

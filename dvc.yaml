@@ -1,11 +1,16 @@
 # `dvc repro`: run the experiments behind every thesis figure, export them to tidy tables, draw
 # the figures and write reports/claims.md. README, "Figures and claims (DVC)".
 #   run@<group>    python -m adapt.train --multirun experiment=<group> ... (pipelines/run.py), then
-#                  export the group's MLflow runs to results/<group>/ (curves.csv cached by DVC;
-#                  runs.csv and summary.csv committed). Resumable: finished runs are not re-run.
+#                  export the group's MLflow runs to results/<group>/curves.csv.gz. Resumable:
+#                  finished runs are not re-run.
+#   tables@<group> from curves.csv.gz (no MLflow): results/<group>/curves.csv (the same table
+#                  unpacked, git-ignored), runs.csv and summary.csv.
 #   plot@<figure>  figures/<figure>.png/.pdf from results/<group>/curves.csv only; also logged to
 #                  MLflow (experiment `figures`) with the ids of the runs drawn.
 #   report         reports/claims.md from every results/<group>/curves.csv.
+# curves.csv.gz (gzip'd, a few MB in all), runs.csv and summary.csv are committed (`cache: false`),
+# so a fresh clone's `dvc repro` finds the run stages up to date, unpacks the tables and draws
+# nothing that is already drawn, running no experiment (README, "Figures and claims").
 # The profile (smoke | full) and each group's sweeps are in params.yaml.
 stages:
   run:
@@ -62,7 +67,41 @@ stages:
         - sweeps.${item}
         - ${profile}.${item}
       outs:
-        - results/${item}/curves.csv
+        - results/${item}/curves.csv.gz:
+            cache: false
+
+  tables:
+    foreach:
+      - fig4_01
+      - fig4_02
+      - fig4_03
+      - fig4_04
+      - fig4_05
+      - fig4_06
+      - fig4_07
+      - fig4_08
+      - fig4_10
+      - fig4_11
+      - fig4_12
+      - fig4_27
+      - fig4_28
+      - fig4_31
+      - fig4_32
+      - fig4_34
+      - fig4_35
+      - fig4_37
+      - fig4_40
+    do:
+      cmd: sh pipelines/py -m pipelines.export ${item}
+      deps:
+        - results/${item}/curves.csv.gz
+        - pipelines/py
+        - pipelines/export.py
+        - pipelines/stats.py
+        - adapt/names.py
+      outs:
+        - results/${item}/curves.csv:
+            cache: false
         - results/${item}/runs.csv:
             cache: false
         - results/${item}/summary.csv:
@@ -112,12 +151,13 @@ stages:
         - figures/${key}.pdf:
             cache: false
 
-  # The Optuna contour figures (issue 3's sweeps: hydra_plugins/adapt_sweeper, adapt/contour.py):
-  # the studies of the preset's panels (both ADAPT objectives; for Deep Sea also Counting and
-  # ADAPT-printed under protocol=thesis_code), `python -m adapt.contour`, and the trials table.
+  # The Optuna contour figures (issue 3's sweeps: hydra_plugins/adapt_sweeper, adapt/contour.py).
+  # sweep@<figure>: the studies of the preset's panels (both ADAPT objectives; for Deep Sea also
+  # Counting and ADAPT-printed under protocol=thesis_code), then every trial into
+  # results/<figure>/trials.csv (committed). contour@<figure>: the figure from that table only.
   # a, b: the presets of the figure's two panels (Counting, ADAPT; one preset for 4.9, 4.29, 4.30,
   # 4.39); env selects the profile's overrides <profile>.contour_<env> in params.yaml.
-  contour:
+  sweep:
     foreach:
       fig4_09: {a: fig4_09, b: fig4_09, env: frozenlake}
       fig4_14: {a: fig4_14, b: fig4_15, env: deepsea}
@@ -136,7 +176,7 @@ stages:
       fig4_30: {a: fig4_30, b: fig4_30, env: deepsea}
       fig4_39: {a: fig4_39, b: fig4_39, env: temperature}
     do:
-      cmd: sh pipelines/py -m pipelines.contour ${key}
+      cmd: sh pipelines/py -m pipelines.contour ${key} --table-only
       deps:
         - adapt
         - hydra_plugins
@@ -163,11 +203,48 @@ stages:
         - profile
         - ${profile}.contour_${item.env}
       outs:
+        - results/${key}/trials.csv:
+            cache: false
+
+  contour:
+    foreach:
+      fig4_09: {a: fig4_09, b: fig4_09, env: frozenlake}
+      fig4_14: {a: fig4_14, b: fig4_15, env: deepsea}
+      fig4_15: {a: fig4_14, b: fig4_15, env: deepsea}
+      fig4_16: {a: fig4_16, b: fig4_17, env: deepsea}
+      fig4_17: {a: fig4_16, b: fig4_17, env: deepsea}
+      fig4_18: {a: fig4_18, b: fig4_22, env: deepsea}
+      fig4_19: {a: fig4_19, b: fig4_23, env: deepsea}
+      fig4_20: {a: fig4_20, b: fig4_24, env: deepsea}
+      fig4_21: {a: fig4_21, b: fig4_25, env: deepsea}
+      fig4_22: {a: fig4_18, b: fig4_22, env: deepsea}
+      fig4_23: {a: fig4_19, b: fig4_23, env: deepsea}
+      fig4_24: {a: fig4_20, b: fig4_24, env: deepsea}
+      fig4_25: {a: fig4_21, b: fig4_25, env: deepsea}
+      fig4_29: {a: fig4_29, b: fig4_29, env: deepsea}
+      fig4_30: {a: fig4_30, b: fig4_30, env: deepsea}
+      fig4_39: {a: fig4_39, b: fig4_39, env: temperature}
+    do:
+      cmd: sh pipelines/py -m pipelines.contour ${key} --from-table
+      deps:
+        - results/${key}/trials.csv
+        - pipelines/py
+        - pipelines/contour.py
+        - pipelines/export.py
+        - pipelines/plot.py
+        - pipelines/run.py
+        - pipelines/spec.py
+        - pipelines/stats.py
+        - adapt/names.py
+        - adapt/conf/algorithm
+        - adapt/conf/env
+        - adapt/conf/protocol
+      params:
+        - profile
+      outs:
         - figures/${key}.png:
             cache: false
         - figures/${key}.pdf:
-            cache: false
-        - results/${key}/trials.csv:
             cache: false
 
   report:

@@ -186,3 +186,14 @@ def _frozenlake_map(n: int) -> list[str]:
 OmegaConf.register_new_resolver("adapt.mul", lambda a, b: int(a) * int(b), replace=True)
 OmegaConf.register_new_resolver("adapt.sub", lambda a, b: int(a) - int(b), replace=True)
 OmegaConf.register_new_resolver("adapt.frozenlake_map", _frozenlake_map, replace=True)
+
+
+def _tracking_uri() -> str:
+    """The MLflow store of this process (``${adapt.tracking_uri:}``: remote launchers hand it to
+    their workers)."""
+    from adapt.tracking import tracking_uri
+
+    return tracking_uri()
+
+
+OmegaConf.register_new_resolver("adapt.tracking_uri", _tracking_uri, replace=True)

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from omegaconf import DictConfig
@@ -18,6 +21,11 @@ from adapt.tracking import home, sqlite_lock  # noqa: F401  (re-exported)
 STORAGE_ENV = "ADAPT_SWEEP_STORAGE"
 #: study user attr prefix of the study's MLflow parent run id (one per tracking store)
 PARENT_ATTR = "adapt:mlflow_parent"
+#: key of the PostgreSQL advisory lock under which a sweep creates the schema and its study
+SCHEMA_LOCK_KEY = 0x4144415054  # "ADAPT"
+#: the password of any ``scheme://user:password@host`` in a text
+_URL_PASSWORD = re.compile(r"(?P<head>[A-Za-z][\w+.-]*://[^\s:/@'\"]*:)[^\s@/'\"]+(?=@)")
+MASK = "***"
 
 
 class SweepError(ConfigError):
@@ -38,25 +46,68 @@ def resolve_storage(storage: str | None) -> str:
     try:
         parsed = make_url(url)
     except ArgumentError as error:
-        raise SweepError(f"hydra.sweeper.storage={url}: not a SQLAlchemy URL ({error})") from None
+        raise SweepError(
+            f"hydra.sweeper.storage={redact(url)}: not a SQLAlchemy URL ({redact(str(error))})"
+        ) from None
     if parsed.get_backend_name() == "sqlite":
         if not parsed.database or parsed.database == ":memory:":
-            raise SweepError(f"hydra.sweeper.storage={url}: needs a file (a study must persist)")
+            raise SweepError(
+                f"hydra.sweeper.storage={redact(url)}: needs a file (a study must persist)"
+            )
         path = Path(parsed.database).expanduser()
         if not path.is_absolute():
             path = Path.cwd() / path
         if not path.parent.is_dir():
-            raise SweepError(f"hydra.sweeper.storage={url}: folder {path.parent} does not exist")
+            raise SweepError(
+                f"hydra.sweeper.storage={redact(url)}: folder {path.parent} does not exist"
+            )
         url = f"sqlite:///{path.resolve()}"
     return url
 
 
-def redact(url: str) -> str:
-    """The storage URL without its password (for logs and MLflow tags)."""
-    from sqlalchemy.engine import make_url
+def redact(text: str) -> str:
+    """``text`` with the password of every URL in it masked (``postgresql://user:***@host/db``):
+    what logs, errors, MLflow tags and Hydra's saved configs show of a storage URL."""
+    return _URL_PASSWORD.sub(lambda m: m.group("head") + MASK, str(text))
 
-    parsed = make_url(url)
-    return parsed.render_as_string(hide_password=True) if parsed.password else url
+
+@contextmanager
+def schema_lock(url: str) -> Iterator[None]:
+    """Serialise creating a store's schema and a study among sweeps started together: a file
+    lock for SQLite (:func:`sqlite_lock`), an advisory lock for PostgreSQL, where two first users
+    race in Optuna's ``CREATE TYPE studydirection`` (UniqueViolation, Optuna issue 1092); other
+    databases are not serialised."""
+    if url.startswith("sqlite"):
+        with sqlite_lock(url):
+            yield
+        return
+    import sqlalchemy
+    from sqlalchemy.pool import NullPool
+
+    if sqlalchemy.engine.make_url(url).get_backend_name() != "postgresql":
+        yield
+        return
+    engine = sqlalchemy.create_engine(url, poolclass=NullPool)
+    try:
+        with engine.connect() as connection:
+            lock = sqlalchemy.text("SELECT pg_advisory_lock(:key)")
+            connection.execute(lock, {"key": SCHEMA_LOCK_KEY})
+            try:
+                yield
+            finally:
+                unlock = sqlalchemy.text("SELECT pg_advisory_unlock(:key)")
+                connection.execute(unlock, {"key": SCHEMA_LOCK_KEY})
+    finally:
+        engine.dispose()
+
+
+def storage_error(url: str, error: BaseException) -> SweepError:
+    """One line for a store that cannot be reached or refuses us (bad password, no password,
+    no such database): the driver's own first line, the URL without its password."""
+    reason = str(getattr(error, "orig", None) or error)
+    lines = [" ".join(line.split()) for line in reason.splitlines() if line.strip()]
+    first = next((line for line in lines if "FATAL" in line), lines[0] if lines else "")
+    return SweepError(f"hydra.sweeper.storage={redact(url)}: cannot open: {redact(first)}")
 
 
 def study_name_for(job_cfg: DictConfig) -> str:

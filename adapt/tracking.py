@@ -98,11 +98,21 @@ EXPERIMENT_TAGS = {
 }
 
 
+class TrackingError(RuntimeError):
+    """The MLflow store cannot be reached or refuses the credentials (one line)."""
+
+
 def ensure_experiment(name: str) -> str:
     """The id of experiment ``name``, created if missing (safe when workers race to create it),
-    with :data:`EXPERIMENT_TAGS` (added to an experiment created without them)."""
+    with :data:`EXPERIMENT_TAGS` (added to an experiment created without them). A store that
+    refuses the credentials (``MLFLOW_TRACKING_USERNAME``/``PASSWORD``) or cannot be reached
+    raises :class:`TrackingError`."""
     mlflow_client = client()
-    experiment = mlflow_client.get_experiment_by_name(name)
+    try:
+        experiment = mlflow_client.get_experiment_by_name(name)
+    except MlflowException as error:
+        first = next((line.strip() for line in str(error).splitlines() if line.strip()), "")
+        raise TrackingError(f"MLflow store {tracking_uri()}: {first}") from None
     if experiment is None:
         location = None
         uri = tracking_uri()

@@ -20,7 +20,8 @@ from adapt.algorithms.base import NumericalError
 from adapt.config import ConfigError, check_group_choices, validate
 from adapt.names import run_names
 from adapt.runner import execute
-from adapt.tracking import TrackedRun, flatten
+from adapt.studies import redact
+from adapt.tracking import TrackedRun, flatten, run_exists, tracking_uri
 
 
 def _choices() -> dict[str, str]:
@@ -101,6 +102,11 @@ def run_trial(cfg: DictConfig) -> float:
         **study_tags,
         "seeds": ",".join(str(cfg.seed + i) for i in range(seeds)),
     }
+    if not run_exists(str(meta.parent_run_id)):  # a remote worker with another store
+        raise RuntimeError(
+            f"the sweep's parent run {meta.parent_run_id} is not in this worker's MLflow store "
+            f"{redact(tracking_uri())}: give the workers the sweep's MLFLOW_TRACKING_URI"
+        )
     label = " ".join(f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values.items())
     params = flatten(OmegaConf.to_container(cfg, resolve=True))
     finals, means, metric = [], [], "eval/return"

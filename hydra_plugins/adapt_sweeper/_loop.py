@@ -17,18 +17,26 @@ from pathlib import Path
 from typing import Any
 
 import optuna
+import sqlalchemy.exc
 from hydra.core.utils import JobReturn
 from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext
 from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict, read_write
 from optuna.distributions import BaseDistribution
 from optuna.samplers import BaseSampler
 from optuna.trial import TrialState
 
 from adapt.config import ConfigError, validate
-from adapt.studies import SweepError, redact, resolve_storage, sqlite_lock, study_name_for
-from adapt.tracking import ensure_experiment
+from adapt.studies import (
+    SweepError,
+    redact,
+    resolve_storage,
+    schema_lock,
+    storage_error,
+    study_name_for,
+)
+from adapt.tracking import TrackingError, ensure_experiment
 from hydra_plugins.adapt_sweeper import _runs, _space
 from hydra_plugins.adapt_sweeper._owners import OWNER_ATTR, Heartbeat, current_owner
 from hydra_plugins.adapt_sweeper._sampler import SamplerFactory, TrialSeededSampler
@@ -315,22 +323,45 @@ class Sweep:
         _runs.summarise(study, self.parent_run_id, self.sweep_dir, png, status)
 
     def open(self, plan: Plan) -> tuple[optuna.Study, bool]:
-        """Open (or create) the plan's study; sets up the settler."""
-        ensure_experiment(str(plan.job_cfg.experiment_name))  # before workers race for it
-        storage = open_storage(plan.storage_url)
+        """Open (or create, under :func:`schema_lock`) the plan's study; sets up the settler.
+        An MLflow store or study storage that cannot be reached or refuses the credentials is
+        a one-line SweepError, before any trial."""
+        try:
+            ensure_experiment(str(plan.job_cfg.experiment_name))  # before workers race for it
+        except TrackingError as error:
+            raise SweepError(redact(str(error))) from None
         recorded = study_config(plan.job_cfg, plan.described)
-        with sqlite_lock(plan.storage_url):
-            study, created = open_study(
-                plan.name,
-                storage,
-                plan.storage_url,
-                self.direction,
-                plan.sampler,
-                recorded,
-                plan.described,
-            )
+        try:
+            with schema_lock(plan.storage_url):
+                storage = open_storage(plan.storage_url)
+                study, created = open_study(
+                    plan.name,
+                    storage,
+                    plan.storage_url,
+                    self.direction,
+                    plan.sampler,
+                    recorded,
+                    plan.described,
+                )
+        except sqlalchemy.exc.SQLAlchemyError as error:
+            raise storage_error(plan.storage_url, error) from None
         self.settler = Settler(storage, str(plan.job_cfg.experiment_name), self.grace)
         return study, created
+
+
+def mask_secrets(config: DictConfig) -> None:
+    """Mask URL passwords in the sweep's Hydra config (``hydra.sweeper.storage`` and the
+    recorded ``hydra.overrides.hydra``) before any job is composed from it, so that no job's
+    ``.hydra/`` files, log or (pickled, for remote launchers) config carries one; the sweep
+    connects with the URL it read into its options."""
+    hydra_cfg = config.hydra
+    with read_write(hydra_cfg), open_dict(hydra_cfg):
+        overrides = [str(o) for o in hydra_cfg.overrides.hydra]
+        if any(redact(o) != o for o in overrides):
+            hydra_cfg.overrides.hydra = [redact(o) for o in overrides]
+        storage = hydra_cfg.sweeper.get("storage")
+        if storage and redact(storage) != storage:
+            hydra_cfg.sweeper.storage = redact(storage)
 
 
 def run_sweep(
@@ -344,6 +375,7 @@ def run_sweep(
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     sweep = Sweep(config, hydra_context, launcher, options)
+    mask_secrets(config)
     try:
         plan = sweep.plan(arguments)
         study, created = sweep.open(plan)

@@ -1,11 +1,28 @@
-# Ray (hydra-ray-launcher) on an existing Ray cluster. NOT installable with the pinned stack:
-# hydra-ray-launcher 1.2.2 requires cloudpickle<3 while joblib 1.6 (hydra-joblib-launcher)
-# requires cloudpickle>=3; see README, "Sweeps". Kept so the preset is ready once it installs.
+# Ray on an existing cluster (extra `cluster`; `ray start --head` and workers, README "Several
+# machines"). `hydra/launcher=ray` (the plugin's own config) starts a Ray on this machine instead.
+#   RAY_ADDRESS=<head>:6379 python -m adapt.train --multirun experiment=fig4_15 \
+#     hydra/launcher=ray_cluster hydra.sweeper.n_jobs=<trials per batch> \
+#     hydra.sweeper.storage=postgresql://<role>@<db host>/<db>
+# with MLFLOW_TRACKING_URI=http://<mlflow server> exported and the cluster's token in
+# ~/.ray/auth_token (or $RAY_AUTH_TOKEN_PATH). Every node runs this checkout's environment.
+# Each trial is a Ray task with one CPU; Ray reuses its worker processes across trials.
 defaults:
   - ray
 
 ray:
   init:
     address: ${oc.env:RAY_ADDRESS,auto}
+    # hydra-ray-launcher 1.2.2 passes object_store_memory unless set; ray.init refuses it when
+    # joining an existing cluster (Hydra issue 2893): null keeps the cluster's own setting
+    object_store_memory: null
+    # Ray workers take their environment from `ray start`, not from the sweep: the sweep's
+    # MLflow store and default-store folder go with the job. Credentials never pass through
+    # Ray: each node reads MLFLOW_TRACKING_USERNAME/PASSWORD from its own environment.
+    runtime_env:
+      env_vars:
+        MLFLOW_TRACKING_URI: ${adapt.tracking_uri:}
+        ADAPT_HOME: ${oc.env:ADAPT_HOME,""}
+        MLFLOW_DISABLE_TELEMETRY: "true"
+        OMP_NUM_THREADS: "1"
   remote:
-    num_cpus: 1
+    num_cpus: 1   # a trial is single-threaded (root key threads=1)

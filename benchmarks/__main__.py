@@ -325,6 +325,82 @@ def bench_g() -> list[dict]:
     ]
 
 
+def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]:
+    """One Deep Sea N=10 sweep (ADAPT, 2 seeds of 100,000 steps per trial, batch ~4,000 and ~61
+    epochs: >= 20 s a trial) in a fresh process with ``workers`` workers of ``launcher``
+    (joblib or a local Ray); wall time, and the time inside the trials' MLflow runs."""
+    from mlflow.tracking import MlflowClient
+
+    with tempfile.TemporaryDirectory() as folder:
+        store = f"sqlite:///{folder}/mlflow.db"
+        env = {
+            **os.environ,
+            "MLFLOW_TRACKING_URI": store,
+            "RAY_AUTH_TOKEN_PATH": f"{folder}/ray_token",  # Ray makes its token here
+            "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0",  # a local Ray on 127.0.0.1
+        }
+        if launcher == "ray":
+            chosen = ["hydra/launcher=ray", f"++hydra.launcher.ray.init.num_cpus={workers}"]
+        else:
+            chosen = ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={workers}"]
+        command = [
+            sys.executable,
+            "-m",
+            "adapt.train",
+            "--multirun",
+            "experiment=fig4_25",
+            "sweep.seeds=2",
+            "algorithm.batch_size=int(interval(3990,4010))",
+            "algorithm.epochs=int(interval(60,62))",
+            f"hydra.sweeper.n_trials={n_trials}",
+            f"hydra.sweeper.n_jobs={workers}",
+            f"hydra.sweeper.storage=sqlite:///{folder}/optuna.db",
+            *chosen,
+            f"hydra.sweep.dir={folder}/multirun",
+            "progress=false",
+        ]
+        start = time.perf_counter()
+        subprocess.run(command, cwd=ROOT, env=env, check=True, capture_output=True)
+        wall = time.perf_counter() - start
+        client = MlflowClient(store)
+        experiment = client.get_experiment_by_name("fig4_25")
+        runs = client.search_runs(
+            [experiment.experiment_id], "tags.`sweep.role` = 'trial'", max_results=1000
+        )
+        inside = [(r.info.end_time - r.info.start_time) / 1000 for r in runs]
+        assert len(inside) == n_trials and all(r.info.status == "FINISHED" for r in runs)
+    return {"wall": wall, "trial": float(np.mean(inside)), "inside": float(sum(inside))}
+
+
+def bench_h() -> list[dict]:
+    """(h) sweep throughput on >= 20 s trials (Deep Sea N=10), 2 workers vs 1, joblib and a
+    local Ray; the overhead per trial outside the trials' runs (sweep start, worker start and
+    imports, batches waiting for their slower trial)."""
+    n_trials, rows = 4, []
+    load = os.getloadavg()[0]
+    for launcher in ("joblib", "ray"):
+        one, two = (_timed_sweep(launcher, w, n_trials) for w in (1, 2))
+        ratio = one["wall"] / two["wall"]
+        overhead = {
+            w: (m["wall"] * w - m["inside"]) / n_trials for w, m in ((1, one), (2, two))
+        }
+        rows.append(
+            {
+                "benchmark": f"(h) Deep Sea N=10 sweep of {n_trials} trials, {launcher}: "
+                "2 workers vs 1",
+                "measured": f"{3600 * n_trials / two['wall']:.0f} vs "
+                f"{3600 * n_trials / one['wall']:.0f} trials/hour; trial "
+                f"{two['trial']:.1f} s vs {one['trial']:.1f} s inside its run; overhead per "
+                f"trial {overhead[2]:.1f} vs {overhead[1]:.1f} worker-s; load {load:.1f} at "
+                f"start, {os.getloadavg()[0]:.1f} at end",
+                "ratio": ratio,
+                "target": ">= 1.8x",
+                "met": ratio >= 1.8,
+            }
+        )
+    return rows
+
+
 BENCHMARKS = {
     "a": bench_a,
     "b": bench_b,
@@ -333,6 +409,7 @@ BENCHMARKS = {
     "e": bench_e,
     "f": bench_f,
     "g": bench_g,
+    "h": bench_h,
 }
 
 

@@ -380,3 +380,25 @@ def test_a_password_on_the_command_line_is_written_nowhere(cluster, tmp_path) ->
     assert password not in cluster.pg.dump("mlflow")  # the MLflow store: every param and tag
     assert password not in cluster.pg.dump("leak")  # the study: its attrs and trials
     assert files_holding(cluster.ray_folder, password) == []  # Ray's logs and spilled objects
+
+
+def test_redact_masks_the_password_of_every_url_in_a_text() -> None:
+    text = "a=postgresql+psycopg2://adapt:s3cr%40t@db:5432/optuna b=http://u:p@h/x c=http://h:80/"
+    assert redact(text) == (
+        "a=postgresql+psycopg2://adapt:***@db:5432/optuna b=http://u:***@h/x c=http://h:80/"
+    )
+    assert redact("postgresql://adapt@db/optuna") == "postgresql://adapt@db/optuna"
+
+
+def test_the_sweep_masks_its_hydra_config_before_composing_any_job() -> None:
+    from hydra_plugins.adapt_sweeper._loop import mask_secrets
+    from tests.test_sweep import composed
+
+    url = "postgresql://adapt:pw-123@db/optuna"
+    cfg = composed("experiment=fig4_15", f"hydra.sweeper.storage={url}")
+    assert cfg.hydra.sweeper.storage == url
+    mask_secrets(cfg)
+    assert cfg.hydra.sweeper.storage == "postgresql://adapt:***@db/optuna"
+    assert "pw-123" not in str(list(cfg.hydra.overrides.hydra))
+    again = composed("experiment=fig4_15", *cfg.hydra.overrides.hydra)  # what jobs compose
+    assert again.hydra.sweeper.storage == "postgresql://adapt:***@db/optuna"

@@ -3,7 +3,6 @@ failing trials, parallel workers, the MLflow server and the cluster launcher con
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import os
 import runpy
@@ -22,7 +21,6 @@ import pytest
 import sqlalchemy.exc
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
-from hydra.errors import MissingConfigException
 from mlflow.tracking import MlflowClient
 from optuna.trial import TrialState
 
@@ -772,16 +770,21 @@ def test_slurm_launcher_configs_compose() -> None:
     assert "MLFLOW_DISABLE_TELEMETRY=true" in " ".join(preset.setup)
 
 
-def test_ray_launcher_preset_composes_only_with_the_plugin() -> None:
-    """hydra-ray-launcher 1.2.2 needs cloudpickle<3, joblib 1.6 needs >=3: not installable with
-    the pinned stack (README). Its preset must compose once it is, and say so until then."""
-    if importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is None:
-        with pytest.raises(MissingConfigException, match="hydra/launcher/ray"):
-            composed("experiment=fig4_15", "hydra/launcher=ray_cluster")
-        return
+def test_ray_launcher_presets_compose_with_the_join_fixes() -> None:
+    """The cluster extra (Makefile's venv) installs hydra-ray-launcher: ``ray`` is its own config
+    (a Ray on this machine), ``ray_cluster`` joins $RAY_ADDRESS with the fixes of issue 13."""
+    local = composed("experiment=fig4_15", "hydra/launcher=ray").hydra.launcher
+    assert local._target_ == "hydra_plugins.hydra_ray_launcher.ray_launcher.RayLauncher"
+    assert local.ray.init.address is None
     cfg = composed("experiment=fig4_15", "hydra/launcher=ray_cluster")
-    assert cfg.hydra.launcher._target_.endswith("RayLauncher")
-    assert cfg.hydra.launcher.ray.init.address
+    init = cfg.hydra.launcher.ray.init
+    assert cfg.hydra.launcher._target_ == local._target_ and init.address
+    assert "object_store_memory" in init and init.object_store_memory is None  # Hydra #2893
+    env_vars = init.runtime_env.env_vars
+    assert env_vars.MLFLOW_TRACKING_URI == os.environ["MLFLOW_TRACKING_URI"]
+    assert env_vars.OMP_NUM_THREADS == "1" and cfg.threads == 1
+    assert not {k for k in env_vars if "PASSWORD" in k or "USERNAME" in k}  # never via Ray
+    assert cfg.hydra.launcher.ray.remote.num_cpus == 1
 
 
 def test_storage_urls_become_absolute(tmp_path, monkeypatch) -> None:

@@ -8,6 +8,8 @@ is also computed exactly on the true model (``eval/exact_return``).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -64,11 +66,23 @@ class Evaluator:
         return float(np.mean(returns))
 
 
+#: the artifact of every run that lists its training episodes' returns, in order
+EPISODES_ARTIFACT = "episodes.csv"
+
+
+def write_episodes(returns: list[float], path: Path) -> Path:
+    """``episode,return`` rows (episode 1, 2, ...) of the training episodes, in order."""
+    rows = "".join(f"{i},{r!r}\n" for i, r in enumerate(returns, start=1))
+    path.write_text("episode,return\n" + rows)
+    return path
+
+
 class RunMonitor(TrainingCallback):
     """Evaluates at checkpoints, records every metric and shows a progress bar.
 
     ``log`` receives ``(key, value, step)``; exploitation-only runs evaluate the sampled
-    return every ``every_epochs`` epochs and the exact return every epoch.
+    return every ``every_epochs`` epochs and the exact return every epoch. Every training
+    episode's return is kept (``episode_returns``); ``stop_when`` ends training early.
     """
 
     def __init__(
@@ -79,7 +93,9 @@ class RunMonitor(TrainingCallback):
         every_epochs: int = 10,
         progress: bool = True,
         description: str = "",
+        stop_when: Callable[[list[float]], bool] | None = None,
     ) -> None:
+        self.stop_when = stop_when
         self.evaluator = evaluator
         self.log = log
         self.per_epoch = per_epoch
@@ -88,6 +104,7 @@ class RunMonitor(TrainingCallback):
         self.started = time.perf_counter()
         self.env_steps = 0
         self.train_return: float | None = None
+        self.episode_returns: list[float] = []  # every training episode's, in order
         self.history: list[dict[str, float]] = []
         self.bar = tqdm(
             desc=description,
@@ -101,6 +118,7 @@ class RunMonitor(TrainingCallback):
         self.epoch += 1
 
     def on_episodes(self, step: int, returns: list[float]) -> None:
+        self.episode_returns.extend(float(r) for r in returns)
         if returns:
             self.train_return = float(np.mean(returns))
             self.log("train/episode_return", self.train_return, step)
@@ -116,6 +134,11 @@ class RunMonitor(TrainingCallback):
         if not self.per_epoch:
             elapsed = time.perf_counter() - self.started
             self.log("time/steps_per_second", step / max(elapsed, 1e-9), step)
+
+    def should_stop(self) -> bool:
+        """``stop_when(training episode returns so far)``, e.g. bsuite's deep_sea criterion
+        met (:class:`adapt.envs.deepsea.BsuiteSolved`); never without one."""
+        return self.stop_when is not None and self.stop_when(self.episode_returns)
 
     def on_progress(self, done: int, total: int) -> None:
         self.bar.total = total

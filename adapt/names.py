@@ -10,6 +10,7 @@ and claim texts are built here and nowhere else.
 
 from __future__ import annotations
 
+import itertools
 import typing
 from dataclasses import dataclass
 from functools import cache
@@ -29,17 +30,25 @@ class Label:
     title: str
     objective: str | None = None
     truemodel: bool = False
+    exploration: str | None = None  # None or "none": the thesis' method (no exploration term)
+
+    @property
+    def explores(self) -> bool:
+        return self.exploration not in (None, "none")
 
     @property
     def key(self) -> str:
-        """``adapt-printed``, ``counting-truemodel``, ``ppo``: the ``label`` column of tables."""
+        """``adapt-printed``, ``counting-truemodel``, ``counting-bonus``, ``ppo``: the ``label``
+        column of tables."""
         key = f"{self.algorithm}-{self.objective}" if self.objective else self.algorithm
+        key += f"-{self.exploration}" if self.explores else ""
         return key + ("-truemodel" if self.truemodel else "")
 
     @property
     def legend(self) -> str:
         """``ADAPT (printed J)``, ``Counting (true model)``: how a plot legend reads."""
         parts = [f"{self.objective} J"] if self.objective else []
+        parts += [f"{self.exploration}"] if self.explores else []
         parts += ["true model"] if self.truemodel else []
         return f"{self.title} ({', '.join(parts)})" if parts else self.title
 
@@ -47,6 +56,7 @@ class Label:
     def short(self) -> str:
         """``ADAPT-printed``, ``Counting (true model)``: how a sentence names it."""
         text = f"{self.title}-{self.objective}" if self.objective else self.title
+        text += f"-{self.exploration}" if self.explores else ""
         return text + (" (true model)" if self.truemodel else "")
 
 
@@ -110,6 +120,7 @@ def label_of(cfg: DictConfig) -> Label:
         title=str(_get(cfg, "names.algorithm_title")),
         objective=str(objective) if objective else None,
         truemodel=bool(OmegaConf.select(cfg, "algorithm.perfect_model", default=False)),
+        exploration=OmegaConf.select(cfg, "names.exploration"),
     )
 
 
@@ -158,12 +169,15 @@ def labels() -> dict[str, Label]:
     for option in _options("algorithm"):
         cfg = _compose(f"algorithm={option}")
         variants = [False, True] if "perfect_model" in cfg.algorithm else [False]
+        explorations = _options("exploration") if "exploration" in cfg.algorithm else [None]
         for objective in _objectives(cfg.algorithm._target_):
-            for truemodel in variants:
+            for truemodel, exploration in itertools.product(variants, explorations):
                 overrides = [f"algorithm={option}", f"algorithm.perfect_model={truemodel}"]
                 overrides = overrides if "perfect_model" in cfg.algorithm else overrides[:1]
                 if objective:
                     overrides.append(f"algorithm.objective={objective}")
+                if exploration:
+                    overrides.append(f"exploration={exploration}")
                 label = label_of(_compose(*overrides))
                 found[label.key] = label
     return found

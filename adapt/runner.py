@@ -15,7 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 
 import adapt.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.config import validate_spaces
-from adapt.evaluation import Evaluator, RunMonitor
+from adapt.evaluation import EPISODES_ARTIFACT, Evaluator, RunMonitor, write_episodes
 from adapt.tracking import TrackedRun, flatten, write_learning_curve
 
 
@@ -58,6 +58,7 @@ def execute(
             every_epochs=cfg.eval.every_epochs,
             progress=cfg.progress,
             description=run_name,
+            stop_when=instantiate(cfg.eval.stop_when) if cfg.eval.get("stop_when") else None,
         ).watch(agent)
         if evaluator.optimal_return is not None:
             tracked.log_metric("eval/optimal_return", evaluator.optimal_return, 0)
@@ -70,6 +71,10 @@ def execute(
                 config_path = Path(folder) / "config.yaml"
                 config_path.write_text(OmegaConf.to_yaml(cfg, resolve=True))
                 tracked.log_artifact(config_path)
+                if monitor.episode_returns:  # every training episode (bsuite's scoring)
+                    episodes_path = Path(folder) / EPISODES_ARTIFACT
+                    write_episodes(monitor.episode_returns, episodes_path)
+                    tracked.log_artifact(episodes_path)
                 if monitor.history:
                     x_label = "epoch" if agent.per_epoch else "env steps"
                     for path in write_learning_curve(

@@ -62,7 +62,11 @@ class TabularModel:
         )
 
     def transition_matrix(self) -> sp.csr_matrix:
-        """Continuation matrix of shape (|S||A|, |S|), including pseudo-count mass."""
+        """Continuation matrix of shape (|S||A|, |S|), including pseudo-count mass (built once)."""
+        return self._transition_matrix
+
+    @cached_property
+    def _transition_matrix(self) -> sp.csr_matrix:
         shape = (self.n_states * self.n_actions, self.n_states)
         matrix = sp.csr_matrix((self.prob, (self.sa, self.next_state)), shape=shape)
         if self.uniform is not None:

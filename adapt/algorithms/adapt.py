@@ -36,5 +36,5 @@ class ADAPT(ModelBasedPolicyGradient):
         self.ridge = ridge
 
     def fit(self, dataset) -> Objective:
-        fitted = self.features.fit_ridge(dataset, self.ridge, self.gamma)
+        fitted = self.features.fit_ridge(dataset, self.ridge, self.gamma, self.exploration)
         return getattr(fitted, self.objective)

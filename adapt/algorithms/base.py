@@ -13,6 +13,7 @@ import torch
 
 from adapt.checks import Annotated, integer, number
 from adapt.data import make_collector
+from adapt.exploration import Exploration, NoExploration
 from adapt.features.base import Features
 from adapt.policies import SoftmaxPolicy
 
@@ -37,6 +38,10 @@ class TrainingCallback:
     def on_checkpoint(self, step: int, final: bool = False) -> None: ...
 
     def on_progress(self, done: int, total: int) -> None: ...
+
+    def should_stop(self) -> bool:
+        """True ends ``learn`` at the next batch/rollout boundary (default: never)."""
+        return False
 
 
 class Agent(ABC):
@@ -106,6 +111,11 @@ class ModelBasedPolicyGradient(Agent):
         absorbing_terminal: a terminal step contributes its reward but no continuation (the
             model's terminal state is absorbing with reward 0); ``False``: its next state is
             recorded like any other (the thesis code, which ignores the done flag in the model).
+        exploration: the term added to the fitted model before the ascent
+            (:mod:`adapt.exploration`); ``None``: none, the thesis' method.
+        reset_optimizer: start every batch's epochs with a fresh optimizer state (Adam's
+            moments), so a model that changed is followed at full step size; ``False``: one
+            state for the whole run (the thesis).
     """
 
     def __init__(
@@ -124,8 +134,13 @@ class ModelBasedPolicyGradient(Agent):
         buffer_trim_excess: bool = False,
         max_episode_steps: Annotated[int, integer(1)] | None = None,
         absorbing_terminal: bool = True,
+        exploration: Exploration | None = None,
+        reset_optimizer: bool = False,
     ) -> None:
         self.env = env
+        self.exploration = exploration or NoExploration()
+        self.exploration.reset(seed)
+        self.reset_optimizer = reset_optimizer
         self.features = features
         self.batch_size = batch_size
         self.epochs = epochs
@@ -178,10 +193,12 @@ class ModelBasedPolicyGradient(Agent):
                 callback.on_checkpoint(epoch, final=epoch == self.epochs)
                 callback.on_progress(epoch, self.epochs)
             return self
-        while self.num_timesteps < total_timesteps:
+        while self.num_timesteps < total_timesteps and not callback.should_stop():
             self._collect(min(self.batch_size, total_timesteps - self.num_timesteps))
             callback.on_episodes(self.num_timesteps, self.collector.pop_episode_returns())
             objective = self.fit(self.dataset)
+            if self.reset_optimizer:
+                self.optimizer.state.clear()
             for _ in range(self.epochs):
                 callback.on_objective(self._ascend(objective))
             callback.on_checkpoint(self.num_timesteps, final=self.num_timesteps >= total_timesteps)

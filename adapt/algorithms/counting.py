@@ -43,8 +43,11 @@ class Counting(ModelBasedPolicyGradient):
         return self.pseudo_count * (self.num_batches if self.pseudo_count_per_batch else 1)
 
     def fit(self, dataset) -> Objective:
-        model = self.true_model or TabularModel.from_counts(
-            dataset.counts(), pseudo_count=self.effective_pseudo_count()
-        )
+        if self.true_model is not None:
+            model = self.true_model
+        else:
+            counts = dataset.counts()
+            model = TabularModel.from_counts(counts, pseudo_count=self.effective_pseudo_count())
+            model = self.exploration.tabular(model, counts, self.gamma)
         tabular_return = partial(objectives.tabular_return, model, gamma=self.gamma)
         return lambda policy: tabular_return(policy.table())

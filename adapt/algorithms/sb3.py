@@ -51,7 +51,7 @@ class _Hooks(BaseCallback):
                 self.hooks.on_checkpoint(self.next_checkpoint)
                 self.next_checkpoint += self.eval_every
             self.hooks.on_progress(min(self.num_timesteps, self.total), self.total)
-        return True
+        return not self.hooks.should_stop()
 
 
 class StableBaselinesAgent(Agent):

@@ -238,3 +238,35 @@ class DeepSeaThesisCodeEnv(_DeepSeaBase):
         if terminated and new_col == n - 1:
             reward += 1.0
         return new_row * n + new_col, reward, terminated
+
+
+def bsuite_bad_episodes(returns: np.ndarray) -> np.ndarray:
+    """bsuite's "bad episode" flag of each episode of :class:`DeepSeaEnv`, from its return.
+
+    bsuite 0.3.6 (``bsuite/environments/deep_sea.py``, ``DeepSea._step``) marks an episode bad
+    when the agent goes left while ``row == column`` (it leaves the diagonal) and counts those
+    in ``total_bad_episodes``. Off the diagonal the column can never catch up with the row, so
+    an episode is good exactly when it stays on the diagonal, i.e. when it ends by going right
+    in the bottom-right cell and earns the +1: deterministic returns are ``1 - move_cost``
+    (good) or ``<= 0`` (bad, move costs only). Hence bad ⟺ return < 1/2 (for move_cost < 1/2).
+    ``tests/test_envs.py`` checks this against bsuite's own counter.
+    """
+    return np.asarray(returns, dtype=np.float64) < 0.5
+
+
+class BsuiteSolved:
+    """bsuite's deep_sea criterion met: the running fraction of bad episodes
+    ``total_bad_episodes / episode`` has fallen below ``threshold`` (0.9) at some episode
+    (``bsuite/experiments/deep_sea/analysis.py``, ``find_solution``). As ``eval.stop_when``
+    (``experiment=bsuite_deep_sea``) a run ends once solved: bsuite's score and its
+    episode-to-solve depend only on that first episode, and unsolved runs still use the whole
+    budget. ``pipelines/bsuite.py`` scores the logs with bsuite's own code."""
+
+    def __init__(self, threshold: float = 0.9) -> None:
+        self.threshold = threshold
+
+    def __call__(self, returns: list[float]) -> bool:
+        if not returns:
+            return False
+        bad = np.cumsum(bsuite_bad_episodes(np.asarray(returns)))
+        return bool((bad / np.arange(1, len(bad) + 1) < self.threshold).any())

@@ -10,6 +10,7 @@ import torch
 
 from adapt import objectives
 from adapt.data import TransitionBuffer, Transitions
+from adapt.exploration import Exploration, NoExploration
 
 Tensor = torch.Tensor
 
@@ -54,9 +55,16 @@ class Features(ABC):
         (:class:`~adapt.data.TransitionBuffer`)."""
         return TransitionBuffer(capacity, trim_excess)
 
-    def fit_ridge(self, dataset: TransitionBuffer, ridge: float, gamma: float) -> RidgeFit:
-        """ADAPT's model fitted on ``dataset``: objectives as functions of the policy."""
-        return DenseRidgeFit(self, dataset.transitions(), ridge, gamma)
+    def fit_ridge(
+        self,
+        dataset: TransitionBuffer,
+        ridge: float,
+        gamma: float,
+        exploration: Exploration | None = None,
+    ) -> RidgeFit:
+        """ADAPT's model fitted on ``dataset`` [with ``exploration``'s term]: objectives as
+        functions of the policy."""
+        return DenseRidgeFit(self, dataset.transitions(), ridge, gamma, exploration)
 
 
 class RidgeFit(ABC):
@@ -73,9 +81,17 @@ class DenseRidgeFit(RidgeFit):
     """The literal formulas of §3.2.1 with K×K matrices (the path for non-tabular features).
 
     What does not depend on θ (X, C_λ, E) is computed once per batch; Y, D and W each epoch.
+    An ``exploration`` term changes the reward weights ŵ = C_λ⁻¹E (and E = C_λŵ with them).
     """
 
-    def __init__(self, features: Features, data: Transitions, ridge: float, gamma: float) -> None:
+    def __init__(
+        self,
+        features: Features,
+        data: Transitions,
+        ridge: float,
+        gamma: float,
+        exploration: Exploration | None = None,
+    ) -> None:
         self.features, self.data, self.gamma = features, data, gamma
         x = features.encode(data.obs, data.actions)
         rewards = torch.as_tensor(data.rewards, dtype=x.dtype)
@@ -85,6 +101,11 @@ class DenseRidgeFit(RidgeFit):
         self.live = torch.as_tensor(~data.terminated, dtype=x.dtype)[:, None]
         self.start_obs = data.start_obs
         self._reward_weights: Tensor | None = None
+        if not isinstance(exploration or NoExploration(), NoExploration):
+            self._reward_weights = exploration.reward_weights(
+                torch.linalg.solve(self.c, self.e), x, self.c
+            )
+            self.e = self.c @ self._reward_weights
 
     def _d_and_w(self, policy: Policy) -> tuple[Tensor, Tensor]:
         next_obs = self.data.next_obs

@@ -8,6 +8,7 @@ import torch
 
 from adapt import objectives
 from adapt.data import TransitionBuffer, Transitions
+from adapt.exploration import Exploration, NoExploration
 from adapt.features.base import DenseRidgeFit, Features, Policy, RidgeFit
 from adapt.tabular import TabularModel, TransitionCounts
 
@@ -77,10 +78,16 @@ class OneHotFeatures(Features):
     def dataset(self, capacity: int | None, trim_excess: bool = False) -> TabularDataset:
         return TabularDataset(self, capacity, keep_transitions=self.dense, trim_excess=trim_excess)
 
-    def fit_ridge(self, dataset: TabularDataset, ridge: float, gamma: float) -> RidgeFit:
+    def fit_ridge(
+        self,
+        dataset: TabularDataset,
+        ridge: float,
+        gamma: float,
+        exploration: Exploration | None = None,
+    ) -> RidgeFit:
         if self.dense:
-            return DenseRidgeFit(self, dataset.transitions(), ridge, gamma)
-        return TabularRidgeFit(dataset.counts(), ridge, gamma)
+            return DenseRidgeFit(self, dataset.transitions(), ridge, gamma, exploration)
+        return TabularRidgeFit(dataset.counts(), ridge, gamma, exploration)
 
 
 class TabularDataset:
@@ -129,11 +136,19 @@ class TabularRidgeFit(RidgeFit):
     """ADAPT's ridge fit with one-hot features, by counts: one |S|×|S| solve per objective.
 
     C_λ = diag(N(s,a) + λ) and D[(s,a),(s',a')] = N(s,a,s')π(a'|s'), so the ridge model is
-    the count model with denominators N(s,a) + λ (see :meth:`TabularModel.from_counts`).
+    the count model with denominators N(s,a) + λ (see :meth:`TabularModel.from_counts`);
+    ``exploration`` then changes that model (:meth:`adapt.exploration.Exploration.tabular`).
     """
 
-    def __init__(self, counts: TransitionCounts, ridge: float, gamma: float) -> None:
-        self.model = TabularModel.from_counts(counts, ridge=ridge)
+    def __init__(
+        self,
+        counts: TransitionCounts,
+        ridge: float,
+        gamma: float,
+        exploration: Exploration | None = None,
+    ) -> None:
+        model = TabularModel.from_counts(counts, ridge=ridge)
+        self.model = (exploration or NoExploration()).tabular(model, counts, gamma)
         self.reward_flow = objectives.printed_reward_flow(self.model)
         self.gamma = gamma
 

@@ -1,5 +1,8 @@
 # @package _global_
 # ADAPT (thesis Algorithm 6, §3.2.1)
+defaults:
+  - /exploration: none   # exploration=none|bonus|posterior (adapt/exploration.py)
+  - _self_
 names:
   algorithm: adapt
   algorithm_title: ADAPT
@@ -18,3 +21,4 @@ algorithm:
   buffer_trim_excess: false  # true: the thesis code's twice-trimmed deque (with buffer_size)
   max_episode_steps: null   # null: the env's time limit; 200: the thesis code's cap (truncation ignored)
   absorbing_terminal: true  # false: terminal steps continue in the model (the thesis code)
+  reset_optimizer: false  # true: a fresh optimizer state every batch

@@ -1,5 +1,8 @@
 # @package _global_
 # Counting (thesis Algorithm 5, §3.1)
+defaults:
+  - /exploration: none   # exploration=none|bonus|posterior (adapt/exploration.py)
+  - _self_
 names:
   algorithm: counting
   algorithm_title: Counting
@@ -16,3 +19,4 @@ algorithm:
   pseudo_count_per_batch: false  # true: α once per batch, summed (the thesis code)
   max_episode_steps: null   # null: the env's time limit; 200: the thesis code's cap (truncation ignored)
   absorbing_terminal: true  # false: terminal steps continue in the model (the thesis code)
+  reset_optimizer: false  # true: a fresh optimizer state every batch

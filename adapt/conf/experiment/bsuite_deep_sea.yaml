@@ -1,0 +1,45 @@
+# @package _global_
+# bsuite's deep_sea experiment (issue 14, beyond the thesis): sizes N = 10, 12, ..., 50,
+# mapping_seed 42, 10,000 episodes, 5 seeds; scored by bsuite's own analysis
+# (bsuite.experiments.deep_sea.analysis.score / find_solution) in pipelines/bsuite.py from every
+# run's episodes.csv artifact. The ADAPT-family explorer by default (Counting, exploration=bonus);
+# the peers with the same sizes, seeds and budget:
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea                    # Counting-bonus
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=bonus
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea exploration=none   # Counting
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=none
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=ppo
+# (add hydra/launcher=joblib hydra.launcher.n_jobs=2 for two workers). rlberry's UCBVI and PSRL:
+# pipelines/rlberry_peers.py, in a venv of their own (README there).
+# Batches of 10 episodes, 10 epochs of Adam (lr 0.3, eps 1e-30: a step of ~lr on every logit
+# whose gradient is not exactly 0, however rarely the policy visits its state) from a fresh
+# optimizer state every batch: the settings of the scan in benchmarks/results.md,
+# "Exploration constant" (sizes 12, 15, 25, 41: none of the scored or tested sizes).
+defaults:
+  - override /env: deepsea
+  - override /algorithm: counting
+  - override /exploration: bonus
+  - override /features: onehot
+  - override /optimizer: adam
+
+experiment_name: bsuite_deep_sea
+progress: false
+n: 10
+algorithm:
+  batch_size: ${adapt.mul:${n},10}
+  epochs: 10
+  reset_optimizer: true
+optimizer:
+  lr: 0.3
+  eps: 1.0e-30
+eval:
+  episodes: 1        # the greedy policy's sampled return (its exact return is computed too)
+  every: ${adapt.mul:${n},100}   # PPO: a greedy evaluation every 100 episodes
+  stop_when:         # end a run once bsuite's criterion is met (its score depends on no later episode)
+    _target_: adapt.envs.deepsea.BsuiteSolved
+
+hydra:
+  sweeper:
+    params:
+      n: range(10,51,2)
+      seed: range(5)

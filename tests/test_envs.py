@@ -26,6 +26,7 @@ from adapt.envs import (
     TemperatureControlEnv,
     frozenlake_map,
 )
+from adapt.envs.deepsea import BsuiteSolved, bsuite_bad_episodes
 from adapt.tabular import TabularModel, optimal_return
 
 ENV_IDS = [
@@ -560,3 +561,42 @@ def test_frozenlake_map() -> None:
     assert frozenlake_map(4) == MAPS["4x4"] and len(MAPS["4x4"]) == 4
     with pytest.raises(ValueError):
         frozenlake_map(1)
+
+
+@pytest.mark.parametrize("size", [5, 10, 17])
+def test_bsuite_bad_episodes_equal_bsuite_counter(size: int) -> None:
+    """Our bad-episode rule from returns (adapt.envs.deepsea.bsuite_bad_episodes) against
+    bsuite's own ``total_bad_episodes``, on the same actions in our env and in bsuite's:
+    random episodes, biased towards "right" so that good ones occur."""
+    rng = np.random.default_rng(size)
+    ours = DeepSeaEnv(size=size)
+    theirs = bsuite_deep_sea(size, True, 42)
+    returns, counter = [], []
+    for episode in range(300):
+        p_right = 1.0 if episode % 3 == 0 else rng.uniform(0.5, 1.0)
+        s, _ = ours.reset(seed=episode)
+        theirs.reset()
+        total, done = 0.0, False
+        while not done:
+            row, col = divmod(s, size)
+            right = rng.random() < p_right
+            action = int(ours.action_mapping[row, col]) if right else 1 - int(
+                ours.action_mapping[row, col]
+            )
+            s, r, done, _, _ = ours.step(action)
+            theirs.step(action)
+            total += r
+        returns.append(total)
+        counter.append(theirs.bsuite_info()["total_bad_episodes"])
+    ours_total = np.cumsum(bsuite_bad_episodes(np.array(returns)))
+    assert 0 < ours_total[-1] < len(returns)  # both kinds of episode occurred
+    np.testing.assert_array_equal(ours_total, counter)
+
+
+def test_bsuite_solved_criterion() -> None:
+    """bsuite's 0.9 running bad fraction: 49 bad then good episodes cross it at episode 55."""
+    solved = BsuiteSolved()
+    returns = [0.0] * 49 + [0.99] * 5
+    assert not solved(returns)  # 49/54 = 0.907
+    assert solved(returns + [0.99])  # 49/55 = 0.891
+    assert not solved([])

@@ -1,0 +1,169 @@
+"""The exploration terms (adapt.exploration) against hand values, a learning test on Deep Sea,
+and bsuite's deep_sea scoring (pipelines/bsuite.py) on synthetic logs whose answer is known."""
+
+from __future__ import annotations
+
+import math
+from functools import partial
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+import adapt.envs  # noqa: F401
+from adapt.algorithms.adapt import ADAPT
+from adapt.algorithms.base import TrainingCallback
+from adapt.algorithms.counting import Counting
+from adapt.envs.deepsea import BsuiteSolved
+from adapt.exploration import (
+    Bonus,
+    NoExploration,
+    Posterior,
+    count_bonus,
+    dirichlet_rows,
+    elliptical_bonus,
+    gaussian_rewards,
+    gaussian_weights,
+)
+from adapt.features.onehot import OneHotFeatures
+from adapt.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
+from pipelines.bsuite import bsuite_log, scores, solutions
+
+
+def test_count_bonus_hand_values() -> None:
+    """β(n+1)^-½ for visited pairs, β/(1-γ) for unvisited: β = 0.1, γ = 0.99."""
+    np.testing.assert_allclose(
+        count_bonus(np.array([0.0, 3.0, 8.0]), 0.1, 0.99), [10.0, 0.05, 0.1 / 3], rtol=1e-12
+    )
+
+
+def test_elliptical_bonus_hand_values() -> None:
+    """β·sqrt(φᵀC⁻¹φ), C = diag(2, 4): φ = (1, 0) → β·sqrt(1/2); φ = (1, 1) → β·sqrt(3/4)."""
+    c = torch.tensor([[2.0, 0.0], [0.0, 4.0]], dtype=torch.float64)
+    phi = torch.tensor([[1.0, 0.0], [1.0, 1.0]], dtype=torch.float64)
+    np.testing.assert_allclose(
+        elliptical_bonus(phi, c, 0.2).numpy(), [0.2 * math.sqrt(0.5), 0.2 * math.sqrt(0.75)]
+    )
+
+
+def test_elliptical_bonus_is_count_bonus_for_one_hot() -> None:
+    """One-hot features: C_λ = diag(n + λ), so the bonus is β/sqrt(n(s,a) + λ)."""
+    n = torch.tensor([0.0, 1.0, 5.0], dtype=torch.float64)
+    ridge = 0.5
+    bonus = elliptical_bonus(torch.eye(3, dtype=torch.float64), torch.diag(n + ridge), 0.3)
+    np.testing.assert_allclose(bonus.numpy(), 0.3 / np.sqrt(n.numpy() + ridge))
+
+
+def _counts() -> TransitionCounts:
+    """State 0, action 0 visited 4 times: to state 1 twice, to state 2 once, terminal once;
+    action 1 visited twice, both to state 1. Rewards 2.0 (sum, action 0) and 1.0 (action 1)."""
+    return TransitionCounts(
+        n_states=3, n_actions=2,
+        sa=np.array([0, 0, 1]), next_state=np.array([1, 2, 1]), count=np.array([2.0, 1.0, 2.0]),
+        n_sa=np.array([4.0, 2.0, 0, 0, 0, 0]), reward_sum=np.array([2.0, 1.0, 0, 0, 0, 0]),
+        start_counts=np.array([6.0, 0, 0]),
+    )
+
+
+def test_dirichlet_rows_mean_and_terminal_share() -> None:
+    """E[P̃(s'|s,a)] = (N(s,a,s') + α)/Σ(N + α) times the continuation share 3/4 (one of the four
+    visits of (0, 0) terminated); a pair with one next state keeps all of it (share 1)."""
+    counts = _counts()
+    rng = np.random.default_rng(0)
+    draws = np.array([dirichlet_rows(counts, 1.0, rng) for _ in range(20000)])
+    np.testing.assert_allclose(draws[:, 2], 1.0)
+    np.testing.assert_allclose(draws[:, :2].sum(axis=1), 0.75)
+    np.testing.assert_allclose(draws[:, 0].mean(), 0.75 * 3 / 5, atol=5e-3)  # (2+1)/(2+1+1+1)
+
+
+def test_gaussian_rewards_variance() -> None:
+    """r̃ ~ N(r̂, σ²/(n+1)): n = 3, σ = 2 → variance 1."""
+    rng = np.random.default_rng(1)
+    draws = gaussian_rewards(np.full(40000, 0.5), np.full(40000, 3.0), 2.0, rng)
+    assert abs(draws.mean() - 0.5) < 0.02
+    assert abs(draws.var() - 1.0) < 0.03
+
+
+def test_gaussian_weights_covariance() -> None:
+    """w̃ ~ N(ŵ, σ²C⁻¹): the sample covariance of many draws against σ²C⁻¹ for a 2x2 C."""
+    c = torch.tensor([[2.0, 0.5], [0.5, 1.0]], dtype=torch.float64)
+    mean = torch.tensor([1.0, -1.0], dtype=torch.float64)
+    generator = torch.Generator().manual_seed(0)
+    draws = torch.stack([gaussian_weights(mean, c, 0.5, generator) for _ in range(20000)])
+    expected = 0.25 * torch.linalg.inv(c)
+    np.testing.assert_allclose(draws.mean(0).numpy(), mean.numpy(), atol=0.01)
+    np.testing.assert_allclose(np.cov(draws.numpy().T), expected.numpy(), atol=0.005)
+
+
+def test_bonus_and_posterior_change_the_tabular_model() -> None:
+    counts = _counts()
+    model = TabularModel.from_counts(counts)
+    boosted = Bonus(0.1).tabular(model, counts, 0.9)
+    np.testing.assert_allclose(boosted.reward - model.reward,
+                               [[0.1 / math.sqrt(5), 0.1 / math.sqrt(3)], [1.0, 1.0], [1.0, 1.0]])
+    assert NoExploration().tabular(model, counts, 0.9) is model
+    drawn = Posterior(scale=0.0).tabular(model, counts, 0.9)  # σ = 0: rewards unchanged
+    np.testing.assert_allclose(drawn.reward, model.reward)
+    np.testing.assert_allclose(drawn.prob[2], 1.0)  # the single next state of (0, 1)
+
+
+class _Returns(TrainingCallback):
+    def __init__(self) -> None:
+        self.returns: list[float] = []
+
+    def on_episodes(self, step: int, returns: list[float]) -> None:
+        self.returns.extend(returns)
+
+
+def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int):
+    """The experiment=bsuite_deep_sea settings: batches of 10 episodes, 10 epochs of Adam
+    (lr 0.3, eps 1e-30) from a fresh optimizer state every batch."""
+    torch.manual_seed(seed)
+    env = gym.make("adapt/DeepSea-v0", size=size)
+    features = OneHotFeatures(env.observation_space, env.action_space)
+    agent = algorithm(
+        env, features, partial(torch.optim.Adam, lr=0.3, eps=1e-30), batch_size=10 * size,
+        epochs=10, gamma=0.99, temperature=1.0, seed=seed, exploration=exploration,
+        reset_optimizer=True,
+    )
+    callback = _Returns()
+    agent.learn(episodes * size, callback)
+    model = TabularModel.from_env(env)
+    greedy = agent.action_probabilities(np.arange(model.n_states)).argmax(axis=1)
+    final = policy_return(model, size, np.eye(2)[greedy])
+    return callback.returns, final, optimal_return(model, size)
+
+
+@pytest.mark.parametrize(("algorithm", "seed"), [(Counting, 0), (ADAPT, 1)])
+def test_explorer_solves_deep_sea_and_none_does_not(algorithm, seed: int) -> None:
+    """N = 8, 300 episodes: with the bonus, bsuite's criterion is met and the final greedy policy
+    is optimal (return ≥ 0.99 of the optimum 0.99); without it, neither (a random policy finds
+    the +1 in 1 of 256 episodes)."""
+    returns, final, optimum = _deep_sea_run(algorithm, Bonus(0.005), 8, 300, seed)
+    assert BsuiteSolved()(returns)
+    assert final >= 0.99 * optimum
+    returns, final, optimum = _deep_sea_run(algorithm, NoExploration(), 8, 300, seed)
+    assert not BsuiteSolved()(returns)
+    assert final < 0.5 * optimum
+
+
+def test_bsuite_scoring_on_synthetic_logs() -> None:
+    """bsuite's find_solution/score through pipelines.bsuite: size 10 solved at episode 55
+    (49 bad episodes, then good ones: 49/55 < 0.9), size 12 never solved (its last episode,
+    2,000), size 14 solved at episode 16,400 (after bsuite's 10,000-episode cut: unsolved);
+    score 1/3."""
+    logs = pd.concat(
+        [
+            bsuite_log([0.0] * 49 + [0.99] * 100, 10, agent="x", seed=0),
+            bsuite_log([0.0] * 2000, 12, agent="x", seed=0),
+            bsuite_log([0.0] * 14760 + [0.99] * 2000, 14, agent="x", seed=0),
+        ]
+    )
+    found = solutions(logs).set_index("size")
+    assert found.loc[10, "episode"] == 55 and bool(found.loc[10, "solved"])
+    assert found.loc[12, "episode"] == 2000 and not bool(found.loc[12, "solved"])
+    assert not bool(found.loc[14, "solved"])
+    scored = scores(logs)
+    assert scored["score"].tolist() == pytest.approx([1 / 3])

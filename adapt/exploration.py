@@ -14,8 +14,10 @@ features), so an exploration term enters J directly, before the epochs of ascent
   rewards with variance σ²/(n + 1) (counts); Gaussian rows of ŵ with covariance σ²C_λ⁻¹
   (any features, the linear-Gaussian posterior of RLSVI, Osband et al. 2016, eq. 4).
 
-Each option has one constant (β or σ), chosen by the scan in ``benchmarks/results.md``
-("Exploration constant") on Deep Sea sizes that are neither the tests' nor bsuite's.
+Each option has one constant (β or σ). β was chosen by the coarse scan of
+``benchmarks/exploration.md`` on Deep Sea N = 15, 25, 41 (not the tests' N = 8; N = 12, one of
+bsuite's scored sizes, served the first phases, which chose the formula and the optimizer);
+σ = 0.1 was not scanned.
 The math is in the pure functions below; the classes only apply them to a fitted model.
 """
 
@@ -40,8 +42,7 @@ def count_bonus(n_sa: np.ndarray, scale: float, gamma: float) -> np.ndarray:
     for an optimistic future: β/(1 − γ) is the value of earning β at every step, R-max's
     V_max = R_max/(1 − γ) with R_max = β (Brafman & Tennenholtz 2002, §3). With β/√(n + 1) there
     instead, a long path of visited pairs, each paying a bonus, outvalues a single unvisited
-    pair and the agent re-walks old paths (measured: ``benchmarks/results.md``, "Exploration
-    constant").
+    pair and the agent re-walks old paths (measured: ``benchmarks/exploration.md``, phase 1).
     """
     n_sa = np.asarray(n_sa, dtype=np.float64)
     return np.where(n_sa > 0, scale / np.sqrt(n_sa + 1.0), scale / (1.0 - gamma))
@@ -132,7 +133,7 @@ class Bonus(Exploration):
     (ridge regression extrapolates towards 0).
 
     Args:
-        scale: β (the scan: ``benchmarks/results.md``, "Exploration constant").
+        scale: β (the scan: ``benchmarks/exploration.md``).
     """
 
     def __init__(self, scale: Annotated[float, number(0.0)] = 0.1) -> None:
@@ -157,7 +158,7 @@ class Posterior(Exploration):
     Dense features: ŵ ~ N(C_λ⁻¹E, σ²C_λ⁻¹) (:func:`gaussian_weights`).
 
     Args:
-        scale: σ (the scan: ``benchmarks/results.md``, "Exploration constant").
+        scale: σ (the scan: ``benchmarks/exploration.md``).
         prior: α of the Dirichlet rows.
     """
 

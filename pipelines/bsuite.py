@@ -88,12 +88,16 @@ def scores(logs: pd.DataFrame) -> pd.DataFrame:
 
 
 def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
-    """bsuite logs of finished MLflow runs (``adapt.tracking.experiment_runs`` dicts);
-    ``download(run_id) -> Path`` fetches a run's ``episodes.csv``. Adds ``wall_seconds``."""
-    logs = []
+    """bsuite logs of finished MLflow runs (``adapt.tracking.experiment_runs`` dicts, oldest
+    first: of two runs of one agent, seed and size the newest counts); ``download(run_id) ->
+    Path`` fetches a run's ``episodes.csv``. Adds ``wall_seconds``."""
+    latest = {}
     for run in runs:
-        if run["status"] != "FINISHED" or "sweep.role" in run["tags"]:
-            continue
+        if run["status"] == "FINISHED" and "sweep.role" not in run["tags"]:
+            key = (run["tags"]["label"], run["params"]["seed"], run["params"]["n"])
+            latest[key] = run
+    logs = []
+    for run in latest.values():
         episodes = pd.read_csv(download(run["run_id"]))
         wall = (run["end_time"] - run["start_time"]) / 1000.0
         logs.append(bsuite_log(episodes["return"], int(run["params"]["n"]),

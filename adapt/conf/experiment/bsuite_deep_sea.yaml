@@ -13,8 +13,8 @@
 # pipelines/rlberry_peers.py, in a venv of their own (README there).
 # Batches of 10 episodes, 10 epochs of Adam (lr 0.3, eps 1e-30: a step of ~lr on every logit
 # whose gradient is not exactly 0, however rarely the policy visits its state) from a fresh
-# optimizer state every batch: the settings of the scan in benchmarks/results.md,
-# "Exploration constant" (sizes 12, 15, 25, 41: none of the scored or tested sizes).
+# optimizer state every batch: the settings of the scan in benchmarks/exploration.md (sizes 15,
+# 25, 41 and, in its first phases, 12 -- the only one among bsuite's scored sizes; the tests use 8).
 defaults:
   - override /env: deepsea
   - override /algorithm: counting

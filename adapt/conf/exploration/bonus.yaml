@@ -1,6 +1,6 @@
 # @package _global_
 # optimism: r̂ + β(n+1)^-½, β/(1-γ) unvisited (counts); r̂ + β·sqrt(φᵀC_λ⁻¹φ) (any features)
-# (adapt/exploration.py, Bonus; β from the scan in benchmarks/results.md, "Exploration constant")
+# (adapt/exploration.py, Bonus; β from the scan in benchmarks/exploration.md)
 names:
   exploration: bonus
 algorithm:

@@ -1,0 +1,127 @@
+"""rlberry's tabular agents (UCBVI of rlberry-scool 0.7.3, PSRL of rlberry-research) on bsuite's
+deep_sea, with the same sizes, mapping (seed 42), seeds and 10,000-episode budget as
+``experiment=bsuite_deep_sea`` (issue 14). rlberry 0.7.3 pins gymnasium<0.30, so it runs in a
+venv of its own and this file imports nothing of ``adapt``; the env's table comes from our
+Deep Sea (identical to bsuite's, tests/test_envs.py), exported by the project's venv:
+
+    .venv/bin/python -m pipelines.rlberry_peers tables --sizes 10 20 30   # results/.../tables/
+    python3.11 -m venv /work/rlberry-venv
+    /work/rlberry-venv/bin/pip install rlberry==0.7.3 rlberry-scool==0.7.3 gymnasium==0.29.1
+    /work/rlberry-venv/bin/pip install <a checkout of github.com/rlberry-py/rlberry-research>
+    /work/rlberry-venv/bin/python pipelines/rlberry_peers.py run --agent ucbvi --sizes 10 20 30 \\
+        --seeds 0 1 2 --out results/bsuite_deep_sea/rlberry_ucbvi.csv
+    .venv/bin/python -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_*.csv
+
+The table becomes an rlberry ``FiniteMDP`` (every transition of the table; a terminal outcome
+goes to one extra absorbing state of reward 0). Each agent plans over horizon N (γ = 1, the
+agents' finite-horizon setting) and learns in chunks of 10 episodes (``fit(10)``); the returns
+of its training episodes are read from its writer (``episode_rewards``) and written as rows
+``agent, seed, size, episode, return, wall_seconds``. Like the ADAPT-family runs, a run stops
+at the end of the chunk where bsuite's criterion is first met (0.9 running bad fraction).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite_deep_sea"
+TABLES = RESULTS / "tables"
+CHUNK = 10
+BUDGET = 10_000
+
+
+def export_tables(sizes: list[int], folder: Path = TABLES) -> None:
+    """(project venv) Write ``deepsea_<N>.npz``: our DeepSea's table (TabularModel.from_env)."""
+    import gymnasium as gym
+
+    import adapt.envs  # noqa: F401
+    from adapt.tabular import TabularModel
+
+    folder.mkdir(parents=True, exist_ok=True)
+    for n in sizes:
+        model = TabularModel.from_env(gym.make("adapt/DeepSea-v0", size=n))
+        np.savez(folder / f"deepsea_{n}.npz", sa=model.sa, next_state=model.next_state,
+                 prob=model.prob, reward=model.reward, initial=model.initial)
+
+
+def finite_mdp(path: Path):
+    """rlberry FiniteMDP of a table: continuation as stored, terminal mass to an absorbing state."""
+    from rlberry.envs.finite import FiniteMDP
+
+    table = np.load(path)
+    n_states, n_actions = table["reward"].shape
+    p = np.zeros((n_states + 1, n_actions, n_states + 1))
+    sa = table["sa"]
+    p[sa // n_actions, sa % n_actions, table["next_state"]] += table["prob"]
+    p[:n_states, :, n_states] = 1.0 - p[:n_states, :, :n_states].sum(axis=2)
+    p[n_states, :, n_states] = 1.0
+    reward = np.zeros((n_states + 1, n_actions))
+    reward[:n_states] = table["reward"]
+    initial = np.append(table["initial"], 0.0)
+    return FiniteMDP(reward, p, initial_state_distribution=initial)
+
+
+def solved(returns: list[float]) -> bool:
+    """bsuite's 0.9 criterion on returns (bad ⟺ return < 1/2, adapt.envs.deepsea)."""
+    bad = np.cumsum(np.asarray(returns) < 0.5)
+    return bool(len(bad) and (bad / np.arange(1, len(bad) + 1) < 0.9).any())
+
+
+def make_agent(name: str, env, size: int, seed: int):
+    if name == "ucbvi":
+        from rlberry_scool.agents import UCBVIAgent
+
+        return UCBVIAgent(env, gamma=1.0, horizon=size, seed=seed)
+    if name == "psrl":
+        from rlberry_research.agents import PSRLAgent
+
+        return PSRLAgent(env, gamma=1.0, horizon=size, seed=seed)
+    raise ValueError(f"--agent {name}: ucbvi or psrl")
+
+
+def run(name: str, size: int, seed: int, budget: int = BUDGET) -> tuple[list[float], float]:
+    env = finite_mdp(TABLES / f"deepsea_{size}.npz")
+    agent = make_agent(name, env, size, seed)
+    started = time.perf_counter()
+    done = 0
+    while done < budget:
+        agent.fit(CHUNK)
+        done += CHUNK
+        data = agent.writer.data
+        returns = data[data["tag"] == "episode_rewards"].sort_values("global_step")["value"]
+        if solved(list(returns)):
+            break
+    return [float(r) for r in returns], time.perf_counter() - started
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("command", choices=["tables", "run"])
+    parser.add_argument("--agent", default="ucbvi")
+    parser.add_argument("--sizes", type=int, nargs="+", default=list(range(10, 51, 2)))
+    parser.add_argument("--seeds", type=int, nargs="+", default=list(range(5)))
+    parser.add_argument("--out", type=Path)
+    args = parser.parse_args(argv)
+    if args.command == "tables":
+        export_tables(args.sizes)
+        return 0
+    out = args.out or RESULTS / f"rlberry_{args.agent}.csv"
+    if not out.exists():
+        out.write_text("agent,seed,size,episode,return,wall_seconds\n")
+    for size in args.sizes:
+        for seed in args.seeds:
+            returns, wall = run(args.agent, size, seed)
+            with out.open("a") as f:  # one run at a time: an interrupted sweep keeps its runs
+                for i, r in enumerate(returns, start=1):
+                    f.write(f"rlberry-{args.agent},{seed},{size},{i},{r!r},{wall:.3f}\n")
+            print(f"{args.agent} N={size} seed={seed}: {len(returns)} episodes, "
+                  f"solved={solved(returns)}, {wall:.1f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

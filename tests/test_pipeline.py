@@ -364,8 +364,14 @@ def test_code_fingerprint_follows_the_code_that_decides_results(tmp_path: Path) 
     shutil.copy2(ROOT / "pyproject.toml", tmp_path)
     sweep = run.RESULT_CODE + run.SWEEP_CODE
     before, sweep_before = run.code_fingerprint(tmp_path), run.code_fingerprint(tmp_path, sweep)
-    for name in ("hydra_plugins/adapt_sweeper/_loop.py", "adapt/contour.py", "adapt/tracking.py",
-                 "adapt/config.py", "pipelines/plot.py", "pipelines/claims.py"):
+    for name in (
+        "hydra_plugins/adapt_sweeper/_loop.py",
+        "adapt/contour.py",
+        "adapt/tracking.py",
+        "adapt/config.py",
+        "pipelines/plot.py",
+        "pipelines/claims.py",
+    ):
         with (tmp_path / name).open("a") as handle:
             handle.write("# an orchestration edit\n")
     assert run.code_fingerprint(tmp_path) == before  # the runs stay valid
@@ -1026,9 +1032,7 @@ def _copy_project(destination: Path) -> None:
 
 
 @pytest.mark.slow
-def test_dvc_repro_of_two_figures_then_nothing_then_a_fresh_clone_redraws(
-    tmp_path: Path, monkeypatch
-) -> None:
+def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> None:
     project = tmp_path / "project"
     _copy_project(project)
     params = project / "params.yaml"  # main may carry the full profile's outputs: run the smoke one
@@ -1064,36 +1068,82 @@ def test_dvc_repro_of_two_figures_then_nothing_then_a_fresh_clone_redraws(
     assert sorted(r["tags"]["figure"] for r in figures) == ["fig4_03", "fig4_37"]
     assert int(figures[0]["tags"]["source_run_count"]) > 0
 
-    # a fresh clone (no DVC cache, an empty MLflow store) redraws from the committed tables alone
+
+def _stages_run(output: str) -> set[str]:
+    return set(re.findall(r"Running stage '([^']+)'", output))
+
+
+@pytest.mark.slow
+def test_a_fresh_clone_redraws_from_the_committed_tables_running_no_experiment(
+    tmp_path: Path, monkeypatch
+) -> None:
+    """A project whose run stage is done (its committed curves.csv.gz recorded in dvc.lock),
+    cloned: the clone's ``dvc repro`` of the figure unpacks and summarises the table and draws,
+    runs no run stage and needs no MLflow store; ``dvc status`` is clean afterwards."""
+    project = tmp_path / "project"
+    _copy_project(project)
+    params = project / "params.yaml"
+    text, count = re.subn(r"^profile: \w+$", "profile: smoke", params.read_text(), flags=re.M)
+    assert count == 1
+    params.write_text(text)
+    records, histories = [], {}
+    for steps in ("800", "10000"):
+        for label, objective in (
+            ("adapt", "consistent"),
+            ("adapt", "printed"),
+            ("counting", "None"),
+        ):
+            for seed in (0, 1):
+                run_id = f"{label}-{objective}-{steps}-{seed}"
+                records.append(_record(run_id, seed, label, objective, total_timesteps=steps))
+                histories[run_id] = _history([0.0, 0.3 + 0.1 * seed, 0.5])
+    export.write_curves(
+        export.curves_table("fig4_03", records, histories), project / "results" / "fig4_03"
+    )
+    env = {
+        **os.environ,
+        "ADAPT_PYTHON": sys.executable,
+        "DVC_NO_ANALYTICS": "1",
+        "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'mlflow.db'}",
+    }
     git = ["git", "-c", "user.name=test", "-c", "user.email=test@example.org"]
+    dvc = [sys.executable, "-m", "dvc"]
+
+    def call(command: list[str], cwd: Path, environment: dict) -> str:
+        done = subprocess.run(
+            command, cwd=cwd, env=environment, capture_output=True, text=True, timeout=300
+        )
+        assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+        return done.stdout
+
+    subprocess.run(["git", "init", "-q"], cwd=project, check=True)
+    call([*dvc, "commit", "-f", "run@fig4_03"], project, env)  # the run stage is done
+    assert _stages_run(call([*dvc, "repro", "plot@fig4_03"], project, env)) == {
+        "tables@fig4_03",
+        "plot@fig4_03",
+    }
     subprocess.run([*git, "add", "-A"], cwd=project, check=True)
     subprocess.run([*git, "commit", "-qm", "outputs"], cwd=project, check=True)
-    committed = subprocess.run(
-        ["git", "ls-files"], cwd=project, capture_output=True, text=True, check=True
-    ).stdout.split()
-    assert "results/fig4_03/curves.csv.gz" in committed
-    assert "results/fig4_03/curves.csv" not in committed
+    committed = call(["git", "ls-files"], project, env).split()
+    assert {"results/fig4_03/curves.csv.gz", "results/fig4_03/summary.csv"} <= set(committed)
+    assert "results/fig4_03/curves.csv" not in committed and "dvc.lock" in committed
+
     clone = tmp_path / "clone"
     subprocess.run(["git", "clone", "-q", str(project), str(clone)], check=True)
     empty = {**env, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'empty.db'}"}
     (clone / "figures" / "fig4_03.png").unlink()
-    dry = subprocess.run(
-        [*dvc, "--dry"], cwd=clone, env=empty, capture_output=True, text=True, timeout=120
-    )
-    assert dry.returncode == 0, dry.stdout[-3000:] + dry.stderr[-3000:]
-    stages = set(re.findall(r"Running stage '([^']+)'", dry.stdout))
-    assert stages == {"tables@fig4_03", "tables@fig4_37", "plot@fig4_03"}, dry.stdout
-    redraw = subprocess.run(dvc, cwd=clone, env=empty, capture_output=True, text=True, timeout=300)
-    assert redraw.returncode == 0, redraw.stdout[-3000:] + redraw.stderr[-3000:]
-    assert set(re.findall(r"Running stage '([^']+)'", redraw.stdout)) == stages
+    status = call([*dvc, "status", "--with-deps", "plot@fig4_03"], clone, empty)
+    assert "tables@fig4_03" in status and "plot@fig4_03" in status, status
+    assert "run@" not in status, status  # the run stage is up to date on the clone
+    expected = {"tables@fig4_03", "plot@fig4_03"}
+    assert _stages_run(call([*dvc, "repro", "plot@fig4_03"], clone, empty)) == expected
     assert (clone / "figures" / "fig4_03.png").stat().st_size > 10_000
-    status = subprocess.run(
-        [sys.executable, "-m", "dvc", "status", "plot@fig4_03", "plot@fig4_37"],
-        cwd=clone, env=empty, capture_output=True, text=True, timeout=120,
-    )
-    assert "up to date" in status.stdout, status.stdout
+    assert "up to date" in call([*dvc, "status", "plot@fig4_03"], clone, empty)
+    from adapt.tracking import experiment_runs
+
     monkeypatch.setenv("MLFLOW_TRACKING_URI", empty["MLFLOW_TRACKING_URI"])
     assert experiment_runs("fig4_03") == []  # no experiment ran
+    assert [r["tags"]["figure"] for r in experiment_runs("figures")] == ["fig4_03"]
 
 
 # --- every claim both ways: one synthetic table where it holds, its mirror where it fails ----

@@ -336,6 +336,7 @@ BENCHMARKS = {
     "g": bench_g,
     "h": overhead.bench_h,
     "i": overhead.bench_i,
+    "j": overhead.bench_j,
 }
 
 

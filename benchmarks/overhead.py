@@ -449,3 +449,95 @@ def bench_i() -> list[dict]:
             "met": same,
         }
     ]
+
+
+# --- (j) the full profile's run stages, estimated from (h)'s per-run costs ------------------------
+
+
+def _measured(results: str) -> dict[str, dict[str, float]]:
+    """(h)'s rows of ``results.md``: kind → {before, after (seconds), startup, first}."""
+    import re
+
+    found: dict[str, dict[str, float]] = {}
+    for line in results.splitlines():
+        match = re.match(
+            r"\| \(h\) (.+), (before|after) \| ([\d.]+) s: .*process start \+ "
+            r"imports ([\d.]+) s, first run extra ([\d.-]+) s",
+            line,
+        )
+        if match:
+            kind, when, total, startup, first = match.groups()
+            found.setdefault(kind, {})[when] = float(total)
+            found[kind][f"startup_{when}"] = float(startup) + max(float(first), 0.0)
+    return found
+
+
+def _cost(params: dict[str, str], kinds: dict[str, dict[str, float]], when: str) -> float:
+    """One job's seconds from the measured kind it scales from (``RUN_KINDS``' names):
+    SB3 and REINFORCE by env steps, online ADAPT/Counting by epochs (batches × epochs),
+    exploitation-only runs per run (the CliffWalking run for FrozenLake and CliffWalking, the
+    Taxi run for Taxi), RFF runs per run."""
+    names = [k.name for k in RUN_KINDS]
+    target = params["algorithm._target_"].rsplit(".", 1)[-1]
+    steps = float(params["total_timesteps"])
+    env = params["env.id"]
+    if target == "StableBaselinesAgent":
+        algorithm = params["algorithm.algorithm_class"].rsplit(".", 1)[-1]
+        deep_sea = kinds[names[3] if algorithm == "PPO" else names[4]][when] / 20_000
+        if env == "adapt/RiverSwim-v0":
+            return (
+                deep_sea * kinds[names[9]][when] / 40_000 / (kinds[names[3]][when] / 20_000) * steps
+            )
+        return deep_sea * steps
+    if target == "Reinforce":
+        return kinds[names[2]][when] / 100_000 * steps
+    rff = params.get("features._target_", "").endswith("RandomFourierFeatures")
+    if params.get("algorithm.offline") == "True":
+        if rff:
+            return kinds[names[7]][when]
+        return kinds[names[6] if env == "Taxi-v4" else names[5]][when]
+    if rff:
+        return kinds[names[8]][when]
+    epochs = float(params["algorithm.epochs"]) * -(-steps // float(params["algorithm.batch_size"]))
+    kind = names[0] if target == "ADAPT" else names[1]
+    return kinds[kind][when] / (25 * 62) * epochs
+
+
+def bench_j(results: Path | None = None) -> list[dict]:
+    """(j) the full profile's run stages on 2 cores, before and after, from (h)'s costs."""
+    from pipelines.run import plan_commands
+    from pipelines.spec import GroupSpec, load_params
+
+    kinds = _measured((results or ROOT / "benchmarks" / "results.md").read_text())
+    rows, totals = [], {"before": 0.0, "after": 0.0}
+    for group in load_params()["sweeps"]:
+        spec = GroupSpec.load(group, "full")
+        commands = len(plan_commands(spec, spec.jobs, 2))
+        seconds = {}
+        for when in totals:
+            startup = max(k[f"startup_{when}"] for k in kinds.values())
+            work = sum(_cost(job.params, kinds, when) for job in spec.jobs)
+            seconds[when] = (work + commands * startup) / 2  # 2 commands side by side
+            totals[when] += seconds[when]
+        rows.append(
+            {
+                "benchmark": f"(j) run@{group}: {len(spec.jobs)} runs in {commands} commands, "
+                "estimated on 2 cores",
+                "measured": f"{seconds['before'] / 60:.1f} min before, "
+                f"{seconds['after'] / 60:.1f} min after",
+                "ratio": seconds["before"] / seconds["after"],
+                "target": "estimate",
+                "met": True,
+            }
+        )
+    rows.append(
+        {
+            "benchmark": "(j) all 19 run stages, estimated on 2 cores (at (h)'s load)",
+            "measured": f"{totals['before'] / 3600:.2f} h before, {totals['after'] / 3600:.2f} h "
+            "after",
+            "ratio": totals["before"] / totals["after"],
+            "target": "<= 3 h with the studies",
+            "met": totals["after"] <= 3 * 3600,
+        }
+    )
+    return rows

@@ -373,8 +373,8 @@ def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]
     return {"wall": wall, "trial": float(np.mean(inside)), "inside": float(sum(inside))}
 
 
-def bench_j() -> list[dict]:
-    """(j) sweep throughput on >= 20 s trials (Deep Sea N=10), 2 workers vs 1, joblib and a
+def bench_k() -> list[dict]:
+    """(k) sweep throughput on >= 20 s trials (Deep Sea N=10), 2 workers vs 1, joblib and a
     local Ray; the overhead per trial outside the trials' runs (sweep start, worker start and
     imports, batches waiting for their slower trial)."""
     n_trials, rows = 4, []
@@ -387,7 +387,7 @@ def bench_j() -> list[dict]:
         }
         rows.append(
             {
-                "benchmark": f"(j) Deep Sea N=10 sweep of {n_trials} trials, {launcher}: "
+                "benchmark": f"(k) Deep Sea N=10 sweep of {n_trials} trials, {launcher}: "
                 "2 workers vs 1",
                 "measured": f"{3600 * n_trials / two['wall']:.0f} vs "
                 f"{3600 * n_trials / one['wall']:.0f} trials/hour; trial "
@@ -412,7 +412,8 @@ BENCHMARKS = {
     "g": bench_g,
     "h": overhead.bench_h,
     "i": overhead.bench_i,
-    "j": bench_j,
+    "j": overhead.bench_j,
+    "k": bench_k,
 }
 
 

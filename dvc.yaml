@@ -29,6 +29,7 @@ stages:
       - fig4_35
       - fig4_37
       - fig4_40
+      - bsuite_deep_sea   # issue 14 (beyond the thesis): the bsuite and beyond stages below
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
       deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
@@ -169,6 +170,45 @@ stages:
             cache: false
         - results/${key}/trials.csv:
             cache: false
+
+  # Issue 14, beyond the thesis: bsuite's own deep_sea analysis (score, find_solution) of every
+  # run of run@bsuite_deep_sea (their episodes.csv artifacts in the MLflow store) and of
+  # rlberry's UCBVI/PSRL episode tables (pipelines/rlberry_peers.py, a venv of its own: run it
+  # by hand, its tables are committed), then the figures and reports/beyond.md from the tables.
+  bsuite:
+    cmd: sh pipelines/py -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_ucbvi.csv results/bsuite_deep_sea/rlberry_psrl.csv
+    deps:
+      - results/bsuite_deep_sea/curves.csv
+      - results/bsuite_deep_sea/rlberry_ucbvi.csv
+      - results/bsuite_deep_sea/rlberry_psrl.csv
+      - adapt/envs/deepsea.py
+      - pipelines/py
+      - pipelines/bsuite.py
+    outs:
+      - results/bsuite_deep_sea/solutions.csv:
+          cache: false
+      - results/bsuite_deep_sea/scores.csv:
+          cache: false
+
+  beyond:
+    cmd: sh pipelines/py -m pipelines.beyond
+    deps:
+      - results/bsuite_deep_sea/solutions.csv
+      - results/bsuite_deep_sea/scores.csv
+      - pipelines/py
+      - pipelines/beyond.py
+      - pipelines/plot.py
+    outs:
+      - figures/bsuite_deep_sea_episodes.png:
+          cache: false
+      - figures/bsuite_deep_sea_episodes.pdf:
+          cache: false
+      - figures/bsuite_deep_sea_time.png:
+          cache: false
+      - figures/bsuite_deep_sea_time.pdf:
+          cache: false
+      - reports/beyond.md:
+          cache: false
 
   report:
     cmd: sh pipelines/py -m pipelines.report

@@ -80,6 +80,12 @@ sweeps:
     - algorithm=adapt
   fig4_37:   # Temperature, learning rates (figures 4.37 and 4.38); the preset sweeps them
     - algorithm=adapt
+  bsuite_deep_sea:   # issue 14: bsuite's deep_sea, every agent on the same sizes, seeds, budget
+    - algorithm=counting exploration=bonus
+    - algorithm=adapt exploration=bonus
+    - algorithm=counting exploration=none
+    - algorithm=adapt exploration=none
+    # PPO: experiment=bsuite_deep_sea_ppo, by hand (the ADAPT-family settings are not PPO's)
   fig4_40:   # Temperature online, Appendix A.10
     - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=4000 algorithm.epochs=45
     - algorithm=ppo
@@ -108,6 +114,7 @@ smoke:
   fig4_35: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
   fig4_37: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
   fig4_40: seed=0,1 eval.episodes=5 total_timesteps=10000
+  bsuite_deep_sea: seed=0 n=10,12
   # contour figures (adapt/conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
   contour_frozenlake: hydra.sweeper.n_trials=3 sweep.seeds=1
   # Deep Sea: text and thesis_code studies alike get 500·N steps
@@ -134,6 +141,7 @@ full:       # the presets' own settings are the thesis'
   fig4_35: ''
   fig4_37: ''
   fig4_40: ''
+  bsuite_deep_sea: ''
   contour_frozenlake: ''
   contour_deepsea: ''
   contour_temperature: ''

@@ -8,7 +8,7 @@
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=bonus
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea exploration=none   # Counting
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=none
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=ppo
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea_ppo                # PPO (SB3 defaults)
 # (add hydra/launcher=joblib hydra.launcher.n_jobs=2 for two workers). rlberry's UCBVI and PSRL:
 # pipelines/rlberry_peers.py, in a venv of their own (README there).
 # Batches of 10 episodes, 10 epochs of Adam (lr 0.3, eps 1e-30: a step of ~lr on every logit
@@ -16,15 +16,12 @@
 # optimizer state every batch: the settings of the scan in benchmarks/exploration.md (sizes 15,
 # 25, 41 and, in its first phases, 12 -- the only one among bsuite's scored sizes; the tests use 8).
 defaults:
-  - override /env: deepsea
+  - _bsuite
   - override /algorithm: counting
   - override /exploration: bonus
   - override /features: onehot
   - override /optimizer: adam
 
-experiment_name: bsuite_deep_sea
-progress: false
-n: 10
 algorithm:
   batch_size: ${adapt.mul:${n},10}
   epochs: 10
@@ -32,14 +29,3 @@ algorithm:
 optimizer:
   lr: 0.3
   eps: 1.0e-30
-eval:
-  episodes: 1        # the greedy policy's sampled return (its exact return is computed too)
-  every: ${adapt.mul:${n},100}   # PPO: a greedy evaluation every 100 episodes
-  stop_when:         # end a run once bsuite's criterion is met (its score depends on no later episode)
-    _target_: adapt.envs.deepsea.BsuiteSolved
-
-hydra:
-  sweeper:
-    params:
-      n: range(10,51,2)
-      seed: range(5)

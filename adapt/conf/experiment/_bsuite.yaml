@@ -1,0 +1,21 @@
+# @package _global_
+# Shared by experiment=bsuite_deep_sea (the ADAPT family) and bsuite_deep_sea_ppo: bsuite's
+# deep_sea sweep -- N = 10, 12, ..., 50, mapping_seed 42 (conf/env/deepsea.yaml), 10,000
+# episodes (the env's budget), 5 seeds -- in one MLflow experiment, scored by pipelines/bsuite.py.
+defaults:
+  - override /env: deepsea
+
+experiment_name: bsuite_deep_sea
+progress: false
+n: 10
+eval:
+  episodes: 1        # the greedy policy's sampled return (its exact return is computed too)
+  every: ${adapt.mul:${n},100}   # PPO: a greedy evaluation every 100 episodes
+  stop_when:         # end a run once bsuite's criterion is met (its score depends on no later episode)
+    _target_: adapt.envs.deepsea.BsuiteSolved
+
+hydra:
+  sweeper:
+    params:
+      n: range(10,51,2)
+      seed: range(5)

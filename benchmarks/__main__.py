@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import secrets
 import subprocess
 import sys
 import tempfile
@@ -336,9 +337,11 @@ def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]
         env = {
             **os.environ,
             "MLFLOW_TRACKING_URI": store,
-            "RAY_AUTH_TOKEN_PATH": f"{folder}/ray_token",  # Ray makes its token here
+            "RAY_AUTH_TOKEN_PATH": f"{folder}/ray_token",
             "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0",  # a local Ray on 127.0.0.1
         }
+        token = Path(folder) / "ray_token"  # a local Ray's token (never ~/.ray of the user)
+        token.write_text(secrets.token_hex(32))
         if launcher == "ray":
             chosen = ["hydra/launcher=ray", f"++hydra.launcher.ray.init.num_cpus={workers}"]
         else:
@@ -372,32 +375,31 @@ def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]
     return {"wall": wall, "trial": float(np.mean(inside)), "inside": float(sum(inside))}
 
 
-def bench_h() -> list[dict]:
-    """(h) sweep throughput on >= 20 s trials (Deep Sea N=10), 2 workers vs 1, joblib and a
-    local Ray; the overhead per trial outside the trials' runs (sweep start, worker start and
+def bench_sweep_workers(letter: str, launcher: str) -> list[dict]:
+    """(h: joblib, i: a local Ray) sweep throughput on >= 20 s trials (Deep Sea N=10), 2 workers
+    vs 1; the overhead per trial outside the trials' runs (sweep start, worker start and
     imports, batches waiting for their slower trial)."""
     n_trials, rows = 4, []
     load = os.getloadavg()[0]
-    for launcher in ("joblib", "ray"):
-        one, two = (_timed_sweep(launcher, w, n_trials) for w in (1, 2))
-        ratio = one["wall"] / two["wall"]
-        overhead = {
-            w: (m["wall"] * w - m["inside"]) / n_trials for w, m in ((1, one), (2, two))
+    one, two = (_timed_sweep(launcher, w, n_trials) for w in (1, 2))
+    ratio = one["wall"] / two["wall"]
+    overhead = {
+        w: (m["wall"] * w - m["inside"]) / n_trials for w, m in ((1, one), (2, two))
+    }
+    rows.append(
+        {
+            "benchmark": f"({letter}) Deep Sea N=10 sweep of {n_trials} trials, {launcher}: "
+            "2 workers vs 1",
+            "measured": f"{3600 * n_trials / two['wall']:.0f} vs "
+            f"{3600 * n_trials / one['wall']:.0f} trials/hour; trial "
+            f"{two['trial']:.1f} s vs {one['trial']:.1f} s inside its run; overhead per "
+            f"trial {overhead[2]:.1f} vs {overhead[1]:.1f} worker-s; load {load:.1f} at "
+            f"start, {os.getloadavg()[0]:.1f} at end",
+            "ratio": ratio,
+            "target": ">= 1.8x",
+            "met": ratio >= 1.8,
         }
-        rows.append(
-            {
-                "benchmark": f"(h) Deep Sea N=10 sweep of {n_trials} trials, {launcher}: "
-                "2 workers vs 1",
-                "measured": f"{3600 * n_trials / two['wall']:.0f} vs "
-                f"{3600 * n_trials / one['wall']:.0f} trials/hour; trial "
-                f"{two['trial']:.1f} s vs {one['trial']:.1f} s inside its run; overhead per "
-                f"trial {overhead[2]:.1f} vs {overhead[1]:.1f} worker-s; load {load:.1f} at "
-                f"start, {os.getloadavg()[0]:.1f} at end",
-                "ratio": ratio,
-                "target": ">= 1.8x",
-                "met": ratio >= 1.8,
-            }
-        )
+    )
     return rows
 
 
@@ -409,7 +411,8 @@ BENCHMARKS = {
     "e": bench_e,
     "f": bench_f,
     "g": bench_g,
-    "h": bench_h,
+    "h": partial(bench_sweep_workers, "h", "joblib"),
+    "i": partial(bench_sweep_workers, "i", "ray"),
 }
 
 

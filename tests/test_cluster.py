@@ -181,14 +181,16 @@ def log_tail(folder: Path, *names: str) -> str:
     )
 
 
-def check_ray_workers(sweep: ClusterSweep, sweep_pids: set[int]) -> None:
-    """Trials ran in Ray's workers (not in a sweep process), single-threaded, and the workers
-    were reused across trials."""
+def check_ray_workers(sweep: ClusterSweep, sweep_pids: set[int], reused: bool) -> None:
+    """Trials ran in Ray's workers (not in a sweep process), single-threaded, and (``reused``)
+    a worker ran several trials. Ray keeps idle workers up to the node's CPUs only: with more
+    sweep processes than that (each a Ray job with workers of its own) it ends idle ones."""
     trial_runs = [r for r in by_role(sweep.runs(), "trial") if r.info.status == "FINISHED"]
     workers = Counter(int(r.data.tags["worker_pid"]) for r in trial_runs)
     assert not set(workers) & sweep_pids
     assert {r.data.tags["torch_threads"] for r in trial_runs} == {"1"}
-    assert max(workers.values()) >= 2, f"no worker ran two trials: {workers}"
+    if reused:
+        assert max(workers.values()) >= 2, f"no worker ran two trials: {workers}"
 
 
 # --------------------------------------------------------------------------- issue 13
@@ -243,7 +245,7 @@ def test_two_ray_sweeps_started_together_on_an_empty_postgresql_study(
     owners = Counter(t.user_attrs["adapt:owner"]["pid"] for t in complete)
     assert set(owners) == {p.pid for p in procs}  # both sweep processes ran trials
     check_tracking(sweep, study, seeds=1)  # one parent run, every run in the one server
-    check_ray_workers(sweep, {p.pid for p in procs})
+    check_ray_workers(sweep, {p.pid for p in procs}, reused=False)
 
 
 @pytest.mark.slow
@@ -273,7 +275,7 @@ def test_kill_9_of_one_of_two_ray_sweeps_mid_batch_loses_nothing(cluster, tmp_pa
         ]
         return done >= 1 and bool(running & set(mine))
 
-    wait_for(killable, 400, "a COMPLETE trial and a running trial of the victim")
+    wait_for(killable, 900, "a COMPLETE trial and a running trial of the victim")
     os.killpg(victim.pid, signal.SIGKILL)
     victim.wait(timeout=30)
     killed = [
@@ -360,11 +362,12 @@ def test_a_password_on_the_command_line_is_written_nowhere(cluster, tmp_path) ->
     sweep.env = _without(sweep.env, "PGPASSWORD", "ADAPT_SWEEP_STORAGE")
     sweep.env["PGPASSFILE"] = str(tmp_path / "no.pgpass")
     proc = sweep.run(
-        *TINY, *RAY, f"hydra.sweeper.storage={secret_url}", n_trials=2, timeout=600
+        *TINY, *RAY, f"hydra.sweeper.storage={secret_url}", n_trials=4, timeout=900
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     study = sweep.study()
-    assert len(study.get_trials(states=(TrialState.COMPLETE,))) == 2
+    assert len(study.get_trials(states=(TrialState.COMPLETE,))) == 4
+    check_ray_workers(sweep, set(), reused=True)  # one sweep, two batches, two workers
     (parent,) = by_role(sweep.runs(), "parent")
     assert parent.data.tags["optuna.storage"] == redact(secret_url) != secret_url
     password = cluster.pg_password

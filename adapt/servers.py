@@ -380,6 +380,7 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         pass
     finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not stop the stop
         server.stop()
         print("PostgreSQL stopped", file=sys.stderr)
 

@@ -165,8 +165,12 @@ class ClusterSweep(Sweep):
         self.env["ADAPT_SWEEP_STORAGE"] = self.storage
 
     def study(self, env: str = "deepsea-n3") -> optuna.Study:
+        # one storage (one connection pool) for all the polling: a new one per call would
+        # exhaust the server's connection slots
+        if getattr(self, "_rdb", None) is None:
+            self._rdb = optuna.storages.RDBStorage(self.cluster.with_password(self.storage))
         name = f"{self.experiment}/adapt-consistent/{env}"
-        return optuna.load_study(study_name=name, storage=self.cluster.with_password(self.storage))
+        return optuna.load_study(study_name=name, storage=self._rdb)
 
     def runs(self) -> list:
         with pytest.MonkeyPatch.context() as patch:

@@ -57,6 +57,7 @@ def summary(solutions: pd.DataFrame, scores: pd.DataFrame) -> pd.DataFrame:
             "score_mean": sc.mean(),
             "score_min": sc.min(),
             "score_max": sc.max(),
+            "sizes_per_seed": _span(scores[scores["agent"] == agent]["sizes"]),
             "seeds": int(sol["seed"].nunique()),
             "runs_solved": f"{int(sol['solved'].sum())}/{len(sol)}",
             "sizes_solved_all_seeds": int(sol.groupby("size")["solved"].all().sum()),
@@ -71,6 +72,12 @@ def summary(solutions: pd.DataFrame, scores: pd.DataFrame) -> pd.DataFrame:
         row["total_wall_seconds"] = sol["wall_seconds"].sum()
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _span(values: pd.Series) -> str:
+    """``21`` or ``7-21``: the range of a column's values."""
+    low, high = int(values.min()), int(values.max())
+    return str(low) if low == high else f"{low}-{high}"
 
 
 def per_size(solutions: pd.DataFrame) -> pd.DataFrame:
@@ -107,10 +114,10 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame) -> str:
     shown = pd.DataFrame(
         {
             "agent": [title(a) for a in head["agent"]],
-            "bsuite score (mean [min, max] over seeds)": [
-                f"{m:.3f} [{lo:.2f}, {hi:.2f}]"
-                for m, lo, hi in zip(head["score_mean"], head["score_min"], head["score_max"],
-                                     strict=True)
+            "bsuite score (mean [min, max] over seeds; sizes run per seed, of 21)": [
+                f"{m:.3f} [{lo:.2f}, {hi:.2f}]; {k}"
+                for m, lo, hi, k in zip(head["score_mean"], head["score_min"], head["score_max"],
+                                        head["sizes_per_seed"], strict=True)
             ],
             "runs solved": head["runs_solved"],
             "sizes solved by every seed": [
@@ -137,7 +144,8 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame) -> str:
         "each seed's sweep; episodes to solve from bsuite's `find_solution`. Runs stop once "
         "solved (the score depends on no later episode); an unsolved run used the whole budget. "
         "Tables: results/bsuite_deep_sea/; figures: figures/bsuite_deep_sea_episodes.png, "
-        "figures/bsuite_deep_sea_time.png.",
+        "figures/bsuite_deep_sea_time.png. A seed's score is bsuite's over the sizes that seed "
+        "has run: 21 for the whole sweep, fewer where the sweep was cut short (stated per row).",
         "",
         _markdown(shown),
         "",
@@ -163,6 +171,7 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7.5, 5))
     sizes = np.arange(solutions["size"].min(), solutions["size"].max() + 1)
     ax.plot(sizes, 2.0**sizes, "k--", alpha=0.4, lw=1.5, label="$2^N$ (dithering)")
+    ax.axhline(10_000, color="grey", lw=0.8, ls=":", label="budget (10,000 episodes)")
     for i, agent in enumerate(agents):
         sol = solutions[solutions["agent"] == agent]
         colour = colours[i % len(colours)]

@@ -172,6 +172,8 @@ def labels() -> dict[str, Label]:
         explorations = _options("exploration") if "exploration" in cfg.algorithm else [None]
         for objective in _objectives(cfg.algorithm._target_):
             for truemodel, exploration in itertools.product(variants, explorations):
+                if truemodel and exploration not in (None, "none"):
+                    continue  # the true model is not explored
                 overrides = [f"algorithm={option}", f"algorithm.perfect_model={truemodel}"]
                 overrides = overrides if "perfect_model" in cfg.algorithm else overrides[:1]
                 if objective:

@@ -38,6 +38,13 @@ LABEL_COLOURS = {
     "ppo": "tab:red",
     "a2c": "tab:purple",
     "reinforce": "tab:brown",
+    # exploration (issue 14, beyond the thesis)
+    "counting-bonus": "lime",
+    "counting-posterior": "olive",
+    "adapt-consistent-bonus": "deepskyblue",
+    "adapt-consistent-posterior": "navy",
+    "adapt-printed-bonus": "gold",
+    "adapt-printed-posterior": "peru",
 }
 LINESTYLES = ("-", ":", "-.", (0, (1, 3)))
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")

@@ -249,18 +249,20 @@ stages:
             cache: false
 
   # Issue 14, beyond the thesis: bsuite's own deep_sea analysis (score, find_solution) of every
-  # run of run@bsuite_deep_sea (their episodes.csv artifacts in the MLflow store) and of
-  # rlberry's UCBVI/PSRL episode tables (pipelines/rlberry_peers.py, a venv of its own: run it
-  # by hand, its tables are committed), then the figures and reports/beyond.md from the tables.
+  # run of run@bsuite_deep_sea (their episodes.csv artifacts in the MLflow store), then the
+  # figures and reports/beyond.md from the tables. rlberry's UCBVI/PSRL episode tables
+  # (pipelines/rlberry_peers.py, a venv of its own) have not been produced yet: once they are,
+  # add them here as deps and `--extra` arguments.
   bsuite:
-    cmd: sh pipelines/py -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_ucbvi.csv results/bsuite_deep_sea/rlberry_psrl.csv
+    cmd: sh pipelines/py -m pipelines.bsuite
     deps:
       - results/bsuite_deep_sea/curves.csv
-      - results/bsuite_deep_sea/rlberry_ucbvi.csv
-      - results/bsuite_deep_sea/rlberry_psrl.csv
       - adapt/envs/deepsea.py
       - pipelines/py
       - pipelines/bsuite.py
+      - pipelines/export.py
+      - pipelines/spec.py
+      - pipelines/stats.py
     outs:
       - results/bsuite_deep_sea/solutions.csv:
           cache: false
@@ -274,7 +276,11 @@ stages:
       - results/bsuite_deep_sea/scores.csv
       - pipelines/py
       - pipelines/beyond.py
+      - pipelines/bsuite.py
       - pipelines/plot.py
+      - pipelines/export.py
+      - pipelines/spec.py
+      - pipelines/stats.py
     outs:
       - figures/bsuite_deep_sea_episodes.png:
           cache: false

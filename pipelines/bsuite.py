@@ -64,11 +64,21 @@ def _pandas_compat() -> Iterator[None]:
             del pd.Series.append
 
 
+def _analysis():
+    """bsuite's deep_sea analysis module. Importing it sets matplotlib's global style (plotnine's
+    ggplot rcParams: grey axes, 16-pt ticks, 12.8 x 8.8 in figures), which would change every
+    later figure of the process; the import runs inside ``rc_context``, which restores them."""
+    import matplotlib
+
+    with matplotlib.rc_context():
+        from bsuite.experiments.deep_sea import analysis
+    return analysis
+
+
 def solutions(logs: pd.DataFrame, sweep_vars: list[str] = RUN_KEYS) -> pd.DataFrame:
     """bsuite's ``find_solution``: per run and size, the first ``episode`` whose running bad
     fraction is below 0.9 (``solved``) or the last episode logged (unsolved)."""
-    from bsuite.experiments.deep_sea import analysis
-
+    analysis = _analysis()
     with _pandas_compat():
         found = analysis.find_solution(logs, sweep_vars=sweep_vars, merge=False)
     return found.sort_values([*sweep_vars, "size"]).reset_index(drop=True)
@@ -77,8 +87,7 @@ def solutions(logs: pd.DataFrame, sweep_vars: list[str] = RUN_KEYS) -> pd.DataFr
 def scores(logs: pd.DataFrame) -> pd.DataFrame:
     """bsuite's ``score`` of each (agent, seed): the fraction of its sizes solved before episode
     2^N + 100. bsuite scores one run per size, so each seed's sweep is scored on its own."""
-    from bsuite.experiments.deep_sea import analysis
-
+    analysis = _analysis()
     rows = []
     with _pandas_compat():
         for (agent, seed), log in logs.groupby(RUN_KEYS):

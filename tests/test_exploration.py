@@ -167,3 +167,14 @@ def test_bsuite_scoring_on_synthetic_logs() -> None:
     assert not bool(found.loc[14, "solved"])
     scored = scores(logs)
     assert scored["score"].tolist() == pytest.approx([1 / 3])
+
+
+def test_bsuite_scoring_leaves_matplotlibs_style_alone() -> None:
+    """Importing bsuite's analysis sets plotnine's ggplot rcParams globally; scoring must not
+    change how this process draws its figures afterwards."""
+    import matplotlib
+
+    before = {k: str(v) for k, v in matplotlib.rcParams.items()}
+    scores(bsuite_log([0.0] * 20, 10, agent="x", seed=0))
+    after = {k: str(v) for k, v in matplotlib.rcParams.items()}
+    assert [k for k in before if before[k] != after[k]] == []

@@ -328,9 +328,10 @@ def bench_g() -> list[dict]:
 
 
 def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]:
-    """One Deep Sea N=10 sweep (ADAPT, 2 seeds of 100,000 steps per trial, batch ~4,000 and ~61
-    epochs: >= 20 s a trial) in a fresh process with ``workers`` workers of ``launcher``
-    (joblib or a local Ray); wall time, and the time inside the trials' MLflow runs."""
+    """One Deep Sea N=10 sweep (ADAPT, 3 seeds of 100,000 steps per trial, batch ~4,000 and ~61
+    epochs: >= 20 s a trial on a quiet machine) in a fresh process with ``workers`` workers of
+    ``launcher`` (joblib or a local Ray); wall time, the time inside the trials' MLflow runs and
+    where the rest goes (:func:`_idle_time`)."""
     from mlflow.tracking import MlflowClient
 
     with tempfile.TemporaryDirectory() as folder:
@@ -353,7 +354,7 @@ def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]
             "adapt.train",
             "--multirun",
             "experiment=fig4_25",
-            "sweep.seeds=2",
+            "sweep.seeds=3",
             "algorithm.batch_size=int(interval(3990,4010))",
             "algorithm.epochs=int(interval(60,62))",
             f"hydra.sweeper.n_trials={n_trials}",
@@ -363,24 +364,48 @@ def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]
             f"hydra.sweep.dir={folder}/multirun",
             "progress=false",
         ]
-        start = time.perf_counter()
+        start, started_at = time.perf_counter(), time.time()
         subprocess.run(command, cwd=ROOT, env=env, check=True, capture_output=True)
-        wall = time.perf_counter() - start
+        wall, ended_at = time.perf_counter() - start, time.time()
         client = MlflowClient(store)
         experiment = client.get_experiment_by_name("fig4_25")
         runs = client.search_runs(
             [experiment.experiment_id], "tags.`sweep.role` = 'trial'", max_results=1000
         )
-        inside = [(r.info.end_time - r.info.start_time) / 1000 for r in runs]
+        spans = sorted((r.info.start_time / 1000, r.info.end_time / 1000) for r in runs)
+        inside = [end - begin for begin, end in spans]
         assert len(inside) == n_trials and all(r.info.status == "FINISHED" for r in runs)
-    return {"wall": wall, "trial": float(np.mean(inside)), "inside": float(sum(inside))}
+    return {
+        "wall": wall,
+        "trial": float(np.mean(inside)),
+        "inside": float(sum(inside)),
+        **_idle_time(spans, workers, started_at, ended_at),
+    }
+
+
+def _idle_time(
+    spans: list[tuple[float, float]], workers: int, started_at: float, ended_at: float
+) -> dict[str, float]:
+    """Where a sweep's wall time goes outside its trials, from the trials' (start, end) times:
+    ``start`` (launch to the first trial: imports, MLflow parent run, the first workers'
+    start), ``end`` (last trial to exit), ``gaps`` (between one batch's last end and the next
+    batch's first start: Optuna's tell/ask, MLflow, dispatch) and ``wait`` (worker-seconds a
+    batch's faster trials wait for its slowest: the sweeper launches batches of ``workers``)."""
+    batches = [spans[i : i + workers] for i in range(0, len(spans), workers)]
+    ends = [max(end for _, end in batch) for batch in batches]
+    return {
+        "start": spans[0][0] - started_at,
+        "end": ended_at - ends[-1],
+        "gaps": sum(b[0][0] - e for b, e in zip(batches[1:], ends[:-1], strict=True)),
+        "wait": sum(e - end for b, e in zip(batches, ends, strict=True) for _, end in b),
+    }
 
 
 def bench_sweep_workers(letter: str, launcher: str) -> list[dict]:
     """(k: joblib, l: a local Ray) sweep throughput on >= 20 s trials (Deep Sea N=10), 2 workers
     vs 1; the overhead per trial outside the trials' runs (sweep start, worker start and
     imports, batches waiting for their slower trial)."""
-    n_trials, rows = 4, []
+    n_trials, rows = 8, []
     load = os.getloadavg()[0]
     one, two = (_timed_sweep(launcher, w, n_trials) for w in (1, 2))
     ratio = one["wall"] / two["wall"]
@@ -394,8 +419,12 @@ def bench_sweep_workers(letter: str, launcher: str) -> list[dict]:
             "measured": f"{3600 * n_trials / two['wall']:.0f} vs "
             f"{3600 * n_trials / one['wall']:.0f} trials/hour; trial "
             f"{two['trial']:.1f} s vs {one['trial']:.1f} s inside its run; overhead per "
-            f"trial {overhead[2]:.1f} vs {overhead[1]:.1f} worker-s; load {load:.1f} at "
-            f"start, {os.getloadavg()[0]:.1f} at end",
+            f"trial {overhead[2]:.1f} vs {overhead[1]:.1f} worker-s; outside the trials, 2 "
+            f"vs 1 workers: launch to first trial {two['start']:.1f} vs {one['start']:.1f} s, "
+            f"between batches {two['gaps']:.1f} vs {one['gaps']:.1f} s in all, waiting for a "
+            f"batch's slowest trial {two['wait']:.1f} worker-s, last trial to exit "
+            f"{two['end']:.1f} vs {one['end']:.1f} s; load {load:.1f} at start, "
+            f"{os.getloadavg()[0]:.1f} at end",
             "ratio": ratio,
             "target": ">= 1.8x",
             "met": ratio >= 1.8,

@@ -220,13 +220,18 @@ def finite_horizon_values(
     """Undiscounted expected return over ``horizon`` steps from every state.
 
     Backward induction V_h = max_a [R + P V_{h-1}] (or the given deterministic/stochastic
-    ``policy`` of shape (|S|, |A|) instead of the max), V_0 = 0.
+    ``policy`` of shape (|S|, |A|) instead of the max), V_0 = 0. V_h is a fixed map of V_{h-1},
+    so once V_h = V_{h-1} exactly every later V equals it: the induction stops there (an
+    episodic env whose episodes end within H steps, e.g. Deep Sea within N, needs H + 1
+    iterations of a 500-step evaluation horizon).
     """
     matrix = model.transition_matrix()
     values = np.zeros(model.n_states)
     for _ in range(horizon):
         q = model.reward + (matrix @ values).reshape(model.n_states, model.n_actions)
-        values = q.max(axis=1) if policy is None else (policy * q).sum(axis=1)
+        previous, values = values, q.max(axis=1) if policy is None else (policy * q).sum(axis=1)
+        if np.array_equal(values, previous):
+            break
     return values
 
 

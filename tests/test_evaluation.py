@@ -349,3 +349,39 @@ def test_an_evaluation_equals_the_per_step_predict_path_and_is_not_repeated(make
         exact = {"eval/exact_return": reference["eval/exact_return"]}
         assert evaluator(agent, sampled=False) == exact
         assert sum(env.lengths) == steps and agent.calls == 2  # the greedy table, once a call
+
+
+def _induction_without_early_exit(model: TabularModel, horizon: int, policy) -> np.ndarray:
+    """V_h = R_π + P_π V_{h-1}, ``horizon`` times, written out with dense arrays."""
+    p = model.transition_matrix().toarray().reshape(model.n_states, model.n_actions, -1)
+    values = np.zeros(model.n_states)
+    for _ in range(horizon):
+        q = model.reward + p @ values
+        values = q.max(axis=1) if policy is None else (policy * q).sum(axis=1)
+    return values
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: gym.make("adapt/DeepSea-v0", size=6, randomize_actions=True, mapping_seed=42),
+        lambda: gym.make("FrozenLake-v1"),  # cycles: the values never stop changing
+        lambda: gym.make("adapt/RiverSwim-v0"),
+    ],
+)
+def test_finite_horizon_values_stop_early_at_exactly_the_full_inductions_values(make) -> None:
+    from adapt.tabular import finite_horizon_values
+
+    model = TabularModel.from_env(make())
+    rng = np.random.default_rng(0)
+    stochastic = rng.dirichlet(np.ones(model.n_actions), size=model.n_states)
+    for policy in (
+        None,
+        stochastic,
+        np.eye(model.n_actions)[rng.integers(model.n_actions, size=model.n_states)],
+    ):
+        for horizon in (1, 3, MAX_STEPS):
+            expected = _induction_without_early_exit(model, horizon, policy)
+            np.testing.assert_allclose(
+                finite_horizon_values(model, horizon, policy), expected, rtol=1e-12, atol=1e-12
+            )

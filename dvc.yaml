@@ -331,6 +331,11 @@ stages:
       - results/fig4_29/trials.csv
       - results/fig4_30/trials.csv
       - results/fig4_39/trials.csv
+      - results/bsuite_deep_sea/solutions.csv
+      - results/bsuite_deep_sea/scores.csv
+      - pipelines/beyond.py
+      - pipelines/bsuite.py
+      - pipelines/plot.py
       - pipelines/py
       - pipelines/claims.py
       - pipelines/rules.py

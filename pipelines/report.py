@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from pipelines.beyond import section
 from pipelines.claims import (
     CLAIMS,
     INCONCLUSIVE,
@@ -238,8 +239,23 @@ def render(tables: Tables, params: dict) -> str:
         "",
         *profile_section(params),
         "",
+        *beyond_section(tables.root / "bsuite_deep_sea"),
     ]
     return "\n".join(lines)
+
+
+def beyond_section(folder: Path) -> list[str]:
+    """Issue 14's section "beyond the thesis" (:func:`pipelines.beyond.section`) from the bsuite
+    deep_sea tables (DVC stage ``bsuite``); a line saying so where they are absent."""
+    if not (folder / "solutions.csv").exists():
+        return [
+            "## Beyond the thesis: exploring Deep Sea (bsuite's deep_sea, scored by bsuite)",
+            "",
+            f"Not run: no {folder.name}/solutions.csv (DVC stages run@bsuite_deep_sea, bsuite).",
+            "",
+        ]
+    solutions = pd.read_csv(folder / "solutions.csv")
+    return section(solutions, pd.read_csv(folder / "scores.csv")).splitlines()
 
 
 def main(argv: list[str] | None = None) -> int:

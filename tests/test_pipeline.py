@@ -957,6 +957,29 @@ def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
     assert "not evidence" not in full
 
 
+def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Path) -> None:
+    tables = _river_swim_tables(tmp_path, adapt_final=1.0)
+    params = spec.load_params() | {"profile": "full"}
+    assert "Not run: no bsuite_deep_sea/solutions.csv" in report.render(tables, params)
+    folder = tmp_path / "bsuite_deep_sea"
+    folder.mkdir()
+    pd.DataFrame(
+        {"agent": ["counting-bonus"] * 2 + ["counting"] * 2, "seed": [0, 1, 0, 1],
+         "size": [20] * 4, "episode": [300, 500, 10000, 10000],
+         "solved": [True, True, False, False], "finished": [True] * 4,
+         "wall_seconds": [10.0, 20.0, 90.0, 95.0]}
+    ).to_csv(folder / "solutions.csv", index=False)
+    pd.DataFrame(
+        {"agent": ["counting-bonus"] * 2 + ["counting"] * 2, "seed": [0, 1, 0, 1],
+         "score": [1.0, 1.0, 0.0, 0.0], "sizes": [1] * 4}
+    ).to_csv(folder / "scores.csv", index=False)
+    text = report.render(tables, params)
+    section = text[text.index("## Beyond the thesis") :]
+    assert "| Counting + bonus (ours) | 1.000 [1.00, 1.00]; 1 | 2/2 | 1/1 | 400 (2/2) |" in section
+    assert "| Counting (thesis) | 0.000 [0.00, 0.00]; 1 | 0/2 | 0/1 | – (0/2) |" in section
+    assert "| 20 | 400 | >10000 (0/2) |" in section
+
+
 def _pipelines_imports(module: str) -> set[str]:
     """The ``pipelines`` modules ``module`` imports, at any depth (function-level too)."""
     import ast

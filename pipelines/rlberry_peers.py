@@ -98,6 +98,13 @@ def run(name: str, size: int, seed: int, budget: int = BUDGET) -> tuple[list[flo
     return [float(r) for r in returns], time.perf_counter() - started
 
 
+def finished_runs(out: Path) -> set[tuple[int, int]]:
+    """The (seed, size) runs ``out`` holds: a run's rows are appended once it has ended, so a
+    sweep started again after an interruption runs only the others."""
+    lines = out.read_text().splitlines()[1:]
+    return {(int(cells[1]), int(cells[2])) for cells in (line.split(",") for line in lines)}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("command", choices=["tables", "run"])
@@ -112,8 +119,12 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or RESULTS / f"rlberry_{args.agent}.csv"
     if not out.exists():
         out.write_text("agent,seed,size,episode,return,wall_seconds\n")
+    done = finished_runs(out)
     for size in args.sizes:
         for seed in args.seeds:
+            if (seed, size) in done:
+                print(f"{args.agent} N={size} seed={seed}: in {out.name} already", flush=True)
+                continue
             returns, wall = run(args.agent, size, seed)
             with out.open("a") as f:  # one run at a time: an interrupted sweep keeps its runs
                 for i, r in enumerate(returns, start=1):

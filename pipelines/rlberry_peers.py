@@ -83,8 +83,10 @@ def make_agent(name: str, env, size: int, seed: int):
     raise ValueError(f"--agent {name}: ucbvi or psrl")
 
 
-def run(name: str, size: int, seed: int, budget: int = BUDGET) -> tuple[list[float], float]:
-    env = finite_mdp(TABLES / f"deepsea_{size}.npz")
+def run(
+    name: str, size: int, seed: int, budget: int = BUDGET, tables: Path = TABLES
+) -> tuple[list[float], float]:
+    env = finite_mdp(tables / f"deepsea_{size}.npz")
     agent = make_agent(name, env, size, seed)
     started = time.perf_counter()
     done = 0
@@ -112,9 +114,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sizes", type=int, nargs="+", default=list(range(10, 51, 2)))
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(5)))
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--tables", type=Path, default=TABLES, help="the deepsea_<N>.npz folder")
     args = parser.parse_args(argv)
     if args.command == "tables":
-        export_tables(args.sizes)
+        export_tables(args.sizes, args.tables)
         return 0
     out = args.out or RESULTS / f"rlberry_{args.agent}.csv"
     if not out.exists():
@@ -125,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
             if (seed, size) in done:
                 print(f"{args.agent} N={size} seed={seed}: in {out.name} already", flush=True)
                 continue
-            returns, wall = run(args.agent, size, seed)
+            returns, wall = run(args.agent, size, seed, tables=args.tables)
             with out.open("a") as f:  # one run at a time: an interrupted sweep keeps its runs
                 for i, r in enumerate(returns, start=1):
                     f.write(f"rlberry-{args.agent},{seed},{size},{i},{r!r},{wall:.3f}\n")

@@ -50,7 +50,7 @@ def export_tables(sizes: list[int], folder: Path = TABLES) -> None:
 
 def finite_mdp(path: Path):
     """rlberry FiniteMDP of a table: continuation as stored, terminal mass to an absorbing state."""
-    from rlberry.envs.finite import FiniteMDP
+    from rlberry.envs import FiniteMDP
 
     table = np.load(path)
     n_states, n_actions = table["reward"].shape
@@ -75,11 +75,12 @@ def make_agent(name: str, env, size: int, seed: int):
     if name == "ucbvi":
         from rlberry_scool.agents import UCBVIAgent
 
-        return UCBVIAgent(env, gamma=1.0, horizon=size, seed=seed)
+        return UCBVIAgent(env, gamma=1.0, horizon=size, seeder=seed)
     if name == "psrl":
         from rlberry_research.agents import PSRLAgent
 
-        return PSRLAgent(env, gamma=1.0, horizon=size, seed=seed)
+        # Beta-Bernoulli rewards need rewards in [0, 1]; Deep Sea's move cost is negative
+        return PSRLAgent(env, gamma=1.0, horizon=size, seeder=seed, bernoullized_reward=False)
     raise ValueError(f"--agent {name}: ucbvi or psrl")
 
 

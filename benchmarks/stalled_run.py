@@ -1,0 +1,77 @@
+"""Why an exploring run stays unsolved (``benchmarks/exploration.md``, phase 4): train one
+``experiment=bsuite_deep_sea`` run in-process, as ``adapt.runner.execute`` builds it (no
+MLflow), then report the untried pairs among reachable states, how likely the final policy
+reaches them, and the logit gaps.
+
+    python -m benchmarks.stalled_run 14 1                     # N=14, seed 1 (Adam, chosen)
+    python -m benchmarks.stalled_run 14 1 optimizer._target_=torch.optim.Rprop '~optimizer.eps'
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
+
+import adapt.envs  # noqa: F401  (registers the adapt/ envs)
+from adapt.config import CONF_DIR
+from adapt.envs.deepsea import BsuiteSolved
+from adapt.evaluation import Evaluator, RunMonitor
+from adapt.tabular import TabularModel
+
+
+def main(argv: list[str]) -> None:
+    size, seed, overrides = int(argv[0]), int(argv[1]), argv[2:]
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(
+            "train",
+            overrides=["experiment=bsuite_deep_sea", f"n={size}", f"seed={seed}", *overrides],
+        )
+    torch.manual_seed(seed)
+    np.random.seed(seed)
+    env = instantiate(cfg.env)
+    features = instantiate(
+        cfg.features, observation_space=env.observation_space, action_space=env.action_space
+    )
+    agent = instantiate(
+        cfg.algorithm, env=env, features=features, optimizer=instantiate(cfg.optimizer), seed=seed
+    )
+    solved = BsuiteSolved()
+    evaluator = Evaluator(instantiate(cfg.env), 1, cfg.eval.max_steps, seed=cfg.eval.seed)
+    monitor = RunMonitor(
+        evaluator, lambda *_: None, per_epoch=False, progress=False, stop_when=solved
+    ).watch(agent)
+    agent.learn(cfg.total_timesteps, callback=monitor)
+    print(
+        f"N={size} seed={seed}: {len(monitor.episode_returns)} episodes, "
+        f"solved={solved(monitor.episode_returns)}"
+    )
+
+    states = size * size
+    probs = agent.action_probabilities(np.arange(states))
+    counts = agent.dataset.counts().n_sa.reshape(states, -1)
+    visited = counts.sum(axis=1) > 0
+    model = TabularModel.from_env(env)
+    p = model.transition_matrix().toarray().reshape(states, -1, states)
+    reach, d = np.zeros(states), model.initial.copy()
+    for _ in range(size):  # P(the policy is in s at some step): one visit per episode at most
+        reach += d
+        d = np.einsum("s,sa,sat->t", d, probs, p)
+    logits = np.log(np.clip(probs, 1e-300, None))
+    gap = logits.max(axis=1) - logits.min(axis=1)
+    print(
+        f"visited states {int(visited.sum())} of {states}; logit gap at visited states: "
+        f"median {np.median(gap[visited]):.0f}, max {gap[visited].max():.0f}"
+    )
+    for s, a in np.argwhere((counts == 0) & visited[:, None]):
+        print(
+            f"untried pair: row {s // size}, column {s % size}, action {a}: P(a|s) = "
+            f"{probs[s, a]:.3g}, P(reach s) = {reach[s]:.3g}"
+        )
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

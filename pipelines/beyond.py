@@ -23,6 +23,7 @@ PROJECT_ROOT = Path(__file__).resolve().parents[1]
 FIGURES = PROJECT_ROOT / "figures"
 REPORT = PROJECT_ROOT / "reports" / "beyond.md"
 KEY_SIZES = (20, 30, 50)
+SECTION = "## Beyond the thesis: exploring Deep Sea (bsuite's deep_sea, scored by bsuite)"
 #: how each agent label reads (labels not listed read as themselves)
 TITLES = {
     "counting-bonus": "Counting + bonus (ours)",
@@ -136,7 +137,7 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame) -> str:
         }
     )
     lines = [
-        "## Beyond the thesis: exploring Deep Sea (bsuite's deep_sea, scored by bsuite)",
+        SECTION,
         "",
         "bsuite's deep_sea experiment: N = 10, 12, ..., 50, mapping_seed 42, at most 10,000 "
         "episodes per run; scored by `bsuite.experiments.deep_sea.analysis.score` (a size counts "

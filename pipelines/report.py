@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipelines.beyond import section
+from pipelines.beyond import SECTION, section
 from pipelines.claims import (
     CLAIMS,
     INCONCLUSIVE,
@@ -249,7 +249,7 @@ def beyond_section(folder: Path) -> list[str]:
     deep_sea tables (DVC stage ``bsuite``); a line saying so where they are absent."""
     if not (folder / "solutions.csv").exists():
         return [
-            "## Beyond the thesis: exploring Deep Sea (bsuite's deep_sea, scored by bsuite)",
+            SECTION,
             "",
             f"Not run: no {folder.name}/solutions.csv (DVC stages run@bsuite_deep_sea, bsuite).",
             "",

@@ -24,7 +24,7 @@ import optuna
 import pytest
 from optuna.trial import TrialState
 
-from adapt.servers import LOOPBACK_RAY, Postgres, mlflow_server, ray_head
+from adapt.servers import LOOPBACK_RAY, Postgres, mlflow_server, ray_head, wait_for
 from adapt.studies import redact
 from tests.test_sweep import (
     SLOWER,
@@ -33,7 +33,6 @@ from tests.test_sweep import (
     by_role,
     check_tracking,
     params_of,
-    wait_for,
 )
 
 optuna.logging.set_verbosity(optuna.logging.ERROR)

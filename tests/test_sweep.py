@@ -26,6 +26,7 @@ from optuna.trial import TrialState
 
 from adapt import train
 from adapt.config import CONF_DIR
+from adapt.servers import wait_for
 from adapt.studies import resolve_storage, sqlite_lock, study_name_for
 from adapt.tracking import PROJECT_ROOT
 
@@ -510,15 +511,6 @@ def test_a_fixed_sampler_seed_proposes_new_points_after_resume(
 
 
 # --------------------------------------------------------------------------- kill, share, parallel
-
-
-def wait_for(predicate, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return
-        time.sleep(0.3)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 def group_alive(pgid: int) -> bool:

@@ -43,6 +43,7 @@ stages:
         - adapt/algorithms
         - adapt/data.py
         - adapt/evaluation.py
+        - adapt/exploration.py
         - adapt/objectives.py
         - adapt/policies.py
         - adapt/runner.py

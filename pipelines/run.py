@@ -51,6 +51,7 @@ RESULT_CODE = (
     "adapt/algorithms",
     "adapt/data.py",
     "adapt/evaluation.py",
+    "adapt/exploration.py",
     "adapt/objectives.py",
     "adapt/policies.py",
     "adapt/runner.py",

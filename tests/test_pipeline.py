@@ -387,6 +387,25 @@ def test_code_fingerprint_follows_the_code_that_decides_results(tmp_path: Path) 
     assert not {f for f in files if f.startswith(("hydra_plugins", "pipelines"))}
 
 
+def test_the_fingerprint_covers_every_core_module_a_run_imports() -> None:
+    """Each adapt module that building and running every algorithm imports decides results,
+    unless it only validates, names or tracks (a module left out would let a stale run pass)."""
+    script = (
+        "import importlib, sys, adapt.runner\n"
+        "for name in ('adapt', 'counting', 'reinforce', 'sb3'):\n"
+        "    importlib.import_module('adapt.algorithms.' + name)\n"
+        "print('\\n'.join(m.__file__ for n, m in sys.modules.items()\n"
+        "                if n.startswith('adapt') and m.__file__))"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True, cwd=ROOT).stdout
+    imported = {str(Path(f).resolve().relative_to(ROOT)) for f in out.split()}
+    not_results = {"adapt/__init__.py", "adapt/checks.py", "adapt/config.py", "adapt/tracking.py"}
+    covered = {str(p.relative_to(ROOT)) for p in run.fingerprint_files(ROOT)}
+    assert "adapt/exploration.py" in imported
+    assert imported - not_results <= covered, imported - not_results - covered
+
+
 def test_run_stages_depend_on_the_fingerprinted_code_and_the_configs_only() -> None:
     import yaml
 

@@ -31,6 +31,7 @@ class Label:
     objective: str | None = None
     truemodel: bool = False
     exploration: str | None = None  # None or "none": the thesis' method (no exploration term)
+    natural: bool = False  # natural policy gradient steps (algorithm.natural_step)
 
     @property
     def explores(self) -> bool:
@@ -38,10 +39,11 @@ class Label:
 
     @property
     def key(self) -> str:
-        """``adapt-printed``, ``counting-truemodel``, ``counting-bonus``, ``ppo``: the ``label``
-        column of tables."""
+        """``adapt-printed``, ``counting-truemodel``, ``counting-bonus``,
+        ``counting-bonus-natural``, ``ppo``: the ``label`` column of tables."""
         key = f"{self.algorithm}-{self.objective}" if self.objective else self.algorithm
         key += f"-{self.exploration}" if self.explores else ""
+        key += "-natural" if self.natural else ""
         return key + ("-truemodel" if self.truemodel else "")
 
     @property
@@ -49,6 +51,7 @@ class Label:
         """``ADAPT (printed J)``, ``Counting (true model)``: how a plot legend reads."""
         parts = [f"{self.objective} J"] if self.objective else []
         parts += [f"{self.exploration}"] if self.explores else []
+        parts += ["natural steps"] if self.natural else []
         parts += ["true model"] if self.truemodel else []
         return f"{self.title} ({', '.join(parts)})" if parts else self.title
 
@@ -57,6 +60,7 @@ class Label:
         """``ADAPT-printed``, ``Counting (true model)``: how a sentence names it."""
         text = f"{self.title}-{self.objective}" if self.objective else self.title
         text += f"-{self.exploration}" if self.explores else ""
+        text += "-natural" if self.natural else ""
         return text + (" (true model)" if self.truemodel else "")
 
 
@@ -121,6 +125,7 @@ def label_of(cfg: DictConfig) -> Label:
         objective=str(objective) if objective else None,
         truemodel=bool(OmegaConf.select(cfg, "algorithm.perfect_model", default=False)),
         exploration=OmegaConf.select(cfg, "names.exploration"),
+        natural=OmegaConf.select(cfg, "algorithm.natural_step", default=None) is not None,
     )
 
 
@@ -170,9 +175,10 @@ def labels() -> dict[str, Label]:
         cfg = _compose(f"algorithm={option}")
         variants = [False, True] if "perfect_model" in cfg.algorithm else [False]
         explorations = _options("exploration") if "exploration" in cfg.algorithm else [None]
+        steps = [False, True] if "natural_step" in cfg.algorithm else [False]
         for objective in _objectives(cfg.algorithm._target_):
-            for truemodel, exploration in itertools.product(variants, explorations):
-                if truemodel and exploration not in (None, "none"):
+            for truemodel, exploration, natural in itertools.product(variants, explorations, steps):
+                if truemodel and (natural or exploration not in (None, "none")):
                     continue  # the true model is not explored
                 overrides = [f"algorithm={option}", f"algorithm.perfect_model={truemodel}"]
                 overrides = overrides if "perfect_model" in cfg.algorithm else overrides[:1]
@@ -180,6 +186,8 @@ def labels() -> dict[str, Label]:
                     overrides.append(f"algorithm.objective={objective}")
                 if exploration:
                     overrides.append(f"exploration={exploration}")
+                if natural:
+                    overrides.append("algorithm.natural_step=1.0")
                 label = label_of(_compose(*overrides))
                 found[label.key] = label
     return found

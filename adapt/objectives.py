@@ -16,6 +16,8 @@ the printed closed form, so the same λ weighs relatively less as the data grow 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import torch
 
 from adapt.sparse import sparse_solve
@@ -123,6 +125,41 @@ def tabular_return(
     initial = torch.as_tensor(model.initial, dtype=pi.dtype)
     values = solve_policy_system(model, pi, gamma, (pi * reward).sum(dim=1), sparse)
     return initial @ values
+
+
+def tabular_advantages(
+    model: TabularModel, pi: Tensor, gamma: float, sparse: bool | None = None
+) -> Tensor:
+    """A_π(s, a) = Q_π(s, a) − Σ_b π(b|s)Q_π(s, b) of a tabular model, shape (|S|, |A|).
+
+    Q_π = R̂ + γP̂V_π with V_π = (I − γP̂_π)⁻¹R̂_π, the values behind the Counting objective
+    J = v̂ᵀV_π (thesis §3.1). For π = softmax(θ/τ) the policy gradient theorem (Sutton et al.
+    2000, Theorem 1) gives ∂J/∂θ(s, a) = d_π(s)·π(a|s)·A_π(s, a)/τ with the occupancy
+    d_π = v̂ᵀ(I − γP̂_π)⁻¹: A_π is ∇J without the factor d_π(s), which is vanishingly small at
+    states the policy rarely reaches (``benchmarks/exploration.md``, phase 4). Not differentiated.
+    """
+    with torch.no_grad():
+        reward = torch.as_tensor(model.reward, dtype=pi.dtype)
+        values = solve_policy_system(model, pi, gamma, (pi * reward).sum(dim=1), sparse)
+        continuation = model.transition_matrix() @ values.numpy()
+        q = reward + gamma * torch.as_tensor(continuation, dtype=pi.dtype).reshape(reward.shape)
+        return q - (pi * q).sum(dim=1, keepdim=True)
+
+
+@dataclass(frozen=True)
+class TabularReturn:
+    """The Counting objective of one fitted model as the callable an agent ascends:
+    ``J(policy)`` is :func:`tabular_return` of ``policy.table()``; ``advantages(policy)`` is
+    :func:`tabular_advantages`, the direction of a natural step."""
+
+    model: TabularModel
+    gamma: float
+
+    def __call__(self, policy) -> Tensor:
+        return tabular_return(self.model, policy.table(), self.gamma)
+
+    def advantages(self, policy) -> Tensor:
+        return tabular_advantages(self.model, policy.table().detach(), self.gamma)
 
 
 def printed_reward_flow(model: TabularModel) -> Tensor:

@@ -26,7 +26,8 @@ KEY_SIZES = (20, 30, 50)
 SECTION = "## Beyond the thesis: exploring Deep Sea (bsuite's deep_sea, scored by bsuite)"
 #: how each agent label reads (labels not listed read as themselves)
 TITLES = {
-    "counting-bonus": "Counting + bonus (ours)",
+    "counting-bonus-natural": "Counting + bonus, natural steps (ours)",
+    "counting-bonus": "Counting + bonus, Adam (ours)",
     "adapt-consistent-bonus": "ADAPT + bonus (ours)",
     "counting": "Counting (thesis)",
     "adapt-consistent": "ADAPT (thesis, consistent J)",

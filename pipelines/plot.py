@@ -41,6 +41,9 @@ LABEL_COLOURS = {
     # exploration (issue 14, beyond the thesis)
     "counting-bonus": "lime",
     "counting-posterior": "olive",
+    "counting-natural": "darkseagreen",
+    "counting-bonus-natural": "magenta",
+    "counting-posterior-natural": "darkkhaki",
     "adapt-consistent-bonus": "deepskyblue",
     "adapt-consistent-posterior": "navy",
     "adapt-printed-bonus": "gold",

@@ -14,7 +14,7 @@ import torch
 
 import adapt.envs  # noqa: F401
 from adapt.algorithms.adapt import ADAPT
-from adapt.algorithms.base import TrainingCallback
+from adapt.algorithms.base import TrainingCallback, natural_ascend
 from adapt.algorithms.counting import Counting
 from adapt.envs.deepsea import BsuiteSolved
 from adapt.exploration import (
@@ -28,6 +28,8 @@ from adapt.exploration import (
     gaussian_weights,
 )
 from adapt.features.onehot import OneHotFeatures
+from adapt.objectives import TabularReturn
+from adapt.policies import SoftmaxPolicy
 from adapt.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
 from pipelines.bsuite import bsuite_log, scores, solutions
 
@@ -117,16 +119,16 @@ class _Returns(TrainingCallback):
         self.returns.extend(returns)
 
 
-def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int):
+def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int, **kwargs):
     """The experiment=bsuite_deep_sea settings: batches of 10 episodes, 10 epochs of Adam
-    (lr 0.3, eps 1e-30) from a fresh optimizer state every batch."""
+    (lr 0.3, eps 1e-30) from a fresh optimizer state every batch (or natural steps)."""
     torch.manual_seed(seed)
     env = gym.make("adapt/DeepSea-v0", size=size)
     features = OneHotFeatures(env.observation_space, env.action_space)
     agent = algorithm(
         env, features, partial(torch.optim.Adam, lr=0.3, eps=1e-30), batch_size=10 * size,
         epochs=10, gamma=0.99, temperature=1.0, seed=seed, exploration=exploration,
-        reset_optimizer=True,
+        reset_optimizer=True, **kwargs,
     )
     callback = _Returns()
     agent.learn(episodes * size, callback)
@@ -136,17 +138,35 @@ def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int):
     return callback.returns, final, optimal_return(model, size)
 
 
-@pytest.mark.parametrize(("algorithm", "seed"), [(Counting, 0), (ADAPT, 1)])
-def test_explorer_solves_deep_sea_and_none_does_not(algorithm, seed: int) -> None:
-    """N = 8, 300 episodes: with the bonus, bsuite's criterion is met and the final greedy policy
-    is optimal (return ≥ 0.99 of the optimum 0.99); without it, neither (a random policy finds
-    the +1 in 1 of 256 episodes)."""
-    returns, final, optimum = _deep_sea_run(algorithm, Bonus(0.005), 8, 300, seed)
+@pytest.mark.parametrize(
+    ("algorithm", "seed", "size", "kwargs"),
+    [(Counting, 0, 8, {}), (ADAPT, 1, 8, {}), (Counting, 2, 10, {"natural_step": 1.0})],
+    ids=["counting", "adapt", "counting-natural"],
+)
+def test_explorer_solves_deep_sea_and_none_does_not(algorithm, seed, size, kwargs) -> None:
+    """N = 8 (10 with natural steps), 300 episodes: with the bonus, bsuite's criterion is met and
+    the final greedy policy is optimal (return ≥ 0.99 of the optimum 0.99); without it, neither
+    (a random policy finds the +1 in 1 of 2^N episodes)."""
+    returns, final, optimum = _deep_sea_run(algorithm, Bonus(0.005), size, 300, seed, **kwargs)
     assert BsuiteSolved()(returns)
     assert final >= 0.99 * optimum
-    returns, final, optimum = _deep_sea_run(algorithm, NoExploration(), 8, 300, seed)
+    returns, final, optimum = _deep_sea_run(algorithm, NoExploration(), size, 300, seed, **kwargs)
     assert not BsuiteSolved()(returns)
     assert final < 0.5 * optimum
+
+
+def test_a_natural_step_moves_every_logit_by_eta_times_its_advantage() -> None:
+    """A one-state bandit, rewards (1, 0), uniform start: A = (0.5, −0.5), so η = 0.4 at τ = 2
+    moves θ by η·τ·A = (0.4, −0.4) and π to softmax(0.2, −0.2); J before the step is 0.5."""
+    model = TabularModel(1, 2, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                         np.zeros(0), np.array([[1.0, 0.0]]), np.array([1.0]))
+    features = OneHotFeatures(gym.spaces.Discrete(1), gym.spaces.Discrete(2))
+    policy = SoftmaxPolicy(features, temperature=2.0)
+    value = natural_ascend(policy, TabularReturn(model, 0.9), 0.4)
+    assert value == pytest.approx(0.5)
+    np.testing.assert_allclose(policy.theta.detach().numpy(), [0.4, -0.4])
+    np.testing.assert_allclose(policy.table().detach().numpy()[0],
+                               np.exp([0.2, -0.2]) / np.exp([0.2, -0.2]).sum())
 
 
 def test_bsuite_scoring_on_synthetic_logs() -> None:

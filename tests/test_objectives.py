@@ -338,3 +338,54 @@ def test_sparse_solve_reports_a_singular_system() -> None:
     )
     with pytest.raises(torch.linalg.LinAlgError):
         objectives.tabular_return(model, torch.ones(2, 1, dtype=torch.float64), 1.0, sparse=True)
+
+
+def test_advantages_of_a_one_step_bandit_by_hand() -> None:
+    """One state, rewards 1 and 0, every action ends the episode: V = 0.5 under the uniform
+    policy, so A = (+0.5, −0.5); under π = (0.8, 0.2), V = 0.8 and A = (0.2, −0.8)."""
+    model = TabularModel(1, 2, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                         np.zeros(0), np.array([[1.0, 0.0]]), np.array([1.0]))
+    for pi, expected in (([0.5, 0.5], [0.5, -0.5]), ([0.8, 0.2], [0.2, -0.8])):
+        table = torch.tensor([pi], dtype=torch.float64)
+        advantages = objectives.tabular_advantages(model, table, GAMMA)
+        assert torch.allclose(advantages, torch.tensor([expected], dtype=torch.float64))
+
+
+@pytest.mark.parametrize(("seed", "sparse"), [(0, True), (1, False), (2, None)])
+def test_advantages_are_the_gradient_without_the_occupancy(seed: int, sparse) -> None:
+    """The policy gradient theorem: ∂J/∂θ(s, a) = d(s)·π(a|s)·A(s, a)/τ with
+    d = v̂ᵀ(I − γP_π)⁻¹, checked against autograd's gradient of J (sparse and dense solves)."""
+    n_states, n_actions, gamma = 120, 3, 0.95
+    model = random_sparse_model(n_states, n_actions, seed)
+    features = OneHotFeatures(gym.spaces.Discrete(n_states), gym.spaces.Discrete(n_actions))
+    policy = random_policy(features, seed, scale=2.0)
+    _, grad = value_and_grad(
+        lambda p: objectives.tabular_return(model, p.table(), gamma, sparse=sparse), policy
+    )
+    pi = policy.table().detach()
+    p_pi = objectives.policy_transition(model, pi)
+    eye = torch.eye(n_states, dtype=torch.float64)
+    occupancy = torch.linalg.solve((eye - gamma * p_pi).T, torch.as_tensor(model.initial))
+    advantages = objectives.tabular_advantages(model, pi, gamma, sparse=sparse)
+    expected = occupancy[:, None] * pi * advantages / policy.temperature
+    assert torch.allclose(grad.reshape(n_states, n_actions), expected, atol=1e-10, rtol=0)
+    assert torch.allclose((pi * advantages).sum(dim=1), torch.zeros(n_states).double(), atol=1e-12)
+    assert grad.abs().max() > 1e-3
+
+
+def test_advantages_with_pseudo_counts_follow_the_dense_model() -> None:
+    """With pseudo-count mass (P̂ dense) Q = R̂ + γP̂V uses the uniform part too."""
+    n_states, n_actions = 5, 2
+    features = OneHotFeatures(gym.spaces.Discrete(n_states), gym.spaces.Discrete(n_actions))
+    model = TabularModel.from_counts(
+        features.counts(random_transitions(n_states, n_actions, 60, 3)), pseudo_count=1.0
+    )
+    pi = random_policy(features, 3).table().detach()
+    dense = torch.as_tensor(model.transition_matrix().toarray()).reshape(n_states, n_actions, -1)
+    p_pi = torch.einsum("sa,sat->st", pi, dense)
+    reward = torch.as_tensor(model.reward)
+    values = torch.linalg.solve(torch.eye(n_states, dtype=torch.float64) - GAMMA * p_pi,
+                                (pi * reward).sum(1))
+    q = reward + GAMMA * dense @ values
+    expected = q - (pi * q).sum(1, keepdim=True)
+    assert torch.allclose(objectives.tabular_advantages(model, pi, GAMMA), expected, atol=1e-12)

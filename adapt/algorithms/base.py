@@ -15,6 +15,7 @@ from adapt.checks import Annotated, integer, number
 from adapt.data import make_collector
 from adapt.exploration import Exploration, NoExploration
 from adapt.features.base import Features
+from adapt.objectives import TabularReturn
 from adapt.policies import SoftmaxPolicy
 
 Tensor = torch.Tensor
@@ -87,6 +88,27 @@ def ascend(optimizer: torch.optim.Optimizer, objective: Callable[[], Tensor], pa
         if p.grad is not None and not torch.isfinite(p.grad).all():
             raise NumericalError("gradient of the objective is not finite")
     optimizer.step()
+    return float(value.item())
+
+
+def natural_ascend(policy: SoftmaxPolicy, objective: TabularReturn, step: float) -> float:
+    """One natural policy gradient step on a tabular J: the logits θ/τ move by η·A_π̂(s, a).
+
+    For a tabular softmax policy the natural gradient F⁻¹∇J is A_π/(1 − γ) in the logits
+    (Kakade 2001; Agarwal et al. 2021, the NPG update θ ← θ + η/(1 − γ)·A), the same step at
+    every state however rarely π reaches it; ∇J itself carries the occupancy d_π(s)
+    (:func:`adapt.objectives.tabular_advantages`). 1/(1 − γ) is folded into η. Returns J
+    before the step; raises :class:`NumericalError` on a non-finite J or A.
+    """
+    with torch.no_grad():
+        try:
+            value = objective(policy)
+            advantages = objective.advantages(policy)
+        except torch.linalg.LinAlgError as error:
+            raise NumericalError(f"singular linear system in the objective: {error}") from error
+        if not torch.isfinite(value) or not torch.isfinite(advantages).all():
+            raise NumericalError(f"objective {value.item()} or its advantages are not finite")
+        policy.theta += step * policy.temperature * advantages.reshape(-1)
     return float(value.item())
 
 

@@ -14,6 +14,7 @@ algorithm:
   temperature: 1.0
   pseudo_count: 0.0       # 0: Algorithm 5's estimator; 1: the thesis code
   perfect_model: false    # true: optimise on the env's true model (§4.1)
+  natural_step: null      # η: natural policy gradient steps, logits += η·A (issue 14); null: the optimizer
   offline: false
   n_envs: 64              # first round of episodes simulated side by side over the env table (1: env.step)
   pseudo_count_per_batch: false  # true: α once per batch, summed (the thesis code)

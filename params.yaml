@@ -81,6 +81,7 @@ sweeps:
   fig4_37:   # Temperature, learning rates (figures 4.37 and 4.38); the preset sweeps them
     - algorithm=adapt
   bsuite_deep_sea:   # issue 14: bsuite's deep_sea, every agent on the same sizes, seeds, budget
+    - algorithm=counting exploration=bonus algorithm.natural_step=10   # benchmarks/exploration.md, phase 5
     - algorithm=counting exploration=bonus
     - algorithm=adapt exploration=bonus
     - algorithm=counting exploration=none

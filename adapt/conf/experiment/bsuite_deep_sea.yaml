@@ -5,6 +5,7 @@
 # run's episodes.csv artifact. The ADAPT-family explorer by default (Counting, exploration=bonus);
 # the peers with the same sizes, seeds and budget:
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea                    # Counting-bonus
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm.natural_step=10  # natural steps
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=bonus
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea exploration=none   # Counting
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=none
@@ -15,6 +16,8 @@
 # whose gradient is not exactly 0, however rarely the policy visits its state) from a fresh
 # optimizer state every batch: the settings of the scan in benchmarks/exploration.md (sizes 15,
 # 25, 41 and, in its first phases, 12 -- the only one among bsuite's scored sizes; the tests use 8).
+# algorithm.natural_step=10 replaces the Adam steps by natural policy gradient steps (phase 5 of
+# the scan: every stalled run of the Adam sweep solves).
 defaults:
   - _bsuite
   - override /algorithm: counting

@@ -250,14 +250,14 @@ stages:
             cache: false
 
   # Issue 14, beyond the thesis: bsuite's own deep_sea analysis (score, find_solution) of every
-  # run of run@bsuite_deep_sea (their episodes.csv artifacts in the MLflow store), then the
-  # figures and reports/beyond.md from the tables. rlberry's UCBVI/PSRL episode tables
-  # (pipelines/rlberry_peers.py, a venv of its own) have not been produced yet: once they are,
-  # add them here as deps and `--extra` arguments.
+  # run of run@bsuite_deep_sea (their episodes.csv artifacts in the MLflow store) and of rlberry's
+  # peers (their episode tables, committed: pipelines/rlberry_peers.py, a venv of its own), then
+  # the figures and reports/beyond.md from the tables.
   bsuite:
-    cmd: sh pipelines/py -m pipelines.bsuite
+    cmd: sh pipelines/py -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_psrl.csv.gz
     deps:
-      - results/bsuite_deep_sea/curves.csv
+      - results/bsuite_deep_sea/curves.csv.gz   # run@bsuite_deep_sea (no tables stage of its own)
+      - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - adapt/envs/deepsea.py
       - pipelines/py
       - pipelines/bsuite.py

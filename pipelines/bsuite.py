@@ -13,7 +13,8 @@ logarithmically spaced episodes only (1, ..., 10, 12, 14, 17, 20, 25, ...), so b
 episode-to-solve is the first logged episode at or after ours (at most ~20% later); sizes solved
 and the score are the same unless the crossing falls within the last 20% before 2^N + 100.
 
-    python -m pipelines.bsuite            # results/bsuite_deep_sea/{episodes,solutions,scores}.csv
+    python -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_psrl.csv.gz  # the tables
+    python -m pipelines.bsuite --episodes ppo.csv.gz   # this store's runs, as an --extra table
 """
 
 from __future__ import annotations
@@ -96,48 +97,65 @@ def scores(logs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: the episode table of any agent (ours from MLflow, rlberry's from pipelines/rlberry_peers.py)
+EPISODE_COLUMNS = ["agent", "seed", "size", "episode", "return", "wall_seconds"]
+
+
 def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
-    """bsuite logs of finished MLflow runs (``adapt.tracking.experiment_runs`` dicts, oldest
-    first: of two runs of one agent, seed and size the newest counts); ``download(run_id) ->
-    Path`` fetches a run's ``episodes.csv``. Adds ``wall_seconds``."""
+    """The episode table (:data:`EPISODE_COLUMNS`) of finished MLflow runs
+    (``adapt.tracking.experiment_runs`` dicts, oldest first: of two runs of one agent, seed and
+    size the newest counts); ``download(run_id) -> Path`` fetches a run's ``episodes.csv``."""
     latest = {}
     for run in runs:
         if run["status"] == "FINISHED" and "sweep.role" not in run["tags"]:
             key = (run["tags"]["label"], run["params"]["seed"], run["params"]["n"])
             latest[key] = run
-    logs = []
+    tables = []
     for run in latest.values():
         episodes = pd.read_csv(download(run["run_id"]))
-        wall = (run["end_time"] - run["start_time"]) / 1000.0
-        logs.append(bsuite_log(episodes["return"], int(run["params"]["n"]),
-                               agent=run["tags"]["label"], seed=int(run["params"]["seed"]),
-                               wall_seconds=wall))
-    return pd.concat(logs, ignore_index=True) if logs else pd.DataFrame()
+        tables.append(pd.DataFrame({
+            "agent": run["tags"]["label"],
+            "seed": int(run["params"]["seed"]),
+            "size": int(run["params"]["n"]),
+            "episode": np.arange(1, len(episodes) + 1),
+            "return": episodes["return"].to_numpy(),
+            "wall_seconds": (run["end_time"] - run["start_time"]) / 1000.0,
+        }))
+    return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=EPISODE_COLUMNS)
+
+
+def bsuite_logs(episodes: pd.DataFrame) -> pd.DataFrame:
+    """bsuite's logs (:func:`bsuite_log`) of every run of an episode table, with its
+    ``wall_seconds``."""
+    logs = [
+        bsuite_log(run.sort_values("episode")["return"], size, agent=agent, seed=seed,
+                   wall_seconds=float(run["wall_seconds"].iloc[0]))
+        for (agent, seed, size), run in episodes.groupby(["agent", "seed", "size"])
+    ]
+    return pd.concat(logs, ignore_index=True)
+
+
+def _mlflow_episodes(cache: Path) -> pd.DataFrame:
+    """The episode table of experiment ``bsuite_deep_sea`` in the tracking store."""
+    from adapt.evaluation import EPISODES_ARTIFACT
+    from adapt.tracking import client, experiment_runs
+
+    mlflow_client = client()
+
+    def download(run_id: str) -> Path:
+        target = str(_mkdir(cache / run_id))
+        return Path(mlflow_client.download_artifacts(run_id, EPISODES_ARTIFACT, target))
+
+    return mlflow_episodes(experiment_runs(EXPERIMENT, mlflow_client), download)
 
 
 def export(folder: Path = RESULTS, extra: Iterable[Path] = ()) -> dict[str, pd.DataFrame]:
     """Write ``solutions.csv`` (per agent, seed, size: bsuite's episode and solved flag, wall
     seconds) and ``scores.csv`` (bsuite's score per agent and seed) from the MLflow runs of
     experiment ``bsuite_deep_sea`` and the ``extra`` episode tables (rlberry's peers)."""
-    from adapt.evaluation import EPISODES_ARTIFACT
-    from adapt.tracking import client, experiment_runs
-
-    mlflow_client = client()
     folder.mkdir(parents=True, exist_ok=True)
-    cache = folder / "artifacts"
-
-    def download(run_id: str) -> Path:
-        target = str(_mkdir(cache / run_id))
-        return Path(mlflow_client.download_artifacts(run_id, EPISODES_ARTIFACT, target))
-
-    parts = [mlflow_episodes(experiment_runs(EXPERIMENT, mlflow_client), download)]
-    for path in extra:
-        table = pd.read_csv(path)
-        for (agent, seed, size), run in table.groupby(["agent", "seed", "size"]):
-            log = bsuite_log(run.sort_values("episode")["return"], size, agent=agent, seed=seed,
-                             wall_seconds=float(run["wall_seconds"].iloc[0]))
-            parts.append(log)
-    logs = pd.concat([p for p in parts if len(p)], ignore_index=True)
+    parts = [_mlflow_episodes(folder / "artifacts"), *(pd.read_csv(path) for path in extra)]
+    logs = bsuite_logs(pd.concat([p for p in parts if len(p)], ignore_index=True))
     walls = logs.groupby([*RUN_KEYS, "size"])["wall_seconds"].first().reset_index()
     found = solutions(logs.drop(columns="wall_seconds")).merge(walls, on=[*RUN_KEYS, "size"])
     scored = scores(logs.drop(columns="wall_seconds"))
@@ -156,7 +174,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--extra", type=Path, nargs="*", default=[],
                         help="episode tables of other agents (agent, seed, size, episode, return, "
                              "wall_seconds), e.g. rlberry's")
+    parser.add_argument("--episodes", type=Path, metavar="TABLE",
+                        help="write the tracking store's runs as such a table (e.g. PPO's, run by "
+                             "hand: experiment=bsuite_deep_sea_ppo) and score nothing")
     args = parser.parse_args(argv)
+    if args.episodes:
+        table = _mlflow_episodes(_mkdir(args.episodes.parent) / "artifacts")
+        table.to_csv(args.episodes, index=False)
+        print(f"{args.episodes}: {table.groupby(['agent', 'seed', 'size']).ngroups} runs")
+        return 0
     tables = export(RESULTS, args.extra)
     print(tables["scores"].groupby("agent")["score"].agg(["mean", "min", "max", "count"]))
     return 0

@@ -31,7 +31,7 @@ from adapt.features.onehot import OneHotFeatures
 from adapt.objectives import TabularReturn
 from adapt.policies import SoftmaxPolicy
 from adapt.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
-from pipelines.bsuite import bsuite_log, scores, solutions
+from pipelines.bsuite import bsuite_log, bsuite_logs, mlflow_episodes, scores, solutions
 
 
 def test_count_bonus_hand_values() -> None:
@@ -198,3 +198,27 @@ def test_bsuite_scoring_leaves_matplotlibs_style_alone() -> None:
     scores(bsuite_log([0.0] * 20, 10, agent="x", seed=0))
     after = {k: str(v) for k, v in matplotlib.rcParams.items()}
     assert [k for k in before if before[k] != after[k]] == []
+
+
+def test_mlflow_runs_become_one_episode_table_and_bsuite_logs(tmp_path) -> None:
+    """Of two finished runs of one agent, seed and size the newest counts; sweep parents and
+    unfinished runs are left out; bsuite's log of the table solves where the returns do."""
+    def run(run_id, status="FINISHED", seed="0", **tags):
+        return {"run_id": run_id, "status": status, "tags": {"label": "x", **tags},
+                "params": {"seed": seed, "n": "10"}, "start_time": 0, "end_time": 2500}
+
+    returns = {"old": [0.0] * 30, "new": [0.0] * 49 + [0.99] * 100, "s1": [0.0] * 20}
+
+    def download(run_id):
+        path = tmp_path / f"{run_id}.csv"
+        pd.DataFrame({"return": returns[run_id]}).to_csv(path, index=False)
+        return path
+
+    runs = [run("old"), run("new"), run("s1", seed="1"), run("parent", **{"sweep.role": "p"}),
+            run("dead", status="KILLED")]
+    table = mlflow_episodes(runs, download)
+    assert list(table.columns) == ["agent", "seed", "size", "episode", "return", "wall_seconds"]
+    assert table.groupby("seed").size().to_dict() == {0: 149, 1: 20}
+    assert (table["wall_seconds"] == 2.5).all()
+    found = solutions(bsuite_logs(table).drop(columns="wall_seconds"))
+    assert found.set_index("seed")["solved"].to_dict() == {0: True, 1: False}

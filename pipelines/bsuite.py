@@ -33,6 +33,8 @@ RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite_deep_sea"
 EXPERIMENT = "bsuite_deep_sea"
 #: what identifies one run of bsuite's sweep besides its size
 RUN_KEYS = ["agent", "seed"]
+#: one run: its keys and its size
+RUN = [*RUN_KEYS, "size"]
 
 
 def bsuite_log(returns: Iterable[float], size: int, **ids) -> pd.DataFrame:
@@ -130,12 +132,12 @@ def bsuite_logs(episodes: pd.DataFrame) -> pd.DataFrame:
     logs = [
         bsuite_log(run.sort_values("episode")["return"], size, agent=agent, seed=seed,
                    wall_seconds=float(run["wall_seconds"].iloc[0]))
-        for (agent, seed, size), run in episodes.groupby(["agent", "seed", "size"])
+        for (agent, seed, size), run in episodes.groupby(RUN)
     ]
     return pd.concat(logs, ignore_index=True)
 
 
-def _mlflow_episodes(cache: Path) -> pd.DataFrame:
+def tracked_episodes(cache: Path) -> pd.DataFrame:
     """The episode table of experiment ``bsuite_deep_sea`` in the tracking store."""
     from adapt.evaluation import EPISODES_ARTIFACT
     from adapt.tracking import client, experiment_runs
@@ -154,10 +156,10 @@ def export(folder: Path = RESULTS, extra: Iterable[Path] = ()) -> dict[str, pd.D
     seconds) and ``scores.csv`` (bsuite's score per agent and seed) from the MLflow runs of
     experiment ``bsuite_deep_sea`` and the ``extra`` episode tables (rlberry's peers)."""
     folder.mkdir(parents=True, exist_ok=True)
-    parts = [_mlflow_episodes(folder / "artifacts"), *(pd.read_csv(path) for path in extra)]
+    parts = [tracked_episodes(folder / "artifacts"), *(pd.read_csv(path) for path in extra)]
     logs = bsuite_logs(pd.concat([p for p in parts if len(p)], ignore_index=True))
-    walls = logs.groupby([*RUN_KEYS, "size"])["wall_seconds"].first().reset_index()
-    found = solutions(logs.drop(columns="wall_seconds")).merge(walls, on=[*RUN_KEYS, "size"])
+    walls = logs.groupby(RUN)["wall_seconds"].first().reset_index()
+    found = solutions(logs.drop(columns="wall_seconds")).merge(walls, on=RUN)
     scored = scores(logs.drop(columns="wall_seconds"))
     found.to_csv(folder / "solutions.csv", index=False)
     scored.to_csv(folder / "scores.csv", index=False)
@@ -179,9 +181,9 @@ def main(argv: list[str] | None = None) -> int:
                              "hand: experiment=bsuite_deep_sea_ppo) and score nothing")
     args = parser.parse_args(argv)
     if args.episodes:
-        table = _mlflow_episodes(_mkdir(args.episodes.parent) / "artifacts")
+        table = tracked_episodes(_mkdir(args.episodes.parent) / "artifacts")
         table.to_csv(args.episodes, index=False)
-        print(f"{args.episodes}: {table.groupby(['agent', 'seed', 'size']).ngroups} runs")
+        print(f"{args.episodes}: {table.groupby(RUN).ngroups} runs")
         return 0
     tables = export(RESULTS, args.extra)
     print(tables["scores"].groupby("agent")["score"].agg(["mean", "min", "max", "count"]))

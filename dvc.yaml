@@ -34,7 +34,10 @@ stages:
       - fig4_35
       - fig4_37
       - fig4_40
-      - bsuite_deep_sea   # issue 14 (beyond the thesis): the bsuite and beyond stages below
+      - bsuite_deep_sea   # issue 14 (beyond the thesis): the episodes, bsuite and beyond stages
+      - bsuite_deep_sea_counting
+      - bsuite_deep_sea_adapt
+      - bsuite_deep_sea_ppo
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
       deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
@@ -249,21 +252,43 @@ stages:
         - figures/${key}.pdf:
             cache: false
 
-  # Issue 14, beyond the thesis: bsuite's own deep_sea analysis (score, find_solution) of every
-  # run of run@bsuite_deep_sea (their episodes.csv artifacts in the MLflow store) and of rlberry's
-  # peers (their episode tables, committed: pipelines/rlberry_peers.py, a venv of its own), then
-  # the figures and reports/beyond.md from the tables.
+  # Issue 14, beyond the thesis: bsuite's own deep_sea analysis (score, find_solution) of the
+  # bsuite run groups and of rlberry's peers, from committed episode tables only.
+  # episodes@<group>: right after run@<group>, the training episodes of its runs (their
+  # episodes.csv artifacts in the MLflow store) into results/<group>/episodes.csv.gz (run-length
+  # encoded, committed; pipelines/episodes.py). bsuite: the scores from those tables and rlberry's
+  # (pipelines/rlberry_peers.py, a venv of its own); beyond: the figures and reports/beyond.md.
+  episodes:
+    foreach:
+      - bsuite_deep_sea
+      - bsuite_deep_sea_counting
+      - bsuite_deep_sea_adapt
+      - bsuite_deep_sea_ppo
+    do:
+      cmd: sh pipelines/py -m pipelines.episodes ${item}
+      deps:
+        - results/${item}/curves.csv.gz   # run@<group>: the runs this reads from the store
+        - pipelines/py
+        - pipelines/episodes.py
+      outs:
+        - results/${item}/episodes.csv.gz:
+            cache: false
+
   bsuite:
-    cmd: sh pipelines/py -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_psrl.csv.gz
+    cmd: >-
+      sh pipelines/py -m pipelines.bsuite results/bsuite_deep_sea/episodes.csv.gz
+      results/bsuite_deep_sea_counting/episodes.csv.gz results/bsuite_deep_sea_adapt/episodes.csv.gz
+      results/bsuite_deep_sea_ppo/episodes.csv.gz results/bsuite_deep_sea/rlberry_psrl.csv.gz
     deps:
-      - results/bsuite_deep_sea/curves.csv.gz   # run@bsuite_deep_sea (no tables stage of its own)
+      - results/bsuite_deep_sea/episodes.csv.gz
+      - results/bsuite_deep_sea_counting/episodes.csv.gz
+      - results/bsuite_deep_sea_adapt/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo/episodes.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - adapt/envs/deepsea.py
       - pipelines/py
       - pipelines/bsuite.py
-      - pipelines/export.py
-      - pipelines/spec.py
-      - pipelines/stats.py
+      - pipelines/episodes.py
     outs:
       - results/bsuite_deep_sea/solutions.csv:
           cache: false
@@ -278,6 +303,7 @@ stages:
       - pipelines/py
       - pipelines/beyond.py
       - pipelines/bsuite.py
+      - pipelines/episodes.py
       - pipelines/plot.py
       - pipelines/export.py
       - pipelines/spec.py
@@ -336,6 +362,7 @@ stages:
       - results/bsuite_deep_sea/scores.csv
       - pipelines/beyond.py
       - pipelines/bsuite.py
+      - pipelines/episodes.py
       - pipelines/plot.py
       - pipelines/py
       - pipelines/claims.py

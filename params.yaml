@@ -80,13 +80,18 @@ sweeps:
     - algorithm=adapt
   fig4_37:   # Temperature, learning rates (figures 4.37 and 4.38); the preset sweeps them
     - algorithm=adapt
-  bsuite_deep_sea:   # issue 14: bsuite's deep_sea, every agent on the same sizes, seeds, budget
+  # issue 14: bsuite's deep_sea, every agent on the same sizes, seeds, budget; a group per agent
+  # (unsolved runs use all 10,000 episodes: hours for the agents that do not explore)
+  bsuite_deep_sea:   # the explorers
     - algorithm=counting exploration=bonus algorithm.natural_step=10   # benchmarks/exploration.md, phase 5
     - algorithm=counting exploration=bonus
     - algorithm=adapt exploration=bonus
-    - algorithm=counting exploration=none
-    - algorithm=adapt exploration=none
-    # PPO: experiment=bsuite_deep_sea_ppo, by hand (the ADAPT-family settings are not PPO's)
+  bsuite_deep_sea_counting:   # the preset: Counting, exploration=none
+    - ''
+  bsuite_deep_sea_adapt:      # the preset: ADAPT, exploration=none
+    - ''
+  bsuite_deep_sea_ppo:        # the preset: PPO, stable-baselines3's defaults
+    - ''
   fig4_40:   # Temperature online, Appendix A.10
     - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=4000 algorithm.epochs=45
     - algorithm=ppo
@@ -116,6 +121,9 @@ smoke:
   fig4_37: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
   fig4_40: seed=0,1 eval.episodes=5 total_timesteps=10000
   bsuite_deep_sea: seed=0 n=10,12
+  bsuite_deep_sea_counting: seed=0 n=10,12
+  bsuite_deep_sea_adapt: seed=0 n=10,12
+  bsuite_deep_sea_ppo: seed=0 n=10
   # contour figures (adapt/conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
   contour_frozenlake: hydra.sweeper.n_trials=3 sweep.seeds=1
   # Deep Sea: text and thesis_code studies alike get 500·N steps
@@ -143,6 +151,9 @@ full:       # the presets' own settings are the thesis'
   fig4_37: ''
   fig4_40: ''
   bsuite_deep_sea: ''
+  bsuite_deep_sea_counting: ''
+  bsuite_deep_sea_adapt: ''
+  bsuite_deep_sea_ppo: ''
   contour_frozenlake: ''
   contour_deepsea: ''
   contour_temperature: ''

@@ -1,26 +1,29 @@
-"""bsuite's deep_sea scoring of the ``bsuite_deep_sea`` runs, with bsuite's own code (issue 14).
+"""bsuite's deep_sea scoring of the ``bsuite_deep_sea*`` run groups, with bsuite's own code
+(issue 14), from their committed episode tables only (no MLflow store needed).
 
-Every run of ``experiment=bsuite_deep_sea`` logs its training episodes' returns (MLflow artifact
-``episodes.csv``, :data:`adapt.evaluation.EPISODES_ARTIFACT`); rlberry's agents write the same
-columns (``pipelines/rlberry_peers.py``). :func:`bsuite_log` turns them into bsuite's log
-(``episode``, ``total_bad_episodes``, ``size``: the columns ``analysis._check_data`` requires)
-with bsuite's bad-episode rule (:func:`adapt.envs.deepsea.bsuite_bad_episodes`), and
-:func:`solutions` / :func:`scores` call ``bsuite.experiments.deep_sea.analysis.find_solution``
-and ``.score``: the criterion is bsuite's, not re-implemented.
+Each group's training episodes are in ``results/<group>/episodes.csv.gz``
+(``pipelines.episodes``, written from the runs' MLflow artifacts by dvc.yaml's
+``episodes@<group>``); rlberry's agents write the same columns (``pipelines/rlberry_peers.py``).
+:func:`bsuite_log` turns them into bsuite's log (``episode``, ``total_bad_episodes``,
+``size``: the columns ``analysis._check_data`` requires) with bsuite's bad-episode rule
+(:func:`adapt.envs.deepsea.bsuite_bad_episodes`), and :func:`solutions` / :func:`scores` call
+``bsuite.experiments.deep_sea.analysis.find_solution`` and ``.score``: the criterion is bsuite's,
+not re-implemented.
 
 We log every episode; bsuite's own logger (``bsuite.utils.wrappers.Logging``) writes rows at
 logarithmically spaced episodes only (1, ..., 10, 12, 14, 17, 20, 25, ...), so bsuite's
 episode-to-solve is the first logged episode at or after ours (at most ~20% later); sizes solved
 and the score are the same unless the crossing falls within the last 20% before 2^N + 100.
 
-    python -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_psrl.csv.gz  # the tables
-    python -m pipelines.bsuite --episodes ppo.csv.gz   # this store's runs, as an --extra table
+    # -> results/bsuite_deep_sea/solutions.csv and scores.csv
+    python -m pipelines.bsuite results/bsuite_deep_sea*/episodes.csv.gz \
+        results/bsuite_deep_sea/rlberry_psrl.csv.gz
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -28,13 +31,11 @@ import numpy as np
 import pandas as pd
 
 from adapt.envs.deepsea import bsuite_bad_episodes
+from pipelines.episodes import RUN, read_episodes
 
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite_deep_sea"
-EXPERIMENT = "bsuite_deep_sea"
 #: what identifies one run of bsuite's sweep besides its size
 RUN_KEYS = ["agent", "seed"]
-#: one run: its keys and its size
-RUN = [*RUN_KEYS, "size"]
 
 
 def bsuite_log(returns: Iterable[float], size: int, **ids) -> pd.DataFrame:
@@ -99,33 +100,6 @@ def scores(logs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-#: the episode table of any agent (ours from MLflow, rlberry's from pipelines/rlberry_peers.py)
-EPISODE_COLUMNS = ["agent", "seed", "size", "episode", "return", "wall_seconds"]
-
-
-def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
-    """The episode table (:data:`EPISODE_COLUMNS`) of finished MLflow runs
-    (``adapt.tracking.experiment_runs`` dicts, oldest first: of two runs of one agent, seed and
-    size the newest counts); ``download(run_id) -> Path`` fetches a run's ``episodes.csv``."""
-    latest = {}
-    for run in runs:
-        if run["status"] == "FINISHED" and "sweep.role" not in run["tags"]:
-            key = (run["tags"]["label"], run["params"]["seed"], run["params"]["n"])
-            latest[key] = run
-    tables = []
-    for run in latest.values():
-        episodes = pd.read_csv(download(run["run_id"]))
-        tables.append(pd.DataFrame({
-            "agent": run["tags"]["label"],
-            "seed": int(run["params"]["seed"]),
-            "size": int(run["params"]["n"]),
-            "episode": np.arange(1, len(episodes) + 1),
-            "return": episodes["return"].to_numpy(),
-            "wall_seconds": (run["end_time"] - run["start_time"]) / 1000.0,
-        }))
-    return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=EPISODE_COLUMNS)
-
-
 def bsuite_logs(episodes: pd.DataFrame) -> pd.DataFrame:
     """bsuite's logs (:func:`bsuite_log`) of every run of an episode table, with its
     ``wall_seconds``."""
@@ -137,55 +111,31 @@ def bsuite_logs(episodes: pd.DataFrame) -> pd.DataFrame:
     return pd.concat(logs, ignore_index=True)
 
 
-def tracked_episodes(cache: Path) -> pd.DataFrame:
-    """The episode table of experiment ``bsuite_deep_sea`` in the tracking store."""
-    from adapt.evaluation import EPISODES_ARTIFACT
-    from adapt.tracking import client, experiment_runs
-
-    mlflow_client = client()
-
-    def download(run_id: str) -> Path:
-        target = str(_mkdir(cache / run_id))
-        return Path(mlflow_client.download_artifacts(run_id, EPISODES_ARTIFACT, target))
-
-    return mlflow_episodes(experiment_runs(EXPERIMENT, mlflow_client), download)
-
-
-def export(folder: Path = RESULTS, extra: Iterable[Path] = ()) -> dict[str, pd.DataFrame]:
+def export(tables: Iterable[Path], folder: Path = RESULTS) -> dict[str, pd.DataFrame]:
     """Write ``solutions.csv`` (per agent, seed, size: bsuite's episode and solved flag, wall
-    seconds) and ``scores.csv`` (bsuite's score per agent and seed) from the MLflow runs of
-    experiment ``bsuite_deep_sea`` and the ``extra`` episode tables (rlberry's peers)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    parts = [tracked_episodes(folder / "artifacts"), *(pd.read_csv(path) for path in extra)]
+    seconds) and ``scores.csv`` (bsuite's score per agent and seed) to ``folder`` from episode
+    tables (``pipelines.episodes``: our run groups' and rlberry's peers')."""
+    parts = [read_episodes(path) for path in tables]
     logs = bsuite_logs(pd.concat([p for p in parts if len(p)], ignore_index=True))
     walls = logs.groupby(RUN)["wall_seconds"].first().reset_index()
     found = solutions(logs.drop(columns="wall_seconds")).merge(walls, on=RUN)
     scored = scores(logs.drop(columns="wall_seconds"))
+    folder.mkdir(parents=True, exist_ok=True)
     found.to_csv(folder / "solutions.csv", index=False)
     scored.to_csv(folder / "scores.csv", index=False)
     return {"solutions": found, "scores": scored}
 
 
-def _mkdir(path: Path) -> Path:
-    path.mkdir(parents=True, exist_ok=True)
-    return path
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--extra", type=Path, nargs="*", default=[],
-                        help="episode tables of other agents (agent, seed, size, episode, return, "
-                             "wall_seconds), e.g. rlberry's")
-    parser.add_argument("--episodes", type=Path, metavar="TABLE",
-                        help="write the tracking store's runs as such a table (e.g. PPO's, run by "
-                             "hand: experiment=bsuite_deep_sea_ppo) and score nothing")
+    parser.add_argument("tables", type=Path, nargs="+",
+                        help="episode tables (pipelines.episodes), e.g. "
+                             "results/bsuite_deep_sea/episodes.csv.gz")
     args = parser.parse_args(argv)
-    if args.episodes:
-        table = tracked_episodes(_mkdir(args.episodes.parent) / "artifacts")
-        table.to_csv(args.episodes, index=False)
-        print(f"{args.episodes}: {table.groupby(RUN).ngroups} runs")
-        return 0
-    tables = export(RESULTS, args.extra)
+    missing = [str(path) for path in args.tables if not path.is_file()]
+    if missing:
+        raise SystemExit(f"no such episode table: {', '.join(missing)}")
+    tables = export(args.tables, RESULTS)
     print(tables["scores"].groupby("agent")["score"].agg(["mean", "min", "max", "count"]))
     return 0
 

@@ -251,7 +251,7 @@ def beyond_section(folder: Path) -> list[str]:
         return [
             SECTION,
             "",
-            f"Not run: no {folder.name}/solutions.csv (DVC stages run@bsuite_deep_sea, bsuite).",
+            f"Not run: no {folder.name}/solutions.csv (DVC stages run@, episodes@ and bsuite).",
             "",
         ]
     solutions = pd.read_csv(folder / "solutions.csv")

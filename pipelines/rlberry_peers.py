@@ -10,7 +10,7 @@ Deep Sea (identical to bsuite's, tests/test_envs.py), exported by the project's 
     /work/rlberry-venv/bin/pip install <a checkout of github.com/rlberry-py/rlberry-research>
     /work/rlberry-venv/bin/python pipelines/rlberry_peers.py run --agent ucbvi --sizes 10 20 30 \\
         --seeds 0 1 2 --out results/bsuite_deep_sea/rlberry_ucbvi.csv
-    .venv/bin/python -m pipelines.bsuite --extra results/bsuite_deep_sea/rlberry_*.csv
+    gzip results/bsuite_deep_sea/rlberry_ucbvi.csv   # a table of pipelines.bsuite (dvc.yaml)
 
 The table becomes an rlberry ``FiniteMDP`` (every transition of the table; a terminal outcome
 goes to one extra absorbing state of reward 0). Each agent plans over horizon N (γ = 1, the

@@ -31,7 +31,10 @@ from adapt.features.onehot import OneHotFeatures
 from adapt.objectives import TabularReturn
 from adapt.policies import SoftmaxPolicy
 from adapt.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
-from pipelines.bsuite import bsuite_log, bsuite_logs, mlflow_episodes, scores, solutions
+from pipelines import bsuite
+from pipelines.bsuite import bsuite_log, bsuite_logs, scores, solutions
+from pipelines.episodes import compact, expand, mlflow_episodes, read_episodes
+from tests.helpers import compose_train
 
 
 def test_count_bonus_hand_values() -> None:
@@ -222,3 +225,56 @@ def test_mlflow_runs_become_one_episode_table_and_bsuite_logs(tmp_path) -> None:
     assert (table["wall_seconds"] == 2.5).all()
     found = solutions(bsuite_logs(table).drop(columns="wall_seconds"))
     assert found.set_index("seed")["solved"].to_dict() == {0: True, 1: False}
+
+
+def test_episode_tables_are_run_length_encoded_losslessly(tmp_path) -> None:
+    """Two runs, by hand: a row wherever the run or the return changes (a return equal across
+    the boundary of two runs still starts a row); expanding gives back every episode."""
+    table = pd.DataFrame({
+        "agent": ["a"] * 7, "seed": [0, 0, 0, 0, 1, 1, 1], "size": 10,
+        "episode": [1, 2, 3, 4, 1, 2, 3],
+        "return": [-0.003, 0.0, 0.0, 0.99, 0.99, 0.99, -0.001],
+        "wall_seconds": [2.0] * 4 + [3.0] * 3,
+    })
+    rows = compact(table.sample(frac=1.0, random_state=0))   # any row order
+    assert rows[["seed", "episode", "episodes", "return"]].values.tolist() == [
+        [0, 1, 1, -0.003], [0, 2, 2, 0.0], [0, 4, 1, 0.99], [1, 1, 2, 0.99], [1, 3, 1, -0.001]]
+    pd.testing.assert_frame_equal(expand(rows), table)
+    rows.to_csv(tmp_path / "t.csv.gz", index=False)
+    pd.testing.assert_frame_equal(read_episodes(tmp_path / "t.csv.gz"), table)
+    table.to_csv(tmp_path / "long.csv", index=False)   # rlberry's tables: one row per episode
+    pd.testing.assert_frame_equal(read_episodes(tmp_path / "long.csv"), table)
+
+
+def test_bsuite_scores_committed_tables_and_names_a_missing_one(tmp_path) -> None:
+    """Scoring reads episode tables only; a missing table is a one-line error before any work."""
+    episodes = pd.DataFrame({"agent": "x", "seed": 0, "size": 10, "episode": range(1, 150),
+                             "return": [0.0] * 49 + [0.99] * 100, "wall_seconds": 1.0})
+    compact(episodes).to_csv(tmp_path / "x.csv.gz", index=False)
+    found = bsuite.export([tmp_path / "x.csv.gz"], tmp_path / "out")
+    assert found["solutions"][["size", "episode", "solved"]].values.tolist() == [[10, 55, True]]
+    assert (tmp_path / "out" / "scores.csv").is_file()
+    with pytest.raises(SystemExit, match="no such episode table: .*missing.csv.gz"):
+        bsuite.main([str(tmp_path / "x.csv.gz"), str(tmp_path / "missing.csv.gz")])
+
+
+@pytest.mark.parametrize("preset", ["bsuite_deep_sea_counting", "bsuite_deep_sea_adapt"])
+def test_a_bsuite_group_run_becomes_its_committed_episode_table(preset, tmp_path) -> None:
+    """The group's preset runs its agent without exploration in an MLflow experiment of its own;
+    ``pipelines.episodes`` writes that experiment's training episodes, every one of them (N = 4,
+    60 episodes), and an experiment without runs is a one-line error."""
+    from adapt import train
+    from pipelines import episodes
+
+    cfg = compose_train(f"experiment={preset}", "n=4", "seed=3", "total_timesteps=240")
+    assert cfg.experiment_name == preset
+    assert cfg.algorithm.exploration._target_ == "adapt.exploration.NoExploration"
+    train.run(cfg)
+    out = tmp_path / "episodes.csv.gz"
+    assert episodes.main([preset, "--out", str(out)]) == 0
+    table = read_episodes(out)
+    agent = "adapt-consistent" if preset.endswith("adapt") else "counting"
+    assert table[["agent", "seed", "size"]].drop_duplicates().values.tolist() == [[agent, 3, 4]]
+    assert table["episode"].tolist() == list(range(1, 61))
+    with pytest.raises(SystemExit, match="no-such-group: no finished runs"):
+        episodes.main(["no-such-group", "--out", str(tmp_path / "none.csv.gz")])

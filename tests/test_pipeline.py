@@ -994,7 +994,8 @@ def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Pa
     ).to_csv(folder / "scores.csv", index=False)
     text = report.render(tables, params)
     section = text[text.index("## Beyond the thesis") :]
-    assert "| Counting + bonus, Adam (ours) | 1.000 [1.00, 1.00]; 1 | 2/2 | 1/1 | 400 (2/2) |" in section
+    adam = "| Counting + bonus, Adam (ours) | 1.000 [1.00, 1.00]; 1 | 2/2 | 1/1 | 400 (2/2) |"
+    assert adam in section
     assert "| Counting (thesis) | 0.000 [0.00, 0.00]; 1 | 0/2 | 0/1 | – (0/2) |" in section
     assert "| 20 | 400 | >10000 (0/2) |" in section
 

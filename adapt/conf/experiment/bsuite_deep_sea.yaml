@@ -2,13 +2,14 @@
 # bsuite's deep_sea experiment (issue 14, beyond the thesis): sizes N = 10, 12, ..., 50,
 # mapping_seed 42, 10,000 episodes, 5 seeds; scored by bsuite's own analysis
 # (bsuite.experiments.deep_sea.analysis.score / find_solution) in pipelines/bsuite.py from every
-# run's episodes.csv artifact. The ADAPT-family explorer by default (Counting, exploration=bonus);
-# the peers with the same sizes, seeds and budget:
+# run's episodes.csv artifact (pipelines/episodes.py). The ADAPT-family explorers by default
+# (Counting, exploration=bonus); the peers with the same sizes, seeds and budget, each a run group
+# (MLflow experiment) of its own:
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea                    # Counting-bonus
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm.natural_step=10  # natural steps
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=bonus
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea exploration=none   # Counting
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=none
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea_counting           # Counting
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt              # ADAPT
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_ppo                # PPO (SB3 defaults)
 # (add hydra/launcher=joblib hydra.launcher.n_jobs=2 for two workers). rlberry's UCBVI and PSRL:
 # pipelines/rlberry_peers.py, in a venv of their own (README there).

@@ -1,0 +1,12 @@
+# @package _global_
+# bsuite's deep_sea sweep (experiment=bsuite_deep_sea: sizes, seeds, budget, batches, Adam) run
+# by ADAPT without exploration (issue 14): the thesis' ADAPT on the same footing as its Counting
+# (experiment=bsuite_deep_sea_counting). A run group of its own (dvc.yaml
+# run@bsuite_deep_sea_adapt) since an unsolved run uses the whole 10,000 episodes:
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt
+defaults:
+  - bsuite_deep_sea
+  - override /algorithm: adapt
+  - override /exploration: none
+
+experiment_name: bsuite_deep_sea_adapt

@@ -1,0 +1,135 @@
+"""``python -m pipelines.episodes <group>``: a bsuite run group's training episodes, as a table
+committed to the repository (issue 14; issue 15: redrawable from a fresh clone).
+
+Every run of a ``bsuite_deep_sea*`` group logs its training episodes' returns (MLflow artifact
+``episodes.csv``, :data:`adapt.evaluation.EPISODES_ARTIFACT`). This stage of dvc.yaml
+(``episodes@<group>``, right after ``run@<group>``, while the runs are in the store) writes them
+to ``results/<group>/episodes.csv.gz``; ``pipelines/bsuite.py`` scores those tables only, so
+the scores, figures and report are redrawn on a clone that has no MLflow store.
+
+The table is the episode table (:data:`EPISODE_COLUMNS`) run-length encoded: one row per
+stretch of consecutive episodes of a run with the same return (``episode``: its first,
+``episodes``: how many). An agent that has settled on a path repeats its return exactly, so
+10,000 episodes take a few dozen rows; :func:`expand` gives back every episode, bit for bit.
+
+    python -m pipelines.episodes bsuite_deep_sea_counting      # results/<group>/episodes.csv.gz
+    python -m pipelines.episodes bsuite_deep_sea --out t.csv.gz  # elsewhere
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+#: one run of a bsuite sweep: its agent (the run's label), seed and Deep Sea size
+RUN = ["agent", "seed", "size"]
+#: the episode table of any agent (ours from MLflow, rlberry's from pipelines/rlberry_peers.py)
+EPISODE_COLUMNS = [*RUN, "episode", "return", "wall_seconds"]
+#: its run-length encoding: ``episodes`` consecutive episodes from ``episode`` on, one return
+COMPACT_COLUMNS = [*RUN, "episode", "episodes", "return", "wall_seconds"]
+
+
+def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
+    """The episode table (:data:`EPISODE_COLUMNS`) of finished MLflow runs
+    (``adapt.tracking.experiment_runs`` dicts, oldest first: of two runs of one agent, seed and
+    size the newest counts); ``download(run_id) -> Path`` fetches a run's ``episodes.csv``."""
+    latest = {}
+    for run in runs:
+        if run["status"] == "FINISHED" and "sweep.role" not in run["tags"]:
+            key = (run["tags"]["label"], run["params"]["seed"], run["params"]["n"])
+            latest[key] = run
+    tables = []
+    for run in latest.values():
+        episodes = pd.read_csv(download(run["run_id"]))
+        tables.append(pd.DataFrame({
+            "agent": run["tags"]["label"],
+            "seed": int(run["params"]["seed"]),
+            "size": int(run["params"]["n"]),
+            "episode": np.arange(1, len(episodes) + 1),
+            "return": episodes["return"].to_numpy(),
+            "wall_seconds": (run["end_time"] - run["start_time"]) / 1000.0,
+        }))
+    return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=EPISODE_COLUMNS)
+
+
+def tracked_episodes(experiment: str, cache: Path) -> pd.DataFrame:
+    """The episode table of an MLflow experiment of the tracking store (artifacts downloaded
+    under ``cache``)."""
+    from adapt.evaluation import EPISODES_ARTIFACT
+    from adapt.tracking import client, experiment_runs
+
+    mlflow_client = client()
+
+    def download(run_id: str) -> Path:
+        target = cache / run_id
+        target.mkdir(parents=True, exist_ok=True)
+        return Path(mlflow_client.download_artifacts(run_id, EPISODES_ARTIFACT, str(target)))
+
+    return mlflow_episodes(experiment_runs(experiment, mlflow_client), download)
+
+
+def compact(table: pd.DataFrame) -> pd.DataFrame:
+    """Run-length encoding (:data:`COMPACT_COLUMNS`) of an episode table: a new row wherever the
+    run or the return changes."""
+    table = table.sort_values([*RUN, "episode"]).reset_index(drop=True)
+    if table.empty:
+        return pd.DataFrame(columns=COMPACT_COLUMNS)
+    keys = table[RUN]
+    new_run = (keys != keys.shift()).any(axis=1).to_numpy()
+    returns = table["return"].to_numpy(dtype=np.float64)
+    starts = new_run | np.r_[True, returns[1:] != returns[:-1]]
+    first = np.flatnonzero(starts)
+    rows = table.iloc[first][[*RUN, "episode", "return", "wall_seconds"]].reset_index(drop=True)
+    rows.insert(4, "episodes", np.diff(np.r_[first, len(table)]))
+    return rows[COMPACT_COLUMNS]
+
+
+def expand(rows: pd.DataFrame) -> pd.DataFrame:
+    """The episode table a run-length encoded one (:func:`compact`) stands for."""
+    counts = rows["episodes"].to_numpy(dtype=np.int64)
+    table = rows.loc[rows.index.repeat(counts), [*RUN, "return", "wall_seconds"]]
+    offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    table.insert(3, "episode", np.repeat(rows["episode"].to_numpy(np.int64), counts) + offsets)
+    return table.reset_index(drop=True)[EPISODE_COLUMNS]
+
+
+def read_episodes(path: Path) -> pd.DataFrame:
+    """An episode table from a file: run-length encoded (``episodes`` column) or one row per
+    episode (rlberry's, :data:`EPISODE_COLUMNS`)."""
+    table = pd.read_csv(path)
+    return expand(table) if "episodes" in table.columns else table[EPISODE_COLUMNS]
+
+
+def write_episodes(experiment: str, out: Path) -> pd.DataFrame:
+    """Write the compact episode table of ``experiment``'s runs to ``out``."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    table = tracked_episodes(experiment, out.parent / "artifacts")
+    if table.empty:
+        raise ValueError(f"{experiment}: no finished runs in the tracking store")
+    rows = compact(table)
+    rows.to_csv(out, index=False)
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("group", help="the run group (MLflow experiment), e.g. bsuite_deep_sea")
+    parser.add_argument("--out", type=Path, help="default: results/<group>/episodes.csv.gz")
+    args = parser.parse_args(argv)
+    out = args.out or RESULTS / args.group / "episodes.csv.gz"
+    try:
+        rows = write_episodes(args.group, out)
+    except ValueError as error:
+        raise SystemExit(str(error)) from None
+    episodes = int(rows["episodes"].sum())
+    print(f"{out}: {rows.groupby(RUN).ngroups} runs, {episodes:,} episodes in {len(rows):,} rows")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

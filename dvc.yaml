@@ -35,6 +35,7 @@ stages:
       - fig4_37
       - fig4_40
       - bsuite_deep_sea   # issue 14 (beyond the thesis): the episodes, bsuite and beyond stages
+      - bsuite_deep_sea_adapt_bonus
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
       - bsuite_deep_sea_ppo
@@ -261,6 +262,7 @@ stages:
   episodes:
     foreach:
       - bsuite_deep_sea
+      - bsuite_deep_sea_adapt_bonus
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
       - bsuite_deep_sea_ppo
@@ -276,11 +278,16 @@ stages:
 
   bsuite:
     cmd: >-
-      sh pipelines/py -m pipelines.bsuite results/bsuite_deep_sea/episodes.csv.gz
-      results/bsuite_deep_sea_counting/episodes.csv.gz results/bsuite_deep_sea_adapt/episodes.csv.gz
-      results/bsuite_deep_sea_ppo/episodes.csv.gz results/bsuite_deep_sea/rlberry_psrl.csv.gz
+      sh pipelines/py -m pipelines.bsuite
+      results/bsuite_deep_sea/episodes.csv.gz
+      results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
+      results/bsuite_deep_sea_counting/episodes.csv.gz
+      results/bsuite_deep_sea_adapt/episodes.csv.gz
+      results/bsuite_deep_sea_ppo/episodes.csv.gz
+      results/bsuite_deep_sea/rlberry_psrl.csv.gz
     deps:
       - results/bsuite_deep_sea/episodes.csv.gz
+      - results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
       - results/bsuite_deep_sea_counting/episodes.csv.gz
       - results/bsuite_deep_sea_adapt/episodes.csv.gz
       - results/bsuite_deep_sea_ppo/episodes.csv.gz

@@ -82,10 +82,11 @@ sweeps:
     - algorithm=adapt
   # issue 14: bsuite's deep_sea, every agent on the same sizes, seeds, budget; a group per agent
   # (unsolved runs use all 10,000 episodes: hours for the agents that do not explore)
-  bsuite_deep_sea:   # the explorers
+  bsuite_deep_sea:   # the explorers: Counting + bonus, natural steps and Adam
     - algorithm=counting exploration=bonus algorithm.natural_step=10   # benchmarks/exploration.md, phase 5
     - algorithm=counting exploration=bonus
-    - algorithm=adapt exploration=bonus
+  bsuite_deep_sea_adapt_bonus:   # the preset: ADAPT + bonus (Adam)
+    - ''
   bsuite_deep_sea_counting:   # the preset: Counting, exploration=none
     - ''
   bsuite_deep_sea_adapt:      # the preset: ADAPT, exploration=none
@@ -121,6 +122,7 @@ smoke:
   fig4_37: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
   fig4_40: seed=0,1 eval.episodes=5 total_timesteps=10000
   bsuite_deep_sea: seed=0 n=10,12
+  bsuite_deep_sea_adapt_bonus: seed=0 n=10,12
   bsuite_deep_sea_counting: seed=0 n=10,12
   bsuite_deep_sea_adapt: seed=0 n=10,12
   bsuite_deep_sea_ppo: seed=0 n=10
@@ -151,6 +153,7 @@ full:       # the presets' own settings are the thesis'
   fig4_37: ''
   fig4_40: ''
   bsuite_deep_sea: ''
+  bsuite_deep_sea_adapt_bonus: ''
   bsuite_deep_sea_counting: ''
   bsuite_deep_sea_adapt: ''
   bsuite_deep_sea_ppo: ''

@@ -7,7 +7,7 @@
 # (MLflow experiment) of its own:
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea                    # Counting-bonus
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm.natural_step=10  # natural steps
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm=adapt exploration=bonus
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt_bonus        # ADAPT-bonus
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_counting           # Counting
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt              # ADAPT
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_ppo                # PPO (SB3 defaults)

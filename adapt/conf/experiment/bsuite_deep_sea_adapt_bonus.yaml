@@ -1,0 +1,10 @@
+# @package _global_
+# bsuite's deep_sea sweep (experiment=bsuite_deep_sea: sizes, seeds, budget, batches, Adam) run
+# by ADAPT with the count bonus (issue 14): the thesis' ADAPT given the explorer's optimism. A
+# run group of its own (dvc.yaml run@bsuite_deep_sea_adapt_bonus):
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt_bonus
+defaults:
+  - bsuite_deep_sea
+  - override /algorithm: adapt
+
+experiment_name: bsuite_deep_sea_adapt_bonus

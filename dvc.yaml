@@ -38,7 +38,9 @@ stages:
       - bsuite_deep_sea_adapt_bonus
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
-      - bsuite_deep_sea_ppo
+      - bsuite_deep_sea_ppo_n10_26
+      - bsuite_deep_sea_ppo_n28_40
+      - bsuite_deep_sea_ppo_n42_50
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
       deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
@@ -265,7 +267,9 @@ stages:
       - bsuite_deep_sea_adapt_bonus
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
-      - bsuite_deep_sea_ppo
+      - bsuite_deep_sea_ppo_n10_26
+      - bsuite_deep_sea_ppo_n28_40
+      - bsuite_deep_sea_ppo_n42_50
     do:
       cmd: sh pipelines/py -m pipelines.episodes ${item}
       deps:
@@ -283,14 +287,18 @@ stages:
       results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
       results/bsuite_deep_sea_counting/episodes.csv.gz
       results/bsuite_deep_sea_adapt/episodes.csv.gz
-      results/bsuite_deep_sea_ppo/episodes.csv.gz
+      results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
+      results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
+      results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
       results/bsuite_deep_sea/rlberry_psrl.csv.gz
     deps:
       - results/bsuite_deep_sea/episodes.csv.gz
       - results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
       - results/bsuite_deep_sea_counting/episodes.csv.gz
       - results/bsuite_deep_sea_adapt/episodes.csv.gz
-      - results/bsuite_deep_sea_ppo/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - adapt/envs/deepsea.py
       - pipelines/py

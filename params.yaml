@@ -91,7 +91,12 @@ sweeps:
     - ''
   bsuite_deep_sea_adapt:      # the preset: ADAPT, exploration=none
     - ''
-  bsuite_deep_sea_ppo:        # the preset: PPO, stable-baselines3's defaults
+  # PPO, stable-baselines3's defaults (the preset bsuite_deep_sea_ppo), in three groups of sizes
+  bsuite_deep_sea_ppo_n10_26:
+    - ''
+  bsuite_deep_sea_ppo_n28_40:
+    - ''
+  bsuite_deep_sea_ppo_n42_50:
     - ''
   fig4_40:   # Temperature online, Appendix A.10
     - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=4000 algorithm.epochs=45
@@ -125,7 +130,9 @@ smoke:
   bsuite_deep_sea_adapt_bonus: seed=0 n=10,12
   bsuite_deep_sea_counting: seed=0 n=10,12
   bsuite_deep_sea_adapt: seed=0 n=10,12
-  bsuite_deep_sea_ppo: seed=0 n=10
+  bsuite_deep_sea_ppo_n10_26: seed=0 n=10
+  bsuite_deep_sea_ppo_n28_40: seed=0 n=28
+  bsuite_deep_sea_ppo_n42_50: seed=0 n=42
   # contour figures (adapt/conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
   contour_frozenlake: hydra.sweeper.n_trials=3 sweep.seeds=1
   # Deep Sea: text and thesis_code studies alike get 500·N steps
@@ -156,7 +163,9 @@ full:       # the presets' own settings are the thesis'
   bsuite_deep_sea_adapt_bonus: ''
   bsuite_deep_sea_counting: ''
   bsuite_deep_sea_adapt: ''
-  bsuite_deep_sea_ppo: ''
+  bsuite_deep_sea_ppo_n10_26: ''
+  bsuite_deep_sea_ppo_n28_40: ''
+  bsuite_deep_sea_ppo_n42_50: ''
   contour_frozenlake: ''
   contour_deepsea: ''
   contour_temperature: ''

@@ -1,5 +1,5 @@
-"""rlberry's tabular agents (UCBVI of rlberry-scool 0.7.3, PSRL of rlberry-research) on bsuite's
-deep_sea, with the same sizes, mapping (seed 42), seeds and 10,000-episode budget as
+"""rlberry's tabular agents (UCBVI and PSRL of rlberry-research 0.7.3; its UCBVI is rlberry-scool's)
+on bsuite's deep_sea, with the same sizes, mapping (seed 42), seeds and 10,000-episode budget as
 ``experiment=bsuite_deep_sea`` (issue 14). rlberry 0.7.3 pins gymnasium<0.30, so it runs in a
 venv of its own and this file imports nothing of ``adapt``; the env's table comes from our
 Deep Sea (identical to bsuite's, tests/test_envs.py), exported by the project's venv:
@@ -71,10 +71,26 @@ def solved(returns: list[float]) -> bool:
     return bool(len(bad) and (bad / np.arange(1, len(bad) + 1) < 0.9).any())
 
 
+def _jit_ucbvi_planning() -> None:
+    """rlberry-research 0.7.3's UCBVI imports its backward induction from rlberry-scool, whose
+    copy is the same loops without numba's ``@jit`` (pure Python, H·S²·A steps an episode:
+    ~0.1 s at N = 10). The UCBVI module is given rlberry-research's own jitted copies
+    (``rlberry_research.agents.dynprog.utils``, identical source but for the decorator): the
+    same returns episode for episode (N = 10, seed 0: 370 episodes in 33 s before, 1.2 s after).
+    Still dense: at N = 40 an episode's planning takes ~0.2 s."""
+    import rlberry_research.agents.ucbvi.ucbvi as ucbvi
+    from rlberry_research.agents.dynprog import utils as jitted
+
+    for name in ("backward_induction_sd", "backward_induction_reward_sd",
+                 "backward_induction_in_place"):
+        setattr(ucbvi, name, getattr(jitted, name))
+
+
 def make_agent(name: str, env, size: int, seed: int):
     if name == "ucbvi":
-        from rlberry_scool.agents import UCBVIAgent
+        from rlberry_research.agents import UCBVIAgent
 
+        _jit_ucbvi_planning()
         return UCBVIAgent(env, gamma=1.0, horizon=size, seeder=seed)
     if name == "psrl":
         from rlberry_research.agents import PSRLAgent

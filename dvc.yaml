@@ -290,6 +290,7 @@ stages:
       results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
       results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
       results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
+      results/bsuite_deep_sea/rlberry_ucbvi.csv.gz
       results/bsuite_deep_sea/rlberry_psrl.csv.gz
     deps:
       - results/bsuite_deep_sea/episodes.csv.gz
@@ -299,6 +300,7 @@ stages:
       - results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
       - results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
       - results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
+      - results/bsuite_deep_sea/rlberry_ucbvi.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - adapt/envs/deepsea.py
       - pipelines/py

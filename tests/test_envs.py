@@ -601,3 +601,20 @@ def test_bsuite_solved_criterion() -> None:
     assert not solved(returns)  # 49/54 = 0.907
     assert solved(returns + [0.99])  # 49/55 = 0.891
     assert not solved([])
+
+
+@pytest.mark.parametrize(
+    "name", sorted(p.stem for p in (CONF_DIR / "env").glob("*.yaml") if p.stem != "gym")
+)
+def test_every_env_config_makes_its_env(name: str) -> None:
+    """Each ``env=<name>`` config, composed as a run composes it, builds its env with the
+    config's keyword arguments (River Swim's once named arguments its env no longer took), and
+    the env passes gymnasium's checker."""
+    from hydra.utils import instantiate
+
+    from tests.helpers import compose_train
+
+    cfg = compose_train(f"env={name}")
+    env = instantiate(cfg.env)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()

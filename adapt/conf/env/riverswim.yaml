@@ -10,8 +10,6 @@ env:
   _target_: gymnasium.make
   id: adapt/RiverSwim-v0
   n_states: ${n}
-  p_right_success: 0.35
-  p_right_stay: 0.6
-  p_right_back: 0.05
+  p_right: [0.35, 0.6, 0.05]   # swimming right: success, stay, back (§4.2.2)
   reward_left: 0.005
   reward_right: 1.0

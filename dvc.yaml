@@ -35,9 +35,12 @@ stages:
       - fig4_37
       - fig4_40
       - bsuite_deep_sea   # issue 14 (beyond the thesis): the episodes, bsuite and beyond stages
+      - bsuite_deep_sea_adapt_bonus
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
-      - bsuite_deep_sea_ppo
+      - bsuite_deep_sea_ppo_n10_26
+      - bsuite_deep_sea_ppo_n28_40
+      - bsuite_deep_sea_ppo_n42_50
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
       deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
@@ -261,9 +264,12 @@ stages:
   episodes:
     foreach:
       - bsuite_deep_sea
+      - bsuite_deep_sea_adapt_bonus
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
-      - bsuite_deep_sea_ppo
+      - bsuite_deep_sea_ppo_n10_26
+      - bsuite_deep_sea_ppo_n28_40
+      - bsuite_deep_sea_ppo_n42_50
     do:
       cmd: sh pipelines/py -m pipelines.episodes ${item}
       deps:
@@ -276,14 +282,23 @@ stages:
 
   bsuite:
     cmd: >-
-      sh pipelines/py -m pipelines.bsuite results/bsuite_deep_sea/episodes.csv.gz
-      results/bsuite_deep_sea_counting/episodes.csv.gz results/bsuite_deep_sea_adapt/episodes.csv.gz
-      results/bsuite_deep_sea_ppo/episodes.csv.gz results/bsuite_deep_sea/rlberry_psrl.csv.gz
+      sh pipelines/py -m pipelines.bsuite
+      results/bsuite_deep_sea/episodes.csv.gz
+      results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
+      results/bsuite_deep_sea_counting/episodes.csv.gz
+      results/bsuite_deep_sea_adapt/episodes.csv.gz
+      results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
+      results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
+      results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
+      results/bsuite_deep_sea/rlberry_psrl.csv.gz
     deps:
       - results/bsuite_deep_sea/episodes.csv.gz
+      - results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
       - results/bsuite_deep_sea_counting/episodes.csv.gz
       - results/bsuite_deep_sea_adapt/episodes.csv.gz
-      - results/bsuite_deep_sea_ppo/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - adapt/envs/deepsea.py
       - pipelines/py

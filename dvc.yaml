@@ -8,7 +8,7 @@
 #   plot@<figure>  figures/<figure>.png/.pdf from results/<group>/curves.csv only; also logged to
 #                  MLflow (experiment `figures`) with the ids of the runs drawn.
 #   report         reports/claims.md from every results/<group>/curves.csv.
-# curves.csv.gz (gzip'd, a few MB in all), runs.csv and summary.csv are committed (`cache: false`),
+# curves.csv.gz (gzip'd: 0.1–1.3 MB a group), runs.csv and summary.csv are committed (`cache: false`),
 # so a fresh clone's `dvc repro` finds the run stages up to date, unpacks the tables and draws
 # nothing that is already drawn, running no experiment (README, "Figures and claims").
 # The profile (smoke | full) and each group's sweeps are in params.yaml.

@@ -276,6 +276,8 @@ stages:
         - results/${item}/curves.csv.gz   # run@<group>: the runs this reads from the store
         - pipelines/py
         - pipelines/episodes.py
+        - pipelines/export.py
+        - pipelines/stats.py
       outs:
         - results/${item}/episodes.csv.gz:
             cache: false
@@ -306,6 +308,8 @@ stages:
       - pipelines/py
       - pipelines/bsuite.py
       - pipelines/episodes.py
+      - pipelines/export.py
+      - pipelines/stats.py
     outs:
       - results/bsuite_deep_sea/solutions.csv:
           cache: false

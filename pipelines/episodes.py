@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from pipelines.export import GZIP
+
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 #: one run of a bsuite sweep: its agent (the run's label), seed and Deep Sea size
 RUN = ["agent", "seed", "size"]
@@ -106,13 +108,14 @@ def read_episodes(path: Path) -> pd.DataFrame:
 
 
 def write_episodes(experiment: str, out: Path) -> pd.DataFrame:
-    """Write the compact episode table of ``experiment``'s runs to ``out``."""
+    """Write the compact episode table of ``experiment``'s runs to ``out`` (gzip'd without a time
+    stamp, :data:`pipelines.export.GZIP`: the same table is the same bytes)."""
     out.parent.mkdir(parents=True, exist_ok=True)
     table = tracked_episodes(experiment, out.parent / "artifacts")
     if table.empty:
         raise ValueError(f"{experiment}: no finished runs in the tracking store")
     rows = compact(table)
-    rows.to_csv(out, index=False)
+    rows.to_csv(out, index=False, compression=GZIP)
     return rows
 
 

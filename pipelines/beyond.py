@@ -37,13 +37,44 @@ TITLES = {
 }
 
 
+#: our explorers, and the peers "no worse than" is measured against (issue 14's goal)
+EXPLORERS = ("counting-bonus-natural", "counting-bonus", "adapt-consistent-bonus")
+PEERS = ("rlberry-ucbvi", "rlberry-psrl")
+
+
+def censored_at(agent: str) -> int | None:
+    """K of an agent ``<name>@K``, whose runs were cut at K episodes instead of bsuite's 10,000
+    (``pipelines/rlberry_peers.py --budget K``); ``None`` for a whole-budget agent."""
+    _, _, budget = agent.partition("@")
+    return int(budget) if budget else None
+
+
+def base(agent: str) -> str:
+    """The agent a censored ``<name>@K`` is a cut-short run of (itself otherwise)."""
+    return agent.partition("@")[0]
+
+
 def title(agent: str) -> str:
-    return TITLES.get(agent, agent)
+    budget = censored_at(agent)
+    name = TITLES.get(base(agent), base(agent))
+    return name if budget is None else f"{name}, cut at {budget:,} episodes"
 
 
 def agent_order(agents) -> list[str]:
-    known = [a for a in TITLES if a in set(agents)]
-    return known + sorted(set(agents) - set(known))
+    """Agents in :data:`TITLES`' order, each followed by its censored runs, then the others."""
+    agents = set(agents)
+    known = [a for a in TITLES for b in sorted(agents) if base(b) == a]
+    return known + sorted(agents - set(known))
+
+
+def folded(solutions: pd.DataFrame) -> pd.DataFrame:
+    """``solutions`` with a column ``column``: each censored agent's runs joined to its
+    whole-budget agent (at sizes that agent has not run), and ``censored`` (the run's cut, or 0)."""
+    table = solutions.assign(column=solutions["agent"].map(base),
+                             censored=solutions["agent"].map(lambda a: censored_at(a) or 0))
+    whole = pd.MultiIndex.from_frame(table.loc[table["censored"] == 0, ["column", "size"]])
+    where = pd.MultiIndex.from_frame(table[["column", "size"]])
+    return table[~((table["censored"] > 0).to_numpy() & where.isin(whole))]
 
 
 def summary(solutions: pd.DataFrame, scores: pd.DataFrame) -> pd.DataFrame:
@@ -83,18 +114,67 @@ def _span(values: pd.Series) -> str:
 
 
 def per_size(solutions: pd.DataFrame) -> pd.DataFrame:
-    """Median episodes to solve per agent (columns) and size (rows); a size where some seed did
-    not solve reads ``>E (k/5)``, E its median over all seeds."""
-    table = {}
-    for agent in agent_order(solutions["agent"]):
-        sol = solutions[solutions["agent"] == agent]
+    """Median episodes to solve per agent (columns; a censored agent's runs in its whole-budget
+    agent's column, :func:`folded`) and size (rows); a size where some seed did not solve reads
+    ``>E (k/5)``, E its median over all seeds, and ``, cut at K`` where the runs were censored."""
+    table: dict[str, dict[int, str]] = {}
+    runs = folded(solutions)
+    for agent in agent_order(runs["column"]):
+        sol = runs[runs["column"] == agent]
         cells = {}
         for n, at in sol.groupby("size"):
             median = int(at["episode"].median())
             solved = int(at["solved"].sum())
-            cells[n] = f"{median}" if solved == len(at) else f">{median} ({solved}/{len(at)})"
+            cut = int(at["censored"].max())
+            cells[n] = (f"{median}" if solved == len(at)
+                        else f">{median} ({solved}/{len(at)}{f', cut at {cut:,}' if cut else ''})")
         table[title(agent)] = cells
     return pd.DataFrame(table).sort_index()
+
+
+def versus(solutions: pd.DataFrame, ours: str, peer: str) -> dict[str, list[int]]:
+    """Sizes where ``ours`` is no worse than ``peer`` (every seed of ours solved, and our median
+    episodes to solve ≤ the peer's), worse, or undecided (some seed of ours unsolved, or a size
+    one of the two has not run). A peer's unsolved run counts its last episode (bsuite's
+    ``find_solution``), a lower bound of its episodes to solve, so "no worse" is certain and
+    "worse" needs a peer that solved; a censored peer (``peer@K``) stands for the peer at the
+    sizes the peer has not run at full budget (:func:`folded`)."""
+    runs = folded(solutions)
+    verdict: dict[str, list[int]] = {"no worse": [], "worse": [], "undecided": []}
+    for n in sorted(runs["size"].unique()):
+        a = runs[(runs["column"] == ours) & (runs["size"] == n)]
+        b = runs[(runs["column"] == peer) & (runs["size"] == n)]
+        if not len(a) or not len(b) or not a["solved"].all():
+            verdict["undecided"].append(int(n))
+        elif a["episode"].median() <= b["episode"].median():
+            verdict["no worse"].append(int(n))
+        elif b["solved"].all():
+            verdict["worse"].append(int(n))
+        else:
+            verdict["undecided"].append(int(n))
+    return verdict
+
+
+def _sizes(sizes: list[int]) -> str:
+    return ", ".join(map(str, sizes)) if sizes else "none"
+
+
+def versus_lines(solutions: pd.DataFrame) -> list[str]:
+    """One line per explorer × peer present: the sizes of each :func:`versus` verdict."""
+    present = set(solutions["agent"].map(base))
+    lines = []
+    for ours in (a for a in EXPLORERS if a in present):
+        for peer in (p for p in PEERS if p in present):
+            v = versus(solutions, ours, peer)
+            cut = sorted({censored_at(a) for a in solutions["agent"]
+                          if base(a) == peer and censored_at(a)})
+            note = f" (the peer cut at {', '.join(f'{k:,}' for k in cut)} episodes where it " \
+                   "has no whole-budget run)" if cut else ""
+            lines.append(
+                f"- {title(ours)} vs {title(peer)}{note}: no worse at {len(v['no worse'])} "
+                f"sizes ({_sizes(v['no worse'])}); worse at {_sizes(v['worse'])}; "
+                f"undecided at {_sizes(v['undecided'])}.")
+    return lines
 
 
 def _markdown(table: pd.DataFrame) -> str:
@@ -147,13 +227,22 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame) -> str:
         "solved (the score depends on no later episode); an unsolved run used the whole budget. "
         "Tables: results/bsuite_deep_sea/; figures: figures/bsuite_deep_sea_episodes.png, "
         "figures/bsuite_deep_sea_time.png. A seed's score is bsuite's over the sizes that seed "
-        "has run: 21 for the whole sweep, fewer where the sweep was cut short (stated per row).",
+        "has run: 21 for the whole sweep, fewer where the sweep was cut short (stated per row). "
+        "An agent \"cut at K episodes\" ran at most K episodes a run, to fit the machine: an "
+        "unsolved run of it says only that its episodes to solve exceed K, and its score counts "
+        "such a size as unsolved (a lower bound of the agent's).",
         "",
         _markdown(shown),
         "",
-        "Median episodes to solve per size (over seeds; `>E (k/5)`: only k seeds solved):",
+        "Median episodes to solve per size (over seeds; `>E (k/5)`: only k seeds solved; "
+        "`cut at K`: runs censored at K episodes):",
         "",
         _markdown(per_size(solutions).reset_index().rename(columns={"index": "N"})),
+        "",
+        "Explorers against the peers, size by size (median episodes to solve; ours must solve "
+        "with every seed):",
+        "",
+        *versus_lines(solutions),
         "",
     ]
     return "\n".join(lines)
@@ -167,7 +256,8 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
 
     from pipelines.plot import save
 
-    agents = agent_order(solutions["agent"])
+    runs = folded(solutions)
+    agents = agent_order(runs["column"])
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     files = []
     fig, ax = plt.subplots(figsize=(7.5, 5))
@@ -175,33 +265,39 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     ax.plot(sizes, 2.0**sizes, "k--", alpha=0.4, lw=1.5, label="$2^N$ (dithering)")
     ax.axhline(10_000, color="grey", lw=0.8, ls=":", label="budget (10,000 episodes)")
     for i, agent in enumerate(agents):
-        sol = solutions[solutions["agent"] == agent]
+        sol = runs[runs["column"] == agent]
         colour = colours[i % len(colours)]
         jitter = (i - len(agents) / 2) * 0.12
-        solved, unsolved = sol[sol["solved"]], sol[~sol["solved"]]
+        solved = sol[sol["solved"]]
+        unsolved = sol[~sol["solved"] & (sol["censored"] == 0)]
+        cut = sol[~sol["solved"] & (sol["censored"] > 0)]
         ax.scatter(solved["size"] + jitter, solved["episode"], s=12, color=colour, alpha=0.5)
         ax.scatter(unsolved["size"] + jitter, unsolved["episode"], s=22, color=colour,
                    marker="x", alpha=0.8)
+        ax.scatter(cut["size"] + jitter, cut["episode"], s=26, color=colour, marker="^",
+                   alpha=0.8)
         medians = sol.groupby("size")["episode"].median()
         ax.plot(medians.index, medians.values, color=colour, lw=1.5, label=title(agent))
     ax.set_yscale("log")
     ax.set_ylim(5, 3e4)
     ax.set_xlabel("Deep Sea size N")
     ax.set_ylabel("episodes until < 90% bad episodes (bsuite)")
-    ax.set_title("bsuite deep_sea: episodes to solve (x: not solved in 10,000)")
+    ax.set_title("bsuite deep_sea: episodes to solve\n"
+                 "(x: not solved in 10,000; ^: not solved in a run cut short, a lower bound)",
+                 fontsize=10)
     ax.legend(fontsize=8, loc="upper left")
     files += save(fig, "bsuite_deep_sea_episodes", FIGURES)
 
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for i, agent in enumerate(agents):
-        sol = solutions[solutions["agent"] == agent]
+        sol = runs[runs["column"] == agent]
         medians = sol.groupby("size")["wall_seconds"].median()
         ax.plot(medians.index, medians.values, "o-", ms=3, color=colours[i % len(colours)],
                 label=title(agent))
     ax.set_yscale("log")
     ax.set_xlabel("Deep Sea size N")
     ax.set_ylabel("wall seconds per run (median over seeds)")
-    ax.set_title("bsuite deep_sea: wall time per run (until solved or 10,000 episodes)")
+    ax.set_title("bsuite deep_sea: wall time per run (until solved, 10,000 episodes or the cut)")
     ax.legend(fontsize=8)
     files += save(fig, "bsuite_deep_sea_time", FIGURES)
     return files

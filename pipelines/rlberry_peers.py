@@ -18,6 +18,12 @@ agents' finite-horizon setting) and learns in chunks of 10 episodes (``fit(10)``
 of its training episodes are read from its writer (``episode_rewards``) and written as rows
 ``agent, seed, size, episode, return, wall_seconds``. Like the ADAPT-family runs, a run stops
 at the end of the chunk where bsuite's criterion is first met (0.9 running bad fraction).
+
+``--budget K`` (K < 10,000) cuts runs at K episodes where the whole budget does not fit the
+machine (dense planning, H·S²·A a step: UCBVI ~0.04 s an episode at N = 28, ~0.7 s at N = 50).
+Such runs are censored: their agent is ``rlberry-<agent>@K`` (table ``rlberry_<agent>_K.csv``),
+and an unsolved one says only that the agent needs more than K episodes (``pipelines.beyond``
+draws and reports it as that lower bound).
 """
 
 from __future__ import annotations
@@ -117,6 +123,12 @@ def run(
     return [float(r) for r in returns], time.perf_counter() - started
 
 
+def agent_name(name: str, budget: int = BUDGET) -> str:
+    """The table's agent: ``rlberry-<name>``, or ``rlberry-<name>@<budget>`` for a run censored
+    at fewer episodes than bsuite's 10,000 (unsolved there says only: more than ``budget``)."""
+    return f"rlberry-{name}" if budget >= BUDGET else f"rlberry-{name}@{budget}"
+
+
 def finished_runs(out: Path) -> set[tuple[int, int]]:
     """The (seed, size) runs ``out`` holds: a run's rows are appended once it has ended, so a
     sweep started again after an interruption runs only the others."""
@@ -132,11 +144,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(5)))
     parser.add_argument("--out", type=Path)
     parser.add_argument("--tables", type=Path, default=TABLES, help="the deepsea_<N>.npz folder")
+    parser.add_argument("--budget", type=int, default=BUDGET,
+                        help="episodes a run may use; below bsuite's 10,000 the run is censored "
+                             "and its agent is named rlberry-<agent>@<budget>")
     args = parser.parse_args(argv)
     if args.command == "tables":
         export_tables(args.sizes, args.tables)
         return 0
-    out = args.out or RESULTS / f"rlberry_{args.agent}.csv"
+    agent = agent_name(args.agent, args.budget)
+    out = args.out or RESULTS / f"{agent.replace('-', '_').replace('@', '_')}.csv"
     if not out.exists():
         out.write_text("agent,seed,size,episode,return,wall_seconds\n")
     done = finished_runs(out)
@@ -145,10 +161,10 @@ def main(argv: list[str] | None = None) -> int:
             if (seed, size) in done:
                 print(f"{args.agent} N={size} seed={seed}: in {out.name} already", flush=True)
                 continue
-            returns, wall = run(args.agent, size, seed, tables=args.tables)
+            returns, wall = run(args.agent, size, seed, args.budget, args.tables)
             with out.open("a") as f:  # one run at a time: an interrupted sweep keeps its runs
                 for i, r in enumerate(returns, start=1):
-                    f.write(f"rlberry-{args.agent},{seed},{size},{i},{r!r},{wall:.3f}\n")
+                    f.write(f"{agent},{seed},{size},{i},{r!r},{wall:.3f}\n")
             print(f"{args.agent} N={size} seed={seed}: {len(returns)} episodes, "
                   f"solved={solved(returns)}, {wall:.1f} s", flush=True)
     return 0

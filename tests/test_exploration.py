@@ -278,3 +278,27 @@ def test_a_bsuite_group_run_becomes_its_committed_episode_table(preset, tmp_path
     assert table["episode"].tolist() == list(range(1, 61))
     with pytest.raises(SystemExit, match="no-such-group: no finished runs"):
         episodes.main(["no-such-group", "--out", str(tmp_path / "none.csv.gz")])
+
+
+def test_a_censored_peer_is_a_lower_bound_in_its_agents_column() -> None:
+    """By hand: UCBVI ran N = 10, 12 at full budget and N = 12, 14 cut at 1,000 episodes; ours
+    solved everywhere. N = 12 keeps the whole-budget run; at N = 14 the cut run (unsolved at
+    1,000) says only ">1000", which our 300 beats; at N = 10 UCBVI's 200 beats our 250."""
+    from pipelines import beyond
+
+    rows = [("counting-bonus-natural", 0, n, e, True) for n, e in ((10, 250), (12, 90), (14, 300))]
+    rows += [("rlberry-ucbvi", 0, 10, 200, True), ("rlberry-ucbvi", 0, 12, 740, True),
+             ("rlberry-ucbvi@1000", 0, 12, 1000, False), ("rlberry-ucbvi@1000", 0, 14, 1000, False)]
+    found = pd.DataFrame(rows, columns=["agent", "seed", "size", "episode", "solved"])
+    found["wall_seconds"] = 1.0
+    assert beyond.censored_at("rlberry-ucbvi@1000") == 1000
+    assert beyond.censored_at("rlberry-ucbvi") is None
+    assert beyond.title("rlberry-ucbvi@1000") == "UCBVI (rlberry-scool), cut at 1,000 episodes"
+    table = beyond.per_size(found)
+    assert table["UCBVI (rlberry-scool)"].to_dict() == {
+        10: "200", 12: "740", 14: ">1000 (0/1, cut at 1,000)"}
+    assert beyond.versus(found, "counting-bonus-natural", "rlberry-ucbvi") == {
+        "no worse": [12, 14], "worse": [10], "undecided": []}
+    (line,) = beyond.versus_lines(found)
+    assert "no worse at 2 sizes (12, 14); worse at 10; undecided at none" in line
+    assert "cut at 1,000 episodes where it has no whole-budget run" in line

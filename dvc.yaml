@@ -283,17 +283,10 @@ stages:
             cache: false
 
   bsuite:
+    # every episode table of deps (the shell's globs; deps names each, so none can be missing)
     cmd: >-
-      sh pipelines/py -m pipelines.bsuite
-      results/bsuite_deep_sea/episodes.csv.gz
-      results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
-      results/bsuite_deep_sea_counting/episodes.csv.gz
-      results/bsuite_deep_sea_adapt/episodes.csv.gz
-      results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
-      results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
-      results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
-      results/bsuite_deep_sea/rlberry_ucbvi.csv.gz
-      results/bsuite_deep_sea/rlberry_psrl.csv.gz
+      sh pipelines/py -m pipelines.bsuite results/bsuite_deep_sea*/episodes.csv.gz
+      results/bsuite_deep_sea/rlberry_*.csv.gz
     deps:
       - results/bsuite_deep_sea/episodes.csv.gz
       - results/bsuite_deep_sea_adapt_bonus/episodes.csv.gz
@@ -304,6 +297,7 @@ stages:
       - results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
       - results/bsuite_deep_sea/rlberry_ucbvi.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
+      - results/bsuite_deep_sea/rlberry_ucbvi_1000.csv.gz
       - adapt/envs/deepsea.py
       - pipelines/py
       - pipelines/bsuite.py

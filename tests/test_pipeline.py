@@ -1035,6 +1035,23 @@ def test_every_stage_depends_on_the_pipeline_code_it_runs() -> None:
         assert not missing, f"stage {name} runs {module} but does not depend on {sorted(missing)}"
 
 
+
+def test_the_bsuite_stage_scores_every_episode_table_it_depends_on() -> None:
+    """Its cmd names the tables by shell globs: each table of its deps must match one, and no
+    file of the tree that a glob matches may be missing from deps (read, but not tracked)."""
+    from fnmatch import fnmatch
+
+    import yaml
+
+    stage = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["bsuite"]
+    globs = [word for word in stage["cmd"].split() if word.endswith(".csv.gz")]
+    tables = [dep for dep in stage["deps"] if dep.endswith(".csv.gz")]
+    assert len(tables) >= 10 and len(globs) == 2
+    assert [t for t in tables if not any(fnmatch(t, g) for g in globs)] == []
+    assert [g for g in globs if not any(fnmatch(t, g) for t in tables)] == []
+    found = {str(path.relative_to(ROOT)) for g in globs for path in ROOT.glob(g)}
+    assert found - set(tables) == set(), "a table the cmd reads is not a dep"
+
 # --- end to end: two figures through dvc repro ------------------------------------------------
 
 

@@ -63,7 +63,7 @@ def title(agent: str) -> str:
 def agent_order(agents) -> list[str]:
     """Agents in :data:`TITLES`' order, each followed by its censored runs, then the others."""
     agents = set(agents)
-    known = [a for a in TITLES for b in sorted(agents) if base(b) == a]
+    known = [b for a in TITLES for b in sorted(agents) if base(b) == a]
     return known + sorted(agents - set(known))
 
 

@@ -294,6 +294,8 @@ def test_a_censored_peer_is_a_lower_bound_in_its_agents_column() -> None:
     assert beyond.censored_at("rlberry-ucbvi@1000") == 1000
     assert beyond.censored_at("rlberry-ucbvi") is None
     assert beyond.title("rlberry-ucbvi@1000") == "UCBVI (rlberry-scool), cut at 1,000 episodes"
+    order = ["counting-bonus-natural", "rlberry-ucbvi", "rlberry-ucbvi@1000", "z"]
+    assert beyond.agent_order(order[::-1]) == order
     table = beyond.per_size(found)
     assert table["UCBVI (rlberry-scool)"].to_dict() == {
         10: "200", 12: "740", 14: ">1000 (0/1, cut at 1,000)"}

@@ -260,7 +260,7 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     agents = agent_order(runs["column"])
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     files = []
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, ax = plt.subplots(figsize=(7.5, 6.5), layout="constrained")
     sizes = np.arange(solutions["size"].min(), solutions["size"].max() + 1)
     ax.plot(sizes, 2.0**sizes, "k--", alpha=0.4, lw=1.5, label="$2^N$ (dithering)")
     ax.axhline(10_000, color="grey", lw=0.8, ls=":", label="budget (10,000 episodes)")
@@ -276,7 +276,9 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
                    marker="x", alpha=0.8)
         ax.scatter(cut["size"] + jitter, cut["episode"], s=26, color=colour, marker="^",
                    alpha=0.8)
-        medians = sol.groupby("size")["episode"].median()
+        # the median line stops where runs were cut short: a cut run's episode is no median
+        medians = sol[sol["solved"] | (sol["censored"] == 0)].groupby("size")["episode"].median()
+        medians = medians[~medians.index.isin(cut["size"])]
         ax.plot(medians.index, medians.values, color=colour, lw=1.5, label=title(agent))
     ax.set_yscale("log")
     ax.set_ylim(5, 3e4)
@@ -285,7 +287,7 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     ax.set_title("bsuite deep_sea: episodes to solve\n"
                  "(x: not solved in 10,000; ^: not solved in a run cut short, a lower bound)",
                  fontsize=10)
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
     files += save(fig, "bsuite_deep_sea_episodes", FIGURES)
 
     fig, ax = plt.subplots(figsize=(7.5, 4.5))

@@ -298,6 +298,7 @@ stages:
       - results/bsuite_deep_sea/rlberry_ucbvi.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - results/bsuite_deep_sea/rlberry_ucbvi_1000.csv.gz
+      - results/bsuite_deep_sea/rlberry_psrl_1000.csv.gz
       - adapt/envs/deepsea.py
       - pipelines/py
       - pipelines/bsuite.py

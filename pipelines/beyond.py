@@ -277,7 +277,7 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
         ax.scatter(cut["size"] + jitter, cut["episode"], s=26, color=colour, marker="^",
                    alpha=0.8)
         # the median line stops where runs were cut short: a cut run's episode is no median
-        medians = sol[sol["solved"] | (sol["censored"] == 0)].groupby("size")["episode"].median()
+        medians = sol.groupby("size")["episode"].median()
         medians = medians[~medians.index.isin(cut["size"])]
         ax.plot(medians.index, medians.values, color=colour, lw=1.5, label=title(agent))
     ax.set_yscale("log")

@@ -7,6 +7,7 @@ Generated, never hand-edited: the claims, their rules and the verdict logic are 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -258,13 +259,66 @@ def beyond_section(folder: Path) -> list[str]:
     return section(solutions, pd.read_csv(folder / "scores.csv")).splitlines()
 
 
+_VERDICT_ROW = re.compile(r"^\| (\d+) \|.*\| ([^|]*) \|$")
+_SCOPED = re.compile(r"(?:(.+?): )?\*\*(.+?)\*\*")
+
+
+def verdicts_of(markdown: str) -> dict[int, dict[str, str]]:
+    """Claim number → {scope: verdict} from a rendered report's "Verdicts" table (this module's
+    :func:`claims_table`, in this or an earlier version; a cell with one verdict is scope "all")."""
+    lines = markdown.split("## Verdicts", 1)[-1].split("\n## ", 1)[0].splitlines()
+    table: dict[int, dict[str, str]] = {}
+    for line in lines:
+        if match := _VERDICT_ROW.match(line.strip()):
+            cells = match[2].split("<br>")
+            table[int(match[1])] = {
+                (m[1] or "all"): m[2] for m in map(_SCOPED.fullmatch, cells) if m
+            }
+    return table
+
+
+def moved(old: str, new: str) -> list[str]:
+    """What changed from report ``old`` to report ``new`` (both rendered markdown), claim by
+    claim: every verdict whose scope is in both and differs, the scopes only one has (e.g. the
+    Deep Sea mapping axis replaced by the protocol axis), and the claims only one has."""
+    before, after = verdicts_of(old), verdicts_of(new)
+    lines = []
+    for number in sorted(before.keys() | after.keys()):
+        if number not in after:
+            lines.append(f"claim {number}: only in the old report ({_scopes(before[number])})")
+            continue
+        if number not in before:
+            lines.append(f"claim {number}: new ({_scopes(after[number])})")
+            continue
+        a, b = before[number], after[number]
+        common = [s for s in a if s in b]
+        changes = [f"{s}: {a[s]} → {b[s]}" for s in common if a[s] != b[s]]
+        if set(a) != set(b):
+            changes.append(f"scopes were {_scopes(a)}; now {_scopes(b)}")
+        lines.append(f"claim {number}: " + ("; ".join(changes) or "unchanged"))
+    return lines
+
+
+def _scopes(verdicts: dict[str, str]) -> str:
+    return "; ".join(f"{scope}: {v}" for scope, v in verdicts.items())
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m pipelines.report", description=__doc__.split("\n")[0]
     )
     parser.add_argument("--results", type=Path, default=RESULTS)
     parser.add_argument("--out", type=Path, default=REPORT)
+    parser.add_argument(
+        "--moved-from",
+        type=Path,
+        metavar="OLD_REPORT",
+        help="write nothing: print each verdict that differs between OLD_REPORT and --out",
+    )
     args = parser.parse_args(argv)
+    if args.moved_from:
+        print("\n".join(moved(args.moved_from.read_text(), args.out.read_text())))
+        return 0
     text = render(Tables(args.results), load_params())
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)

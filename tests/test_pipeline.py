@@ -976,6 +976,41 @@ def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
     assert "not evidence" not in full
 
 
+def test_the_verdicts_read_back_from_a_report_are_the_ones_it_rendered(tmp_path: Path) -> None:
+    tables = _river_swim_tables(tmp_path, adapt_final=1.0)
+    text = report.render(tables, spec.load_params() | {"profile": "full"})
+    results = report.evaluate(tables)
+    rendered = {c.number: c.verdicts(results[c.number]) for c in claims.CLAIMS}
+    assert report.verdicts_of(text) == rendered
+
+
+def test_moved_lists_each_changed_verdict_and_the_scopes_one_report_lacks() -> None:
+    def rendered(*rows: tuple[int, str]) -> str:
+        head = "## Verdicts\n\n| # | Thesis | Measured | Seeds | Rule | Verdict |\n| --- |"
+        body = [f"| {n} | t \\| x | ✓ a<br>✗ b | 0–9 | r | {cell} |" for n, cell in rows]
+        return "\n".join([head, *body, "", "## Next", "| 9 | a | **reproduced** |"])
+
+    old = rendered(
+        (1, "printed J: **not reproduced**<br>consistent J: **inconclusive**"),
+        (6, "randomised mapping, printed J: **not reproduced**<br>"
+         "fixed mapping, printed J: **not run**"),
+        (13, "**reproduced**"),
+    )
+    new = rendered(
+        (1, "printed J: **not reproduced**<br>consistent J: **reproduced**"),
+        (6, "text, printed J: **not reproduced**"),
+        (13, "**reproduced**"),
+        (14, "**not reproduced**"),
+    )
+    assert report.moved(old, new) == [
+        "claim 1: consistent J: inconclusive → reproduced",
+        "claim 6: scopes were randomised mapping, printed J: not reproduced; fixed mapping, "
+        "printed J: not run; now text, printed J: not reproduced",
+        "claim 13: unchanged",
+        "claim 14: new (all: not reproduced)",
+    ]
+
+
 def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Path) -> None:
     tables = _river_swim_tables(tmp_path, adapt_final=1.0)
     params = spec.load_params() | {"profile": "full"}

@@ -39,8 +39,7 @@ stages:
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
       - bsuite_deep_sea_ppo_n10_26
-      - bsuite_deep_sea_ppo_n28_40
-      - bsuite_deep_sea_ppo_n42_50
+      - bsuite_deep_sea_ppo_1000
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
       deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
@@ -268,8 +267,7 @@ stages:
       - bsuite_deep_sea_counting
       - bsuite_deep_sea_adapt
       - bsuite_deep_sea_ppo_n10_26
-      - bsuite_deep_sea_ppo_n28_40
-      - bsuite_deep_sea_ppo_n42_50
+      - bsuite_deep_sea_ppo_1000
     do:
       cmd: sh pipelines/py -m pipelines.episodes ${item}
       deps:
@@ -293,8 +291,7 @@ stages:
       - results/bsuite_deep_sea_counting/episodes.csv.gz
       - results/bsuite_deep_sea_adapt/episodes.csv.gz
       - results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
-      - results/bsuite_deep_sea_ppo_n28_40/episodes.csv.gz
-      - results/bsuite_deep_sea_ppo_n42_50/episodes.csv.gz
+      - results/bsuite_deep_sea_ppo_1000/episodes.csv.gz
       - results/bsuite_deep_sea/rlberry_ucbvi.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - results/bsuite_deep_sea/rlberry_ucbvi_1000.csv.gz

@@ -91,12 +91,11 @@ sweeps:
     - ''
   bsuite_deep_sea_adapt:      # the preset: ADAPT, exploration=none
     - ''
-  # PPO, stable-baselines3's defaults (the preset bsuite_deep_sea_ppo), in three groups of sizes
+  # PPO, stable-baselines3's defaults (the preset bsuite_deep_sea_ppo): N = 10..26 with the
+  # whole budget, N = 28..50 cut at 1,000 episodes (the presets say why)
   bsuite_deep_sea_ppo_n10_26:
     - ''
-  bsuite_deep_sea_ppo_n28_40:
-    - ''
-  bsuite_deep_sea_ppo_n42_50:
+  bsuite_deep_sea_ppo_1000:
     - ''
   fig4_40:   # Temperature online, Appendix A.10
     - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=4000 algorithm.epochs=45
@@ -131,8 +130,7 @@ smoke:
   bsuite_deep_sea_counting: seed=0 n=10,12
   bsuite_deep_sea_adapt: seed=0 n=10,12
   bsuite_deep_sea_ppo_n10_26: seed=0 n=10
-  bsuite_deep_sea_ppo_n28_40: seed=0 n=28
-  bsuite_deep_sea_ppo_n42_50: seed=0 n=42
+  bsuite_deep_sea_ppo_1000: seed=0 n=28
   # contour figures (adapt/conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
   contour_frozenlake: hydra.sweeper.n_trials=3 sweep.seeds=1
   # Deep Sea: text and thesis_code studies alike get 500·N steps
@@ -164,8 +162,7 @@ full:       # the presets' own settings are the thesis'
   bsuite_deep_sea_counting: ''
   bsuite_deep_sea_adapt: ''
   bsuite_deep_sea_ppo_n10_26: ''
-  bsuite_deep_sea_ppo_n28_40: ''
-  bsuite_deep_sea_ppo_n42_50: ''
+  bsuite_deep_sea_ppo_1000: ''
   contour_frozenlake: ''
   contour_deepsea: ''
   contour_temperature: ''

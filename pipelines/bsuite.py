@@ -10,6 +10,12 @@ Each group's training episodes are in ``results/<group>/episodes.csv.gz``
 ``bsuite.experiments.deep_sea.analysis.find_solution`` and ``.score``: the criterion is bsuite's,
 not re-implemented.
 
+A run group cut short (fewer episodes a run than bsuite's 10,000, to fit the machine) is
+censored: bsuite's ``find_solution`` marks its unsolved runs not ``finished``, and
+:func:`export` names that table's agent ``<agent>@K`` (K: the episodes those runs got), as
+``pipelines/rlberry_peers.py --budget K`` names rlberry's; ``pipelines.beyond`` reports such
+runs as lower bounds.
+
 We log every episode; bsuite's own logger (``bsuite.utils.wrappers.Logging``) writes rows at
 logarithmically spaced episodes only (1, ..., 10, 12, 14, 17, 20, 25, ...), so bsuite's
 episode-to-solve is the first logged episode at or after ours (at most ~20% later); sizes solved
@@ -102,24 +108,44 @@ def scores(logs: pd.DataFrame) -> pd.DataFrame:
 
 def bsuite_logs(episodes: pd.DataFrame) -> pd.DataFrame:
     """bsuite's logs (:func:`bsuite_log`) of every run of an episode table, with its
-    ``wall_seconds``."""
-    logs = [
-        bsuite_log(run.sort_values("episode")["return"], size, agent=agent, seed=seed,
-                   wall_seconds=float(run["wall_seconds"].iloc[0]))
-        for (agent, seed, size), run in episodes.groupby(RUN)
-    ]
+    ``wall_seconds`` (and its ``table``, where ``episodes`` has that column: :func:`export`)."""
+    keys = [key for key in ("table", *RUN) if key in episodes]
+    logs = []
+    for values, run in episodes.groupby(keys):
+        ids = dict(zip(keys, values, strict=True))
+        logs.append(bsuite_log(run.sort_values("episode")["return"], ids.pop("size"), **ids,
+                               wall_seconds=float(run["wall_seconds"].iloc[0])))
     return pd.concat(logs, ignore_index=True)
+
+
+def censored(logs: pd.DataFrame, found: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """``logs`` and ``found`` (:func:`solutions` of ``logs``, with a column ``table``) with each
+    table's agent renamed ``<agent>@K`` where bsuite found runs of it neither solved nor
+    ``finished`` (cut before 10,000 episodes; K: the most episodes such a run got). An agent
+    already named ``…@K`` (rlberry's ``--budget``) keeps its name."""
+    cut = found[~found["finished"].astype(bool) & ~found["agent"].str.contains("@")]
+    budgets = cut.groupby(["table", "agent"])["episode"].max()
+    names = {key: f"{key[1]}@{int(k)}" for key, k in budgets.items()}
+
+    def rename(frame: pd.DataFrame) -> pd.Series:
+        keys = zip(frame["table"], frame["agent"], strict=True)
+        return pd.Series([names.get(key, key[1]) for key in keys], index=frame.index)
+
+    return logs.assign(agent=rename(logs)), found.assign(agent=rename(found))
 
 
 def export(tables: Iterable[Path], folder: Path = RESULTS) -> dict[str, pd.DataFrame]:
     """Write ``solutions.csv`` (per agent, seed, size: bsuite's episode and solved flag, wall
     seconds) and ``scores.csv`` (bsuite's score per agent and seed) to ``folder`` from episode
-    tables (``pipelines.episodes``: our run groups' and rlberry's peers')."""
-    parts = [read_episodes(path) for path in tables]
+    tables (``pipelines.episodes``: our run groups' and rlberry's peers'); a table cut short is
+    a censored agent of its own (:func:`censored`)."""
+    parts = [read_episodes(path).assign(table=i) for i, path in enumerate(tables)]
     logs = bsuite_logs(pd.concat([p for p in parts if len(p)], ignore_index=True))
-    walls = logs.groupby(RUN)["wall_seconds"].first().reset_index()
-    found = solutions(logs.drop(columns="wall_seconds")).merge(walls, on=RUN)
-    scored = scores(logs.drop(columns="wall_seconds"))
+    walls = logs.groupby(["table", *RUN])["wall_seconds"].first().reset_index()
+    found = solutions(logs.drop(columns="wall_seconds"), ["table", *RUN_KEYS])
+    logs, found = censored(logs, found.merge(walls, on=["table", *RUN]))
+    found = found.drop(columns="table").sort_values(RUN).reset_index(drop=True)
+    scored = scores(logs.drop(columns=["wall_seconds", "table"]))
     folder.mkdir(parents=True, exist_ok=True)
     found.to_csv(folder / "solutions.csv", index=False)
     scored.to_csv(folder / "scores.csv", index=False)

@@ -258,6 +258,27 @@ def test_bsuite_scores_committed_tables_and_names_a_missing_one(tmp_path) -> Non
         bsuite.main([str(tmp_path / "x.csv.gz"), str(tmp_path / "missing.csv.gz")])
 
 
+def test_a_table_cut_short_is_a_censored_agent_of_its_own(tmp_path) -> None:
+    """By hand: agent x ran N = 10 with the whole budget (unsolved at 10,000) in one table and,
+    in another, N = 12 cut at 30 episodes (unsolved) and N = 14 (solved at 55 before the cut):
+    the second table's runs are x@30; r@40 (rlberry's --budget) keeps its name."""
+    def table(name, agent, runs):
+        rows = [pd.DataFrame({"agent": agent, "seed": 0, "size": n, "episode": range(1, len(r) + 1),
+                              "return": r, "wall_seconds": 1.0}) for n, r in runs]
+        compact(pd.concat(rows, ignore_index=True)).to_csv(tmp_path / name, index=False)
+        return tmp_path / name
+
+    tables = [table("whole.csv.gz", "x", [(10, [0.0] * 10_000)]),
+              table("cut.csv.gz", "x", [(12, [0.0] * 30), (14, [0.0] * 49 + [0.99] * 10)]),
+              table("peer.csv.gz", "r@40", [(10, [0.0] * 40)])]
+    found = bsuite.export(tables, tmp_path / "out")
+    columns = ["agent", "size", "episode", "solved", "finished"]
+    assert found["solutions"][columns].values.tolist() == [
+        ["r@40", 10, 40, False, False], ["x", 10, 10_000, False, True],
+        ["x@30", 12, 30, False, False], ["x@30", 14, 55, True, True]]
+    assert found["scores"].set_index("agent")["sizes"].to_dict() == {"r@40": 1, "x": 1, "x@30": 2}
+
+
 @pytest.mark.parametrize("preset", ["bsuite_deep_sea_counting", "bsuite_deep_sea_adapt"])
 def test_a_bsuite_group_run_becomes_its_committed_episode_table(preset, tmp_path) -> None:
     """The group's preset runs its agent without exploration in an MLflow experiment of its own;

@@ -317,6 +317,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     if args.moved_from:
+        missing = [str(f) for f in (args.moved_from, args.out) if not f.is_file()]
+        if missing:
+            raise SystemExit(f"no such report: {', '.join(missing)}")
         print("\n".join(moved(args.moved_from.read_text(), args.out.read_text())))
         return 0
     text = render(Tables(args.results), load_params())

@@ -1009,6 +1009,8 @@ def test_moved_lists_each_changed_verdict_and_the_scopes_one_report_lacks() -> N
         "claim 13: unchanged",
         "claim 14: new (all: not reproduced)",
     ]
+    with pytest.raises(SystemExit, match="no such report: nowhere.md"):
+        report.main(["--moved-from", "nowhere.md"])
 
 
 def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Path) -> None:

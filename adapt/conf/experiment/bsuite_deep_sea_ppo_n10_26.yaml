@@ -1,8 +1,8 @@
 # @package _global_
-# PPO on bsuite's deep_sea sweep (experiment=bsuite_deep_sea_ppo), sizes N = 10..26 only: one of
-# three run groups of PPO's sweep (dvc.yaml run@bsuite_deep_sea_ppo_n10_26), each a few hours of
-# CPU at most (an unsolved run takes all 10,000·N steps at ~1,300 steps/s), so that each fits a
-# sitting; together the 21 sizes.
+# PPO on bsuite's deep_sea sweep (experiment=bsuite_deep_sea_ppo), sizes N = 10..26 with the whole
+# 10,000 episodes: one of PPO's two run groups (dvc.yaml run@bsuite_deep_sea_ppo_n10_26; N = 28..50
+# cut at 1,000 episodes: bsuite_deep_sea_ppo_1000). An unsolved run takes all 10,000·N steps, at
+# ~400 steps/s a core here (2026-12-17): ~4 h on 2 cores for the group.
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_ppo_n10_26
 defaults:
   - bsuite_deep_sea_ppo

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipelines.bsuite import RESULTS
+from pipelines.bsuite import RESULTS, base, censored_at
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 FIGURES = PROJECT_ROOT / "figures"
@@ -40,18 +40,6 @@ TITLES = {
 #: our explorers, and the peers "no worse than" is measured against (issue 14's goal)
 EXPLORERS = ("counting-bonus-natural", "counting-bonus", "adapt-consistent-bonus")
 PEERS = ("rlberry-ucbvi", "rlberry-psrl")
-
-
-def censored_at(agent: str) -> int | None:
-    """K of an agent ``<name>@K``, whose runs were cut at K episodes instead of bsuite's 10,000
-    (``pipelines/rlberry_peers.py --budget K``); ``None`` for a whole-budget agent."""
-    _, _, budget = agent.partition("@")
-    return int(budget) if budget else None
-
-
-def base(agent: str) -> str:
-    """The agent a censored ``<name>@K`` is a cut-short run of (itself otherwise)."""
-    return agent.partition("@")[0]
 
 
 def title(agent: str) -> str:

@@ -118,14 +118,31 @@ def bsuite_logs(episodes: pd.DataFrame) -> pd.DataFrame:
     return pd.concat(logs, ignore_index=True)
 
 
+def censored_name(agent: str, budget: int) -> str:
+    """``<agent>@K``: the agent of runs cut at K episodes instead of bsuite's 10,000 (also
+    written by ``pipelines/rlberry_peers.py --budget``, which runs in a venv of its own)."""
+    return f"{agent}@{budget}"
+
+
+def censored_at(agent: str) -> int | None:
+    """K of an agent ``<name>@K`` (:func:`censored_name`); ``None`` for a whole-budget agent."""
+    _, _, budget = agent.partition("@")
+    return int(budget) if budget else None
+
+
+def base(agent: str) -> str:
+    """The agent a censored ``<name>@K`` is a cut-short run of (itself otherwise)."""
+    return agent.partition("@")[0]
+
+
 def censored(logs: pd.DataFrame, found: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """``logs`` and ``found`` (:func:`solutions` of ``logs``, with a column ``table``) with each
     table's agent renamed ``<agent>@K`` where bsuite found runs of it neither solved nor
     ``finished`` (cut before 10,000 episodes; K: the most episodes such a run got). An agent
     already named ``…@K`` (rlberry's ``--budget``) keeps its name."""
-    cut = found[~found["finished"].astype(bool) & ~found["agent"].str.contains("@")]
+    cut = found[~found["finished"].astype(bool) & found["agent"].map(censored_at).isna()]
     budgets = cut.groupby(["table", "agent"])["episode"].max()
-    names = {key: f"{key[1]}@{int(k)}" for key, k in budgets.items()}
+    names = {key: censored_name(key[1], int(k)) for key, k in budgets.items()}
 
     def rename(frame: pd.DataFrame) -> pd.Series:
         keys = zip(frame["table"], frame["agent"], strict=True)

@@ -142,11 +142,14 @@ def censored(logs: pd.DataFrame, found: pd.DataFrame) -> tuple[pd.DataFrame, pd.
     already named ``…@K`` (rlberry's ``--budget``) keeps its name."""
     cut = found[~found["finished"].astype(bool) & found["agent"].map(censored_at).isna()]
     budgets = cut.groupby(["table", "agent"])["episode"].max()
-    names = {key: censored_name(key[1], int(k)) for key, k in budgets.items()}
+    names = pd.Series({key: censored_name(key[1], int(k)) for key, k in budgets.items()},
+                      dtype=object)
+    if names.empty:
+        return logs, found
 
     def rename(frame: pd.DataFrame) -> pd.Series:
-        keys = zip(frame["table"], frame["agent"], strict=True)
-        return pd.Series([names.get(key, key[1]) for key in keys], index=frame.index)
+        cut_name = names.reindex(pd.MultiIndex.from_frame(frame[["table", "agent"]])).to_numpy()
+        return frame["agent"].where(pd.isna(cut_name), pd.Series(cut_name, index=frame.index))
 
     return logs.assign(agent=rename(logs)), found.assign(agent=rename(found))
 

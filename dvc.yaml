@@ -40,6 +40,7 @@ stages:
       - bsuite_deep_sea_adapt
       - bsuite_deep_sea_ppo_n10_26
       - bsuite_deep_sea_ppo_1000
+      - bsuite_deep_sea_n100   # N = 100, beyond bsuite's sweep: found by bsuite, in no score
     do:
       cmd: sh pipelines/py -m pipelines.run ${item}
       deps:   # the code that decides results (pipelines/run.py: RESULT_CODE), then the configs
@@ -268,6 +269,7 @@ stages:
       - bsuite_deep_sea_adapt
       - bsuite_deep_sea_ppo_n10_26
       - bsuite_deep_sea_ppo_1000
+      - bsuite_deep_sea_n100
     do:
       cmd: sh pipelines/py -m pipelines.episodes ${item}
       deps:
@@ -292,6 +294,7 @@ stages:
       - results/bsuite_deep_sea_adapt/episodes.csv.gz
       - results/bsuite_deep_sea_ppo_n10_26/episodes.csv.gz
       - results/bsuite_deep_sea_ppo_1000/episodes.csv.gz
+      - results/bsuite_deep_sea_n100/episodes.csv.gz
       - results/bsuite_deep_sea/rlberry_ucbvi.csv.gz
       - results/bsuite_deep_sea/rlberry_psrl.csv.gz
       - results/bsuite_deep_sea/rlberry_ucbvi_1000.csv.gz
@@ -307,12 +310,15 @@ stages:
           cache: false
       - results/bsuite_deep_sea/scores.csv:
           cache: false
+      - results/bsuite_deep_sea/solutions_unscored.csv:   # sizes outside bsuite's sweep (N = 100)
+          cache: false
 
   beyond:
     cmd: sh pipelines/py -m pipelines.beyond
     deps:
       - results/bsuite_deep_sea/solutions.csv
       - results/bsuite_deep_sea/scores.csv
+      - results/bsuite_deep_sea/solutions_unscored.csv
       - pipelines/py
       - pipelines/beyond.py
       - pipelines/bsuite.py
@@ -373,6 +379,7 @@ stages:
       - results/fig4_39/trials.csv
       - results/bsuite_deep_sea/solutions.csv
       - results/bsuite_deep_sea/scores.csv
+      - results/bsuite_deep_sea/solutions_unscored.csv
       - pipelines/beyond.py
       - pipelines/bsuite.py
       - pipelines/episodes.py

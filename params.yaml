@@ -97,6 +97,8 @@ sweeps:
     - ''
   bsuite_deep_sea_ppo_1000:
     - ''
+  bsuite_deep_sea_n100:   # beyond bsuite's sizes: N = 100 by the natural-step explorer
+    - algorithm.natural_step=10
   fig4_40:   # Temperature online, Appendix A.10
     - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=4000 algorithm.epochs=45
     - algorithm=ppo
@@ -131,6 +133,7 @@ smoke:
   bsuite_deep_sea_adapt: seed=0 n=10,12
   bsuite_deep_sea_ppo_n10_26: seed=0 n=10
   bsuite_deep_sea_ppo_1000: seed=0 n=28
+  bsuite_deep_sea_n100: seed=0
   # contour figures (adapt/conf/experiment/_sweep.yaml: 50 trials of 3 seeds in the full profile)
   contour_frozenlake: hydra.sweeper.n_trials=3 sweep.seeds=1
   # Deep Sea: text and thesis_code studies alike get 500·N steps
@@ -163,6 +166,7 @@ full:       # the presets' own settings are the thesis'
   bsuite_deep_sea_adapt: ''
   bsuite_deep_sea_ppo_n10_26: ''
   bsuite_deep_sea_ppo_1000: ''
+  bsuite_deep_sea_n100: ''
   contour_frozenlake: ''
   contour_deepsea: ''
   contour_temperature: ''

@@ -1,12 +1,13 @@
 """``python -m pipelines.beyond``: the "beyond the thesis" figures and report section (issue 14)
-from the bsuite deep_sea tables only (``results/bsuite_deep_sea/solutions.csv`` and
-``scores.csv``, written by ``pipelines/bsuite.py`` with bsuite's own analysis); it imports no
-algorithm.
+from the bsuite deep_sea tables only (``results/bsuite_deep_sea/solutions.csv``,
+``scores.csv`` and ``solutions_unscored.csv``, written by ``pipelines/bsuite.py`` with bsuite's
+own analysis); it imports no algorithm.
 
 Writes ``figures/bsuite_deep_sea_episodes.png/.pdf`` (episodes to solve vs N, log scale, every
 agent's runs and medians, bsuite's 2^N dithering line), ``figures/bsuite_deep_sea_time.png/.pdf``
 (wall seconds per run vs N) and ``reports/beyond.md`` (agent × bsuite score, sizes solved,
-median episodes to solve at N = 20, 30, 50, wall time; then per-size medians).
+median episodes to solve at N = 20, 30, 50, wall time; then per-size medians, and the runs
+at sizes beyond bsuite's sweep, such as N = 100).
 """
 
 from __future__ import annotations
@@ -37,6 +38,8 @@ TITLES = {
 }
 
 
+#: the bsuite stage's tables (results/bsuite_deep_sea/<name>.csv) that :func:`section` reads
+TABLES = ("solutions", "scores", "solutions_unscored")
 #: our explorers, and the peers "no worse than" is measured against (issue 14's goal)
 EXPLORERS = ("counting-bonus-natural", "counting-bonus", "adapt-consistent-bonus")
 PEERS = ("rlberry-ucbvi", "rlberry-psrl")
@@ -165,6 +168,29 @@ def versus_lines(solutions: pd.DataFrame) -> list[str]:
     return lines
 
 
+def unscored_lines(unscored: pd.DataFrame) -> list[str]:
+    """The runs at sizes outside bsuite's sweep (``solutions_unscored.csv``; e.g. N = 100): per
+    agent and size, each seed's episodes to solve (``>E``: unsolved after E), their median over
+    the seeds, runs solved and the median wall seconds a run."""
+    if unscored.empty:
+        return ["No run at a size outside bsuite's sweep is in the tables."]
+    rows = []
+    for agent in agent_order(unscored["agent"]):
+        for n, at in unscored[unscored["agent"] == agent].groupby("size"):
+            at = at.sort_values("seed")
+            rows.append({
+                "agent": title(agent),
+                "N": int(n),
+                "episodes to solve by seed": ", ".join(
+                    f"{e}" if solved else f">{e}"
+                    for e, solved in zip(at["episode"], at["solved"], strict=True)),
+                "median episodes to solve": int(at["episode"].median()),
+                "runs solved": f"{int(at['solved'].sum())}/{len(at)}",
+                "median wall s per run": round(float(at["wall_seconds"].median()), 1),
+            })
+    return [_markdown(pd.DataFrame(rows))]
+
+
 def _markdown(table: pd.DataFrame) -> str:
     header = "| " + " | ".join(str(c) for c in table.columns) + " |"
     rule = "|" + "---|" * len(table.columns)
@@ -178,8 +204,10 @@ def _cell(value) -> str:
     return str(value)
 
 
-def section(solutions: pd.DataFrame, scores: pd.DataFrame) -> str:
-    """The report section "Beyond the thesis: exploring Deep Sea" as markdown."""
+def section(solutions: pd.DataFrame, scores: pd.DataFrame,
+            unscored: pd.DataFrame | None = None) -> str:
+    """The report section "Beyond the thesis: exploring Deep Sea" as markdown; ``unscored``:
+    the runs at sizes outside bsuite's sweep (:func:`unscored_lines`)."""
     head = summary(solutions, scores)
     shown = pd.DataFrame(
         {
@@ -231,6 +259,11 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame) -> str:
         "with every seed):",
         "",
         *versus_lines(solutions),
+        "",
+        "Beyond bsuite's sizes (the same criterion from bsuite's `find_solution`, in no score; "
+        "at most 10,000 episodes a run):",
+        "",
+        *unscored_lines(solutions.iloc[:0] if unscored is None else unscored),
         "",
     ]
     return "\n".join(lines)
@@ -293,15 +326,20 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     return files
 
 
+def read_tables(folder: Path = RESULTS) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """The bsuite stage's ``solutions.csv``, ``scores.csv`` and ``solutions_unscored.csv``
+    (``pipelines/bsuite.py``), as :func:`section` takes them."""
+    return tuple(pd.read_csv(folder / f"{name}.csv") for name in TABLES)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--results", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
-    solutions = pd.read_csv(args.results / "solutions.csv")
-    scores = pd.read_csv(args.results / "scores.csv")
+    solutions, scores, unscored = read_tables(args.results)
     draw(solutions)
     REPORT.parent.mkdir(parents=True, exist_ok=True)
-    REPORT.write_text(section(solutions, scores))
+    REPORT.write_text(section(solutions, scores, unscored))
     print(REPORT.read_text())
     return 0
 

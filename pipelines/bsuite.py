@@ -154,22 +154,35 @@ def censored(logs: pd.DataFrame, found: pd.DataFrame) -> tuple[pd.DataFrame, pd.
     return logs.assign(agent=rename(logs)), found.assign(agent=rename(found))
 
 
+def sweep_sizes() -> set[int]:
+    """The sizes of bsuite's deep_sea experiment (``bsuite.experiments.deep_sea.sweep``:
+    N = 10, 12, ..., 50), the only ones its score counts."""
+    from bsuite.experiments.deep_sea import sweep
+
+    return {int(setting["size"]) for setting in sweep.SETTINGS}
+
+
 def export(tables: Iterable[Path], folder: Path = RESULTS) -> dict[str, pd.DataFrame]:
     """Write ``solutions.csv`` (per agent, seed, size: bsuite's episode and solved flag, wall
     seconds) and ``scores.csv`` (bsuite's score per agent and seed) to ``folder`` from episode
     tables (``pipelines.episodes``: our run groups' and rlberry's peers'); a table cut short is
-    a censored agent of its own (:func:`censored`)."""
+    a censored agent of its own (:func:`censored`). Runs at sizes outside bsuite's sweep
+    (:func:`sweep_sizes`, e.g. N = 100) are found the same way but go to
+    ``solutions_unscored.csv`` and into no score."""
     parts = [read_episodes(path).assign(table=i) for i, path in enumerate(tables)]
     logs = bsuite_logs(pd.concat([p for p in parts if len(p)], ignore_index=True))
     walls = logs.groupby(["table", *RUN])["wall_seconds"].first().reset_index()
     found = solutions(logs.drop(columns="wall_seconds"), ["table", *RUN_KEYS])
     logs, found = censored(logs, found.merge(walls, on=["table", *RUN]))
     found = found.drop(columns="table").sort_values(RUN).reset_index(drop=True)
-    scored = scores(logs.drop(columns=["wall_seconds", "table"]))
+    scored_sizes = sweep_sizes()
+    scored = scores(logs[logs["size"].isin(scored_sizes)].drop(columns=["wall_seconds", "table"]))
+    in_sweep = found["size"].isin(scored_sizes)
     folder.mkdir(parents=True, exist_ok=True)
-    found.to_csv(folder / "solutions.csv", index=False)
+    found[in_sweep].to_csv(folder / "solutions.csv", index=False)
+    found[~in_sweep].to_csv(folder / "solutions_unscored.csv", index=False)
     scored.to_csv(folder / "scores.csv", index=False)
-    return {"solutions": found, "scores": scored}
+    return {"solutions": found[in_sweep], "unscored": found[~in_sweep], "scores": scored}
 
 
 def main(argv: list[str] | None = None) -> int:

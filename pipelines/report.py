@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipelines.beyond import SECTION, section
+from pipelines.beyond import SECTION, TABLES, read_tables, section
 from pipelines.claims import (
     CLAIMS,
     INCONCLUSIVE,
@@ -248,15 +248,16 @@ def render(tables: Tables, params: dict) -> str:
 def beyond_section(folder: Path) -> list[str]:
     """Issue 14's section "beyond the thesis" (:func:`pipelines.beyond.section`) from the bsuite
     deep_sea tables (DVC stage ``bsuite``); a line saying so where they are absent."""
-    if not (folder / "solutions.csv").exists():
+    missing = [f"{folder.name}/{name}.csv" for name in TABLES
+               if not (folder / f"{name}.csv").exists()]
+    if missing:
         return [
             SECTION,
             "",
-            f"Not run: no {folder.name}/solutions.csv (DVC stages run@, episodes@ and bsuite).",
+            f"Not run: no {', '.join(missing)} (DVC stages run@, episodes@ and bsuite).",
             "",
         ]
-    solutions = pd.read_csv(folder / "solutions.csv")
-    return section(solutions, pd.read_csv(folder / "scores.csv")).splitlines()
+    return section(*read_tables(folder)).splitlines()
 
 
 _VERDICT_ROW = re.compile(r"^\| (\d+) \|.*\| ([^|]*) \|$")

@@ -279,6 +279,24 @@ def test_a_table_cut_short_is_a_censored_agent_of_its_own(tmp_path) -> None:
     assert found["scores"].set_index("agent")["sizes"].to_dict() == {"r@40": 1, "x": 1, "x@30": 2}
 
 
+def test_a_size_outside_bsuites_sweep_is_found_but_not_scored(tmp_path) -> None:
+    """By hand: x solves N = 10 at episode 55 and not N = 100 in 10,000 episodes. N = 100 is not
+    in bsuite's sweep (10, ..., 50): its run goes to solutions_unscored.csv, and x's score is
+    bsuite's over N = 10 alone (1.0 of 1 size, not 0.5 of 2)."""
+    rows = [pd.DataFrame({"agent": "x", "seed": 0, "size": n, "episode": range(1, len(r) + 1),
+                          "return": r, "wall_seconds": 1.0})
+            for n, r in [(10, [0.0] * 49 + [0.99] * 10), (100, [0.0] * 10_000)]]
+    compact(pd.concat(rows, ignore_index=True)).to_csv(tmp_path / "x.csv.gz", index=False)
+    found = bsuite.export([tmp_path / "x.csv.gz"], tmp_path / "out")
+    columns = ["agent", "size", "episode", "solved", "finished"]
+    assert found["solutions"][columns].values.tolist() == [["x", 10, 55, True, True]]
+    assert found["unscored"][columns].values.tolist() == [["x", 100, 10_000, False, True]]
+    assert found["scores"][["agent", "score", "sizes"]].values.tolist() == [["x", 1.0, 1]]
+    on_disk = pd.read_csv(tmp_path / "out" / "solutions_unscored.csv")
+    assert on_disk[columns].values.tolist() == [["x", 100, 10_000, False, True]]
+    assert bsuite.sweep_sizes() == set(range(10, 51, 2))
+
+
 @pytest.mark.parametrize("preset", ["bsuite_deep_sea_counting", "bsuite_deep_sea_adapt"])
 def test_a_bsuite_group_run_becomes_its_committed_episode_table(preset, tmp_path) -> None:
     """The group's preset runs its agent without exploration in an MLflow experiment of its own;

@@ -1029,8 +1029,16 @@ def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Pa
         {"agent": ["counting-bonus"] * 2 + ["counting"] * 2, "seed": [0, 1, 0, 1],
          "score": [1.0, 1.0, 0.0, 0.0], "sizes": [1] * 4}
     ).to_csv(folder / "scores.csv", index=False)
+    assert "Not run: no bsuite_deep_sea/solutions_unscored.csv" in report.render(tables, params)
+    pd.DataFrame(
+        {"agent": ["counting-bonus-natural"] * 2, "seed": [0, 1], "size": [100] * 2,
+         "episode": [686, 10000], "solved": [True, False], "finished": [True] * 2,
+         "wall_seconds": [30.0, 75.0]}
+    ).to_csv(folder / "solutions_unscored.csv", index=False)
     text = report.render(tables, params)
     section = text[text.index("## Beyond the thesis") :]
+    n100 = "| Counting + bonus, natural steps (ours) | 100 | 686, >10000 | 5343 | 1/2 | 52.5 |"
+    assert n100 in section
     adam = "| Counting + bonus, Adam (ours) | 1.000 [1.00, 1.00]; 1 | 2/2 | 1/1 | 400 (2/2) |"
     assert adam in section
     assert "| Counting (thesis) | 0.000 [0.00, 0.00]; 1 | 0/2 | 0/1 | – (0/2) |" in section

@@ -204,8 +204,7 @@ def _cell(value) -> str:
     return str(value)
 
 
-def section(solutions: pd.DataFrame, scores: pd.DataFrame,
-            unscored: pd.DataFrame | None = None) -> str:
+def section(solutions: pd.DataFrame, scores: pd.DataFrame, unscored: pd.DataFrame) -> str:
     """The report section "Beyond the thesis: exploring Deep Sea" as markdown; ``unscored``:
     the runs at sizes outside bsuite's sweep (:func:`unscored_lines`)."""
     head = summary(solutions, scores)
@@ -263,7 +262,7 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame,
         "Beyond bsuite's sizes (the same criterion from bsuite's `find_solution`, in no score; "
         "at most 10,000 episodes a run):",
         "",
-        *unscored_lines(solutions.iloc[:0] if unscored is None else unscored),
+        *unscored_lines(unscored),
         "",
     ]
     return "\n".join(lines)

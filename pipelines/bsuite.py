@@ -178,11 +178,12 @@ def export(tables: Iterable[Path], folder: Path = RESULTS) -> dict[str, pd.DataF
     scored_sizes = sweep_sizes()
     scored = scores(logs[logs["size"].isin(scored_sizes)].drop(columns=["wall_seconds", "table"]))
     in_sweep = found["size"].isin(scored_sizes)
+    tables = {"solutions": found[in_sweep], "unscored": found[~in_sweep], "scores": scored}
     folder.mkdir(parents=True, exist_ok=True)
-    found[in_sweep].to_csv(folder / "solutions.csv", index=False)
-    found[~in_sweep].to_csv(folder / "solutions_unscored.csv", index=False)
+    tables["solutions"].to_csv(folder / "solutions.csv", index=False)
+    tables["unscored"].to_csv(folder / "solutions_unscored.csv", index=False)
     scored.to_csv(folder / "scores.csv", index=False)
-    return {"solutions": found[in_sweep], "unscored": found[~in_sweep], "scores": scored}
+    return tables
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -310,17 +310,24 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
     files += save(fig, "bsuite_deep_sea_episodes", FIGURES)
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    fig, ax = plt.subplots(figsize=(7.5, 6.0), layout="constrained")
     for i, agent in enumerate(agents):
         sol = runs[runs["column"] == agent]
         medians = sol.groupby("size")["wall_seconds"].median()
-        ax.plot(medians.index, medians.values, "o-", ms=3, color=colours[i % len(colours)],
+        # runs cut short took less time than the whole budget would: a line of their own
+        cut = medians.index.isin(sol.loc[sol["censored"] > 0, "size"])
+        colour = colours[i % len(colours)]
+        ax.plot(medians.index[~cut], medians.values[~cut], "o-", ms=3, color=colour,
                 label=title(agent))
+        if cut.any():
+            ax.plot(medians.index[cut], medians.values[cut], "^--", ms=4, color=colour)
     ax.set_yscale("log")
     ax.set_xlabel("Deep Sea size N")
     ax.set_ylabel("wall seconds per run (median over seeds)")
-    ax.set_title("bsuite deep_sea: wall time per run (until solved, 10,000 episodes or the cut)")
-    ax.legend(fontsize=8)
+    ax.set_title("bsuite deep_sea: wall time per run (until solved or 10,000 episodes)\n"
+                 "(^ dashed: runs cut short at K episodes, less than the whole budget's time)",
+                 fontsize=10)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
     files += save(fig, "bsuite_deep_sea_time", FIGURES)
     return files
 

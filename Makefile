@@ -46,7 +46,7 @@ mlflow-server: $(BIN)/activate
 # trusts this OS user only, TCP on 127.0.0.1 asks for a password (README, "Several machines")
 PG_PORT ?= 5432
 postgres: $(BIN)/activate
-	$(BIN)/python -m adapt.servers postgres --dir $(or $(ADAPT_HOME),$(CURDIR))/postgres --port $(PG_PORT)
+	$(BIN)/python -m adapt.local_servers postgres --dir $(or $(ADAPT_HOME),$(CURDIR))/postgres --port $(PG_PORT)
 
 clean-venv:
 	rm -rf $(VENV)

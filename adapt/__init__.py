@@ -1,6 +1,6 @@
 """ADAPT: reference implementation of the thesis' algorithms, envs and experiments.
 
-The configs ship inside the package (``adapt/conf/``, :data:`adapt.config.CONF_DIR`); the
+The configs ship inside the package (``adapt/conf/``, :data:`adapt.run.config.CONF_DIR`); the
 command line is ``python -m adapt.train`` (README, "Quick start" and "Architecture").
 """
 

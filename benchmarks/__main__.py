@@ -23,11 +23,12 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-import adapt.envs  # noqa: F401
-from adapt.data import TabularVectorCollector
-from adapt.features.onehot import OneHotFeatures, TabularRidgeFit
-from adapt.policies import SoftmaxPolicy
-from adapt.tabular import TabularModel, TransitionCounts
+import adapt.core.envs  # noqa: F401
+from adapt.core.algorithms.fits import TabularRidgeFit, fit_ridge
+from adapt.core.data import TabularVectorCollector
+from adapt.core.features.onehot import OneHotFeatures
+from adapt.core.policies import SoftmaxPolicy
+from adapt.core.tabular import TabularModel, TransitionCounts
 from benchmarks import overhead
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -76,7 +77,7 @@ def bench_a() -> list[dict]:
             features = OneHotFeatures(env.observation_space, env.action_space, dense=dense)
             dataset = features.dataset(None)
             dataset.add(data)
-            fit = features.fit_ridge(dataset, 0.01, 0.99)
+            fit = fit_ridge(features, dataset, 0.01, 0.99)
             policy = random_policy(features)
             times[dense] = median_time(
                 epoch_step(getattr(fit, kind), policy), repeats=3 if dense else 50
@@ -201,8 +202,8 @@ def _train(*overrides: str) -> float:
     """Wall time of one ``python -m adapt.train`` run in-process (MLflow store in a temp dir)."""
     from hydra import compose, initialize_config_dir
 
-    from adapt import train
-    from adapt.config import CONF_DIR
+    from adapt.run import cli as train
+    from adapt.run.config import CONF_DIR
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(

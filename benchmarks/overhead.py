@@ -80,20 +80,21 @@ def _instrument(sections: Sections) -> None:
     import stable_baselines3
     from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
-    import adapt.runner
-    from adapt import data, evaluation, tracking
-    from adapt.algorithms.adapt import ADAPT
-    from adapt.algorithms.base import ModelBasedPolicyGradient
-    from adapt.algorithms.counting import Counting
-    from adapt.algorithms.reinforce import Reinforce
+    import adapt.run.build
+    from adapt.core import data, evaluation
+    from adapt.core.algorithms.adapt import ADAPT
+    from adapt.core.algorithms.base import ModelBasedPolicyGradient
+    from adapt.core.algorithms.counting import Counting
+    from adapt.core.algorithms.reinforce import Reinforce
+    from adapt.run import tracking
 
     sections.wrap(tracking.TrackedRun, "__init__", "mlflow: create run + params")
     sections.wrap(tracking.TrackedRun, "flush", "mlflow: metrics")
     sections.wrap(tracking.TrackedRun, "log_artifact", "mlflow: artifacts")
     for method in ("set_tags", "end"):
         sections.wrap(tracking.TrackedRun, method, "mlflow: tags, end")
-    sections.wrap(adapt.runner, "write_learning_curve", "learning-curve PNG+CSV")
-    sections.wrap(adapt.runner, "instantiate", "build env/agent")
+    sections.wrap(adapt.run.build, "write_learning_curve", "learning-curve PNG+CSV")
+    sections.wrap(adapt.run.build, "instantiate", "build env/agent")
     sections.wrap(evaluation.Evaluator, "__init__", "optimal return (DP)")
     sections.wrap(evaluation.Evaluator, "__call__", "evaluation: greedy table")
     sections.wrap(evaluation.Evaluator, "sampled_return", "evaluation: episodes")
@@ -211,14 +212,14 @@ WARM_UP = RunKind(
 def _compose(group: str, overrides: tuple[str, ...]):
     from hydra import compose, initialize_config_dir
 
-    from adapt.config import CONF_DIR
+    from adapt.run.config import CONF_DIR
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose("train", overrides=[f"experiment={group}", *overrides, "progress=false"])
 
 
 def _timed_run(kind: RunKind, sections: Sections | None = None) -> dict:
-    from adapt import train
+    from adapt.run import cli as train
 
     start = time.perf_counter()
     cfg = _compose(kind.group, kind.overrides)
@@ -251,7 +252,7 @@ def worker(started: float, kind_index: int) -> dict:
         load_before = load()
         result = _timed_run(RUN_KINDS[kind_index], sections)
     return {
-        "adapt": str(Path(adapt.train.__file__).resolve().parents[1]),
+        "adapt": str(Path(adapt.run.cli.__file__).resolve().parents[1]),
         "startup": startup,
         "first_run_extra": warm["total"] - again["total"],
         "load": f"{load_before}/{load()}",
@@ -398,7 +399,7 @@ def _synthetic_group(experiment: str) -> None:
     """Runs logging the metric volumes of :data:`GROUP_RUNS` through ``TrackedRun``."""
     import numpy as np
 
-    from adapt.tracking import TrackedRun
+    from adapt.run.tracking import TrackedRun
 
     rng = np.random.default_rng(0)
     for label, count, objective_points, checkpoints in GROUP_RUNS:
@@ -418,7 +419,7 @@ def _synthetic_group(experiment: str) -> None:
 
 def bench_i() -> list[dict]:
     """(i) export of a Deep Sea group's 120 runs: metric histories vs ``metrics.csv``."""
-    from adapt.tracking import client, experiment_runs, metric_histories, run_series
+    from adapt.run.tracking import client, experiment_runs, metric_histories, run_series
     from pipelines.export import HISTORY_KEYS, curves_table
 
     with temporary_store():

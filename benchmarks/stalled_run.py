@@ -1,5 +1,5 @@
 """Why an exploring run stays unsolved (``benchmarks/exploration.md``, phase 4): train one
-``experiment=bsuite_deep_sea`` run in-process, as ``adapt.runner.execute`` builds it (no
+``experiment=bsuite_deep_sea`` run in-process, as ``adapt.run.build.execute`` builds it (no
 MLflow), then report the untried pairs among reachable states, how likely the final policy
 reaches them, and the logit gaps.
 
@@ -16,11 +16,11 @@ import torch
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 
-import adapt.envs  # noqa: F401  (registers the adapt/ envs)
-from adapt.config import CONF_DIR
-from adapt.envs.deepsea import BsuiteSolved
-from adapt.evaluation import Evaluator, RunMonitor
-from adapt.tabular import TabularModel
+import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
+from adapt.core.envs.deepsea import BsuiteSolved
+from adapt.core.evaluation import Evaluator, RunMonitor
+from adapt.core.tabular import TabularModel
+from adapt.run.config import CONF_DIR
 
 
 def main(argv: list[str]) -> None:

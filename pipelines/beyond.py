@@ -1,5 +1,5 @@
 """``python -m pipelines.beyond``: the "beyond the thesis" figures and report section (issue 14)
-from the bsuite deep_sea tables only (``results/bsuite_deep_sea/solutions.csv``,
+from the bsuite deep_sea tables only (``results/bsuite/solutions.csv``,
 ``scores.csv`` and ``solutions_unscored.csv``, written by ``pipelines/bsuite.py`` with bsuite's
 own analysis); it imports no algorithm.
 
@@ -38,7 +38,7 @@ TITLES = {
 }
 
 
-#: the bsuite stage's tables (results/bsuite_deep_sea/<name>.csv) that :func:`section` reads
+#: the bsuite stage's tables (results/bsuite/<name>.csv) that :func:`section` reads
 TABLES = ("solutions", "scores", "solutions_unscored")
 #: our explorers, and the peers "no worse than" is measured against (issue 14's goal)
 EXPLORERS = ("counting-bonus-natural", "counting-bonus", "adapt-consistent-bonus")
@@ -240,7 +240,7 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame, unscored: pd.DataFram
         "when the running fraction of bad episodes falls below 0.9 before episode 2^N + 100) on "
         "each seed's sweep; episodes to solve from bsuite's `find_solution`. Runs stop once "
         "solved (the score depends on no later episode); an unsolved run used the whole budget. "
-        "Tables: results/bsuite_deep_sea/; figures: figures/bsuite_deep_sea_episodes.png, "
+        "Tables: results/bsuite/; figures: figures/bsuite_deep_sea_episodes.png, "
         "figures/bsuite_deep_sea_time.png. A seed's score is bsuite's over the sizes that seed "
         "has run: 21 for the whole sweep, fewer where the sweep was cut short (stated per row). "
         "An agent \"cut at K episodes\" ran at most K episodes a run, to fit the machine: an "

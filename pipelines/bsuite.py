@@ -1,12 +1,12 @@
 """bsuite's deep_sea scoring of the ``bsuite_deep_sea*`` run groups, with bsuite's own code
 (issue 14), from their committed episode tables only (no MLflow store needed).
 
-Each group's training episodes are in ``results/<group>/episodes.csv.gz``
+Each group's training episodes are in ``results/episodes/<group>.csv.gz``
 (``pipelines.episodes``, written from the runs' MLflow artifacts by dvc.yaml's
 ``episodes@<group>``); rlberry's agents write the same columns (``pipelines/rlberry_peers.py``).
 :func:`bsuite_log` turns them into bsuite's log (``episode``, ``total_bad_episodes``,
 ``size``: the columns ``analysis._check_data`` requires) with bsuite's bad-episode rule
-(:func:`adapt.envs.deepsea.bsuite_bad_episodes`), and :func:`solutions` / :func:`scores` call
+(:func:`adapt.core.envs.deepsea.bsuite_bad_episodes`), and :func:`solutions` / :func:`scores` call
 ``bsuite.experiments.deep_sea.analysis.find_solution`` and ``.score``: the criterion is bsuite's,
 not re-implemented.
 
@@ -21,9 +21,9 @@ logarithmically spaced episodes only (1, ..., 10, 12, 14, 17, 20, 25, ...), so b
 episode-to-solve is the first logged episode at or after ours (at most ~20% later); sizes solved
 and the score are the same unless the crossing falls within the last 20% before 2^N + 100.
 
-    # -> results/bsuite_deep_sea/solutions.csv and scores.csv
-    python -m pipelines.bsuite results/bsuite_deep_sea*/episodes.csv.gz \
-        results/bsuite_deep_sea/rlberry_psrl.csv.gz
+    # results/episodes/*.csv.gz and results/bsuite/rlberry_*.csv.gz
+    # -> results/bsuite/solutions.csv and scores.csv
+    python -m pipelines.bsuite
 """
 
 from __future__ import annotations
@@ -36,10 +36,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from adapt.envs.deepsea import bsuite_bad_episodes
+from adapt.core.envs.deepsea import bsuite_bad_episodes
 from pipelines.episodes import RUN, read_episodes
 
-RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite_deep_sea"
+RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite"
+#: every episode table: our run groups' (dvc.yaml episodes@) and rlberry's peers'
+EPISODES = RESULTS.parent / "episodes"
 #: what identifies one run of bsuite's sweep besides its size
 RUN_KEYS = ["agent", "seed"]
 
@@ -188,10 +190,13 @@ def export(tables: Iterable[Path], folder: Path = RESULTS) -> dict[str, pd.DataF
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("tables", type=Path, nargs="+",
-                        help="episode tables (pipelines.episodes), e.g. "
-                             "results/bsuite_deep_sea/episodes.csv.gz")
+    parser.add_argument("tables", type=Path, nargs="*",
+                        help="episode tables (pipelines.episodes); default: "
+                             "results/episodes/*.csv.gz, then results/bsuite/rlberry_*.csv.gz")
     args = parser.parse_args(argv)
+    args.tables = args.tables or [
+        *sorted(EPISODES.glob("*.csv.gz")), *sorted(RESULTS.glob("rlberry_*.csv.gz"))
+    ]
     missing = [str(path) for path in args.tables if not path.is_file()]
     if missing:
         raise SystemExit(f"no such episode table: {', '.join(missing)}")

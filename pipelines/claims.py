@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from adapt import names
-from pipelines.export import RESULTS, primary_metric, read_curves, runs_table
+from adapt.run import names
+from pipelines.export import PACKED, RESULTS, primary_metric, read_curves, runs_table
 from pipelines.rules import (
     ABOVE_OTHER,
     ABOVE_ZERO,
@@ -110,7 +110,7 @@ class Tables:
 
     def curves(self, group: str) -> pd.DataFrame | None:
         if group not in self._curves:
-            path = self.root / group / "curves.csv"
+            path = self.root / group / PACKED
             self._curves[group] = read_curves(group, self.root) if path.exists() else None
         return self._curves[group]
 

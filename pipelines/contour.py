@@ -1,30 +1,28 @@
-"""``python -m pipelines.contour <figure>``: a contour figure (4.9, 4.14–4.25, 4.29, 4.30, 4.39).
+"""``python -m pipelines.contour <figure>``: a contour figure of the thesis (4.9, 4.14–4.25,
+4.29, 4.30, 4.39), from the Optuna studies of its panels.
 
-The sweeps are issue 3's (the ``adapt_optuna`` sweeper of ``hydra_plugins/adapt_sweeper``);
-this stage runs them through their CLIs for the profile of ``params.yaml`` and collects the
-results:
+A contour figure is a contour preset (``pipeline.contour`` in its preset ``<figure>.yaml``);
+its panels are the contour presets of the same env and N (:func:`pipelines.index.contour_panels`:
+Counting N=5 and ADAPT N=5 for 4.14 and 4.15 alike). The sweeps are issue 3's (the
+``adapt_optuna`` sweeper of ``hydra_plugins/adapt_sweeper``); this stage runs them through their
+CLIs for the profile of ``params.yaml`` and collects the results:
 
-1. for every panel of the preset (``sweep.panels``: e.g. Counting N=5 and ADAPT N=5), and for the
-   ADAPT panels once per objective (consistent, then ``algorithm.objective=printed``), the
-   resumable Optuna sweep ``python -m adapt.train --multirun <panel overrides> <profile
-   overrides>`` (a finished study is not re-run; an interrupted one resumes); for Deep Sea also
-   the same panels under ``protocol=thesis_code`` (the published code's Deep Sea and algorithms;
-   its ADAPT is the printed J, so there is no consistent-J study of it);
-2. the trials of every study drawn into ``results/<figure>/trials.csv`` (one row per trial:
-   panel, objective, protocol, state, batch size, epochs, objective value, the study's env's
-   optimal return);
+1. for every panel preset, and for ADAPT also with the printed J, the resumable Optuna sweep
+   ``python -m adapt.train --multirun <panel overrides> <profile overrides>`` (a finished study
+   is not re-run; an interrupted one resumes); for Deep Sea also under ``protocol=thesis_code``
+   (the published code's Deep Sea and algorithms; its ADAPT is the printed J, so there is no
+   consistent-J study of it) (:func:`pipelines.index.contour_variants`);
+2. the trials of every study into ``results/<figure>/trials.csv`` (one row per trial: panel,
+   objective, protocol, state, batch size, epochs, objective value, the study's env's optimal
+   return);
 3. ``figures/<figure>.png``/``.pdf`` drawn from that table (:func:`draw_contours`): one row of
    panels per protocol (text: Counting, ADAPT consistent J, ADAPT printed J; thesis code:
    Counting, ADAPT printed J) on one colour scale.
 
-FrozenLake (4.9) and Temperature (4.39) are drawn under ``protocol=text`` only: the protocol's
-env specialisation is Deep Sea's alone (``adapt/conf/protocol_env/``).
-
-Studies live in ``multirun/pipeline/optuna/<profile>-<code fingerprint>.db``: the smoke and full
-profiles never share a study, and a change of the code that decides trials (``RESULT_CODE`` and
-``SWEEP_CODE`` of ``pipelines/run.py``: the core, the run path, the trial loop and the sweeper)
-starts new studies (as the run stages re-run their runs). The figure is logged to MLflow
-(experiment ``figures``) with the study names.
+Studies live in ``multirun/pipeline/optuna/<profile>-v<results version>.db``: the smoke and full
+profiles never share a study, and a new results version (``adapt/version.py``) starts new
+studies, as the run stages re-run their runs. The figure is logged to MLflow (experiment
+``figures``) with the study names.
 
 Interrupting (Ctrl-C, SIGTERM) stops the sweeps; their finished trials stay in the studies and the
 next invocation resumes them.
@@ -33,86 +31,49 @@ next invocation resumes them.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import sys
 import textwrap
 
 import numpy as np
 import pandas as pd
 
-from adapt import names
-from pipelines.run import RESULT_CODE, STATE, SWEEP_CODE, Command, code_fingerprint, run_commands
-from pipelines.spec import PROJECT_ROOT, load_params
+from adapt.run import names
+from pipelines.index import components, contour_variants, load_index
+from pipelines.run import STATE, Command, run_commands
+from pipelines.spec import PROJECT_ROOT, GroupFile, current_profile, load_group_files
 
 FIGURES = PROJECT_ROOT / "figures"
 RESULTS = PROJECT_ROOT / "results"
-#: figure → its preset (the panels come from the preset's sweep.panels)
-CONTOURS = {
-    "fig4_09": "Figure 4.9: Contour plots of the counting (LHS) and ADAPT (RHS) algorithms",
-    "fig4_14": "Figure 4.14: Counting (N=5) (lr=0.01)",
-    "fig4_15": "Figure 4.15: ADAPT (N=5) (lr=0.01)",
-    "fig4_16": "Figure 4.16: Counting (N=6) (lr=0.01)",
-    "fig4_17": "Figure 4.17: ADAPT (N=6) (lr=0.01)",
-    "fig4_18": "Figure 4.18: Counting (N=7) (lr=0.01)",
-    "fig4_19": "Figure 4.19: Counting (N=8) (lr=0.01)",
-    "fig4_20": "Figure 4.20: Counting (N=9) (lr=0.01)",
-    "fig4_21": "Figure 4.21: Counting (N=10) (lr=0.0015)",
-    "fig4_22": "Figure 4.22: ADAPT (N=7) (lr=0.01)",
-    "fig4_23": "Figure 4.23: ADAPT (N=8) (lr=0.01)",
-    "fig4_24": "Figure 4.24: ADAPT (N=9) (lr=0.01)",
-    "fig4_25": "Figure 4.25: ADAPT (N=10) (lr=0.0015)",
-    "fig4_29": "Figure 4.29: ADAPT (N=11) (lr=0.0012)",
-    "fig4_30": "Figure 4.30: ADAPT (N=12) (lr=0.001)",
-    "fig4_39": "Figure 4.39: Temperature Control Environment: Contour Plot",
-}
-PRINTED = "algorithm.objective=printed"
-THESIS_CODE = "protocol=thesis_code"
 #: panel columns: Counting, then ADAPT's consistent J, then its printed J
 OBJECTIVE_ORDER = {"-": 0, "consistent J": 1, "printed J": 2}
-#: the ADAPT preset of a figure whose own preset is Counting's (their panels are the same pair)
-ADAPT_PRESET = {
-    "fig4_14": "fig4_15",
-    "fig4_16": "fig4_17",
-    "fig4_18": "fig4_22",
-    "fig4_19": "fig4_23",
-    "fig4_20": "fig4_24",
-    "fig4_21": "fig4_25",
-}
+#: keys of a composed sweep config that do not change its studies' trials
+NEUTRAL = ("progress", "threads", "sweep.panels")
 
 
-def env_of(figure: str) -> str:
-    """The env of the figure's preset: frozenlake, temperature or deepsea."""
-    return {"fig4_09": "frozenlake", "fig4_39": "temperature"}.get(figure, "deepsea")
-
-
-def profile_overrides(figure: str, profile: str, params: dict) -> list[str]:
-    """``<profile>.contour_<env>`` of params.yaml, for the env of the figure's preset."""
-    return str((params.get(profile) or {}).get(f"contour_{env_of(figure)}") or "").split()
-
-
-def variants(figure: str, base: list[str]) -> list[tuple[str, str, list[str]]]:
-    """(protocol, ADAPT objective, overrides) of each set of the figure's panels: text with the
-    consistent J, text with the printed J and, for Deep Sea, thesis_code (printed J). The printed
-    sets use the pair's ADAPT preset, whose panels are the same (Counting has no
-    algorithm.objective to override)."""
-    printed = [f"experiment={ADAPT_PRESET.get(figure, figure)}", *base[1:], PRINTED]
-    out = [("text", "consistent J", base), ("text", "printed J", printed)]
-    if env_of(figure) == "deepsea":
-        out.append(("thesis_code", "printed J", [*printed, THESIS_CODE]))
-    return out
-
-
-def storage(profile: str, fingerprint: str) -> str:
+def storage(profile: str, version: str) -> str:
+    """The studies' SQLite file of a profile and results version."""
     folder = STATE / "optuna"
     folder.mkdir(parents=True, exist_ok=True)
-    return f"sqlite:///{folder / f'{profile}-{fingerprint}.db'}"
+    tag = version if version.isdigit() else hashlib.sha1(version.encode()).hexdigest()[:10]
+    return f"sqlite:///{folder / f'{profile}-v{tag}.db'}"
+
+
+def _compose(overrides: list[str]):
+    from hydra import compose, initialize_config_dir
+
+    from adapt.run.config import CONF_DIR  # also registers the resolvers
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose("train", overrides=list(overrides), return_hydra_config=True)
 
 
 def _panels(overrides: list[str]):
-    """adapt.contour's panels (label, study, the sweep command) for these overrides."""
+    """adapt.sweeps.contour's panels (label, study, the sweep command) for these overrides."""
     from hydra import compose, initialize_config_dir
 
-    from adapt.config import CONF_DIR  # also registers the resolvers
-    from adapt.contour import panels_for
+    from adapt.run.config import CONF_DIR  # also registers the resolvers
+    from adapt.sweeps.contour import panels_for
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         panels, _ = panels_for(
@@ -121,14 +82,70 @@ def _panels(overrides: list[str]):
     return panels
 
 
+def figure_studies(
+    panels: list[str], files: dict[str, GroupFile], profile: str, store: str | None = None
+) -> list[tuple[str, str, str, object]]:
+    """(panel title, objective, protocol, Panel) of every study of a figure whose panels are the
+    presets ``panels``, each study once (Counting's text study serves both objectives)."""
+    studies, seen = [], set()
+    for group in panels:
+        base = [f"experiment={group}", *files[group].profile_overrides(profile), "progress=false"]
+        if store:
+            base.append(f"hydra.sweeper.storage={store}")
+        for protocol, objective, extra in contour_variants(files[group]):
+            for panel in _panels([*base, *extra]):
+                if panel.study_name in seen:
+                    continue
+                seen.add(panel.study_name)
+                adapt = "adapt-" in panel.study_name
+                studies.append((panel.title, objective if adapt else "-", protocol, panel))
+    return studies
+
+
+def study_identities(
+    figure: str, panels: list[str], files: dict[str, GroupFile], profile: str
+) -> list[dict]:
+    """What decides each study's trials: the study name, its trial config (without the keys
+    that change no result), the sweeper's settings, their results version and components."""
+    from omegaconf import OmegaConf, open_dict
+
+    from adapt.run.config import run_config
+    from adapt.run.tracking import flatten
+    from adapt.version import job_version
+
+    out = []
+    for _, _, _, panel in figure_studies(panels, files, profile):
+        cfg = _compose(panel.command.split()[4:])
+        sweeper = OmegaConf.to_container(cfg.hydra.sweeper, resolve=True)
+        sweeper.pop("storage", None)
+        body = run_config(cfg)
+        with open_dict(body):
+            body.pop("hydra")
+        params = {
+            k: v
+            for k, v in flatten(OmegaConf.to_container(body, resolve=True)).items()
+            if k not in NEUTRAL
+        }
+        every = {**params, **flatten(sweeper, "hydra.sweeper.")}
+        out.append(
+            {
+                "study": panel.study_name,
+                "config": every,
+                "version": job_version(every),
+                "components": sorted(components(every)),
+            }
+        )
+    return out
+
+
 def optimal_return(overrides: list[str]) -> float:
     """The env's optimal return within the evaluation horizon (as the runs log it)."""
     from hydra import compose, initialize_config_dir
     from hydra.utils import instantiate
 
-    import adapt.envs  # noqa: F401
-    from adapt.config import CONF_DIR
-    from adapt.evaluation import Evaluator
+    import adapt.core.envs  # noqa: F401
+    from adapt.core.evaluation import Evaluator
+    from adapt.run.config import CONF_DIR
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose("train", overrides=[o for o in overrides if not o.startswith("hydra.")])
@@ -152,7 +169,7 @@ def wanted_trials(overrides: list[str]) -> int:
     """The sweep's ``hydra.sweeper.n_trials`` (the preset's unless overridden)."""
     from hydra import compose, initialize_config_dir
 
-    from adapt.config import CONF_DIR
+    from adapt.run.config import CONF_DIR
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose("train", overrides=overrides, return_hydra_config=True)
@@ -389,7 +406,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m pipelines.contour", description=__doc__.split("\n")[0]
     )
-    parser.add_argument("figure", choices=sorted(CONTOURS))
+    parser.add_argument("figure", help="a contour figure: a preset with pipeline.contour")
     parser.add_argument("--profile", choices=("smoke", "full"))
     parser.add_argument("--jobs", type=int, default=None, help="sweeps run side by side")
     parser.add_argument("--no-mlflow", action="store_true")
@@ -413,40 +430,34 @@ def main(argv: list[str] | None = None) -> int:
 
     from pipelines.plot import profile_note, save
 
-    params = load_params()
-    profile = args.profile or params["profile"]
+    profile = args.profile or current_profile()
+    index = load_index()
+    if args.figure not in index["contours"]:
+        parser.error(f"{args.figure}: not a contour figure ({', '.join(index['contours'])})")
+    title = index["specs"][args.figure]["title"]
     trials = RESULTS / args.figure / "trials.csv"
     if args.from_table:
         table = pd.read_csv(trials)
-        fig = draw_contours(table, CONTOURS[args.figure], profile_note(profile))
+        fig = draw_contours(table, title, profile_note(profile))
         files = save(fig, args.figure, FIGURES)
         print(f"[{args.figure}] wrote {', '.join(str(p.relative_to(PROJECT_ROOT)) for p in files)}")
         if not args.no_mlflow:
             log_figure(args.figure, [*files, trials], sorted(set(table["study"])), "", profile)
         return 0
     jobs = args.jobs or int(os.environ.get("ADAPT_PIPELINE_JOBS", os.cpu_count() or 1))
-    fingerprint = code_fingerprint(paths=RESULT_CODE + SWEEP_CODE)
-    base = [
-        f"experiment={args.figure}",
-        *profile_overrides(args.figure, profile, params),
-        f"hydra.sweeper.storage={storage(profile, fingerprint)}",
-        "progress=false",
-    ]
-    studies, commands, seen = [], [], set()
-    for protocol, objective, overrides in variants(args.figure, base):
-        for panel in _panels(overrides):
-            if panel.study_name in seen:
-                continue  # e.g. Counting's text study, the same for both objectives
-            seen.add(panel.study_name)
-            adapt = "adapt-" in panel.study_name
-            studies.append((panel.title, objective if adapt else "-", protocol, panel))
-            arguments = panel.command.split()[4:]  # after "python -m adapt.train --multirun"
-            if complete_trials(panel) >= wanted_trials(arguments):
-                continue  # a finished study (e.g. the other figure of a pair ran it)
-            commands.append(Command(len(commands), arguments, []))
+    panels = index["contours"][args.figure]["panels"]
+    version = index["sweep"][args.figure]["version"]
+    store = storage(profile, version)
+    studies = figure_studies(panels, load_group_files(panels), profile, store)
+    commands = []
+    for _, _, _, panel in studies:
+        arguments = panel.command.split()[4:]  # after "python -m adapt.train --multirun"
+        if complete_trials(panel) >= wanted_trials(arguments):
+            continue  # a finished study (e.g. the other figure of a pair ran it)
+        commands.append(Command(len(commands), arguments, []))
     folder = STATE / args.figure / "contour"
     log = lambda message: print(f"[{args.figure}] {message}", flush=True)  # noqa: E731
-    log(f"profile {profile}: {len(seen)} studies, {len(commands)} to run (code {fingerprint})")
+    log(f"profile {profile}: {len(studies)} studies, {len(commands)} to run (results {version})")
     try:
         codes = run_commands(commands, jobs, folder, log)
     except KeyboardInterrupt:
@@ -464,7 +475,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.table_only:
         print(f"[{args.figure}] wrote {trials.relative_to(PROJECT_ROOT)}")
         return 0
-    fig = draw_contours(table, CONTOURS[args.figure], profile_note(profile))
+    fig = draw_contours(table, title, profile_note(profile))
     files = save(fig, args.figure, FIGURES)
     print(
         f"[{args.figure}] wrote "
@@ -472,13 +483,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     if not args.no_mlflow:
         studied = sorted({p.study_name for *_, p in studies})
-        log_figure(args.figure, [*files, trials], studied, storage(profile, fingerprint), profile)
+        log_figure(args.figure, [*files, trials], studied, store, profile)
     return 0
 
 
 def log_figure(figure: str, files: list, studies: list[str], store: str, profile: str) -> None:
     """The figure and its table as artifacts of one run of MLflow experiment ``figures``."""
-    from adapt.tracking import TrackedRun
+    from adapt.run.tracking import TrackedRun
 
     tags = {
         "figure": figure,

@@ -2,9 +2,9 @@
 committed to the repository (issue 14; issue 15: redrawable from a fresh clone).
 
 Every run of a ``bsuite_deep_sea*`` group logs its training episodes' returns (MLflow artifact
-``episodes.csv``, :data:`adapt.evaluation.EPISODES_ARTIFACT`). This stage of dvc.yaml
+``episodes.csv``, :data:`adapt.core.evaluation.EPISODES_ARTIFACT`). This stage of dvc.yaml
 (``episodes@<group>``, right after ``run@<group>``, while the runs are in the store) writes them
-to ``results/<group>/episodes.csv.gz``; ``pipelines/bsuite.py`` scores those tables only, so
+to ``results/episodes/<group>.csv.gz``; ``pipelines/bsuite.py`` scores those tables only, so
 the scores, figures and report are redrawn on a clone that has no MLflow store.
 
 The table is the episode table (:data:`EPISODE_COLUMNS`) run-length encoded: one row per
@@ -12,7 +12,7 @@ stretch of consecutive episodes of a run with the same return (``episode``: its 
 ``episodes``: how many). An agent that has settled on a path repeats its return exactly, so
 10,000 episodes take a few dozen rows; :func:`expand` gives back every episode, bit for bit.
 
-    python -m pipelines.episodes bsuite_deep_sea_counting      # results/<group>/episodes.csv.gz
+    python -m pipelines.episodes bsuite_deep_sea_counting      # results/episodes/<group>.csv.gz
     python -m pipelines.episodes bsuite_deep_sea --out t.csv.gz  # elsewhere
 """
 
@@ -38,7 +38,7 @@ COMPACT_COLUMNS = [*RUN, "episode", "episodes", "return", "wall_seconds"]
 
 def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
     """The episode table (:data:`EPISODE_COLUMNS`) of finished MLflow runs
-    (``adapt.tracking.experiment_runs`` dicts, oldest first: of two runs of one agent, seed and
+    (``adapt.run.tracking.experiment_runs`` dicts, oldest first: of two runs of one agent, seed and
     size the newest counts); ``download(run_id) -> Path`` fetches a run's ``episodes.csv``."""
     latest = {}
     for run in runs:
@@ -62,8 +62,8 @@ def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
 def tracked_episodes(experiment: str, cache: Path) -> pd.DataFrame:
     """The episode table of an MLflow experiment of the tracking store (artifacts downloaded
     under ``cache``)."""
-    from adapt.evaluation import EPISODES_ARTIFACT
-    from adapt.tracking import client, experiment_runs
+    from adapt.core.evaluation import EPISODES_ARTIFACT
+    from adapt.run.tracking import client, experiment_runs
 
     mlflow_client = client()
 
@@ -122,9 +122,9 @@ def write_episodes(experiment: str, out: Path) -> pd.DataFrame:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("group", help="the run group (MLflow experiment), e.g. bsuite_deep_sea")
-    parser.add_argument("--out", type=Path, help="default: results/<group>/episodes.csv.gz")
+    parser.add_argument("--out", type=Path, help="default: results/episodes/<group>.csv.gz")
     args = parser.parse_args(argv)
-    out = args.out or RESULTS / args.group / "episodes.csv.gz"
+    out = args.out or RESULTS / "episodes" / f"{args.group}.csv.gz"
     try:
         rows = write_episodes(args.group, out)
     except ValueError as error:

@@ -1,8 +1,7 @@
 """MLflow runs of a run group → the tidy tables DVC tracks (``results/<group>/``).
 
 * ``curves.csv.gz`` — one row per run × evaluation step (gzip'd CSV, committed: the figures
-  and the report are redrawn from it on a fresh clone, without the MLflow store; unpacked
-  beside it as ``curves.csv``, git-ignored, which the figures and claims read): ``run_id``,
+  and the report are drawn from it on a fresh clone, without the MLflow store): ``run_id``,
   the run's label, seed and every config key that varies within the group, then the metrics
   logged at that step (``eval/exact_return``, ``eval/return``, ``train/episode_return`` and,
   for exploitation-only runs, where the step is the epoch, ``train/objective``) and the run's
@@ -16,8 +15,7 @@ The primary metric is ``eval/exact_return`` (the greedy policy's expected return
 model) where the env has one, else ``eval/return`` (the mean of the sampled greedy episodes).
 Everything below ``export_group`` is a pure function of tables, tested on synthetic data.
 The run stage writes ``curves.csv.gz`` (:func:`export_group`); ``python -m pipelines.export
-<group>`` (the ``tables`` stage) unpacks it to ``curves.csv`` and writes ``runs.csv`` and
-``summary.csv``.
+<group>`` (the ``tables`` stage) writes ``runs.csv`` and ``summary.csv`` from it.
 """
 
 from __future__ import annotations
@@ -28,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from adapt.names import Label
+from adapt.run.names import Label
 from pipelines.stats import (
     area_under_curve,
     binomial_ci,
@@ -39,8 +37,6 @@ from pipelines.stats import (
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 #: the curves table of a group as committed, ``results/<group>/curves.csv.gz``
 PACKED = "curves.csv.gz"
-#: the same table unpacked (the same bytes, decompressed): what figures and claims read
-CURVES = "curves.csv"
 #: gzip without a time stamp: the same table is the same bytes (DVC hashes, git diffs)
 GZIP = {"method": "gzip", "mtime": 0, "compresslevel": 9}
 HISTORY_KEYS = (
@@ -62,7 +58,7 @@ NEVER_PREFIXES = ("names.",)
 
 def algorithm_label(params: Mapping[str, str], tags: Mapping[str, str]) -> str:
     """``adapt-printed``, ``adapt-consistent``, ``counting``, ``counting-truemodel``, ``ppo``…:
-    the run's ``label`` tag (:mod:`adapt.names`); runs logged before it had one are named by
+    the run's ``label`` tag (:mod:`adapt.run.names`); runs logged before it had one are named by
     their ``algorithm`` tag, objective and ``perfect_model``, as then."""
     if tags.get("label"):
         return tags["label"]
@@ -253,15 +249,6 @@ def write_curves(curves: pd.DataFrame, folder: Path) -> Path:
     return path
 
 
-def unpack_curves(folder: Path) -> Path:
-    """``curves.csv`` from ``curves.csv.gz`` in ``folder``: the bytes that were packed."""
-    import gzip
-
-    path = folder / CURVES
-    path.write_bytes(gzip.decompress((folder / PACKED).read_bytes()))
-    return path
-
-
 def write_summaries(curves: pd.DataFrame, folder: Path) -> dict[str, Path]:
     """``runs.csv`` and ``summary.csv`` of one group's curves into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -274,15 +261,14 @@ def write_summaries(curves: pd.DataFrame, folder: Path) -> dict[str, Path]:
 
 
 def write_tables(curves: pd.DataFrame, folder: Path) -> dict[str, Path]:
-    """``curves.csv.gz``, ``curves.csv``, ``runs.csv`` and ``summary.csv`` of one group into
-    ``folder`` (what the run and the tables stages write, in one call)."""
-    packed = write_curves(curves, folder)
-    return {"packed": packed, "curves": unpack_curves(folder), **write_summaries(curves, folder)}
+    """``curves.csv.gz``, ``runs.csv`` and ``summary.csv`` of one group into ``folder`` (what
+    the run and the tables stages write, in one call)."""
+    return {"packed": write_curves(curves, folder), **write_summaries(curves, folder)}
 
 
 def read_curves(group: str, root: Path | None = None) -> pd.DataFrame:
-    """``results/<group>/curves.csv`` with config values as strings (as logged)."""
-    path = (root or RESULTS) / group / CURVES
+    """``results/<group>/curves.csv.gz`` with config values as strings (as logged)."""
+    path = (root or RESULTS) / group / PACKED
     table = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[""])
     for column in ("seed", "step"):
         table[column] = table[column].astype(int)
@@ -294,10 +280,10 @@ def read_curves(group: str, root: Path | None = None) -> pd.DataFrame:
 
 
 def export_group(group: str, runs: Iterable[Mapping], folder: Path | None = None) -> Path:
-    """Read the metric series of ``runs`` (dicts from ``adapt.tracking.experiment_runs``: each
+    """Read the metric series of ``runs`` (dicts from ``adapt.run.tracking.experiment_runs``: each
     run's ``metrics.csv`` artifact, one file, not a query per metric) and write the group's
     curves table, ``results/<group>/curves.csv.gz``."""
-    from adapt.tracking import client, run_series
+    from adapt.run.tracking import client, run_series
 
     mlflow_client = client()
     records = list(runs)
@@ -307,17 +293,16 @@ def export_group(group: str, runs: Iterable[Mapping], folder: Path | None = None
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m pipelines.export <group>``: ``curves.csv``, ``runs.csv`` and ``summary.csv``
-    from the group's ``curves.csv.gz`` (the ``tables`` stage; reads no MLflow)."""
+    """``python -m pipelines.export <group>``: ``runs.csv`` and ``summary.csv`` from the group's
+    ``curves.csv.gz`` (the ``tables`` stage; reads no MLflow)."""
     import argparse
 
     parser = argparse.ArgumentParser(prog="python -m pipelines.export", description=main.__doc__)
     parser.add_argument("group", help="run group, e.g. fig4_01")
     parser.add_argument("--results", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
-    unpacked = unpack_curves(args.results / args.group)
     paths = write_summaries(read_curves(args.group, args.results), args.results / args.group)
-    print(f"[{args.group}] wrote " + ", ".join(str(p) for p in [unpacked, *paths.values()]))
+    print(f"[{args.group}] wrote " + ", ".join(str(p) for p in paths.values()))
     return 0
 
 

@@ -1,6 +1,6 @@
 """``python -m pipelines.plot <figure>``: draw one thesis figure from its run group's table.
 
-Reads only ``results/<group>/curves.csv`` (never the algorithms) and writes
+Reads only ``results/<group>/curves.csv.gz`` (never the algorithms) and writes
 ``figures/<figure>.png`` and ``.pdf``; then logs both, with the list of runs drawn, as the
 artifacts of one MLflow run of experiment ``figures`` (tags ``figure``, ``source_experiment``,
 ``source_runs``). Every curve is the mean over seeds of one condition with a pointwise 95%
@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from adapt import names
+from adapt.run import names
 from pipelines.export import RESULTS, primary_metric, read_curves, runs_table
 from pipelines.stats import curve_band
 
@@ -109,99 +109,25 @@ class FigureSpec:
     curve_name: Callable[[pd.Series], str] | None = None
 
 
-def _offline(group: str, title: str, **kw) -> FigureSpec:
-    return FigureSpec(group, title, xlabel="Epochs", **kw)
+#: a figure spec's ``curve_name`` (its preset names one): how a curve is named in the legend
+CURVE_NAMES: dict[str, Callable[[pd.Series], str]] = {"kernel": kernel_name}
 
 
-def _j_and_reward(group: str, titles: dict[str, str], **kw) -> dict[str, FigureSpec]:
-    """The two exploitation-only figures of one group, one panel per label: the average J
-    (no optimum) and the average reward, per epoch; ``titles``: {figure: title}, J first."""
-    (j, j_title), (reward, reward_title) = titles.items()
-    return {
-        j: _offline(
-            group, j_title, panels=("label",), metric="train/objective", ylabel="Average J",
-            optimum=False, **kw,
-        ),
-        reward: _offline(group, reward_title, panels=("label",), metric="eval/return", **kw),
-    }
+def figure_spec(figure: str, index: dict | None = None) -> FigureSpec:
+    """The spec of ``figure`` as its group's preset states it (``pipeline.figures``), read from
+    ``results/index.yaml`` (:mod:`pipelines.index`)."""
+    from pipelines.index import load_index
 
-
-def _deep_sea(group: str, title: str) -> FigureSpec:
-    """Deep Sea comparisons: one panel per protocol, x in episodes, success shares."""
-    return FigureSpec(
-        group,
-        title,
-        panels=("protocol.name",),
-        xlabel="Episodes",
-        per_episode=True,
-        success=True,
-    )
-
-
-FIGURE_SPECS: dict[str, FigureSpec] = {
-    "fig4_01": _offline(
-        "fig4_01",
-        "Figure 4.1: ADAPT: SGD versus Adam (exploitation-only)",
-        panels=("env.id",),
-        curves=("label", "optimizer._target_"),
-    ),
-    "fig4_02": _offline(
-        "fig4_02",
-        "Figure 4.2: Counting Algorithm: SGD versus Adam (exploitation-only)",
-        panels=("env.id",),
-        curves=("label", "optimizer._target_"),
-    ),
-    "fig4_03": _offline(
-        "fig4_03", "Figure 4.3: Frozen Lake sample efficiency", panels=("total_timesteps",)
-    ),
-    "fig4_04": _offline(
-        "fig4_04", "Figure 4.4: Cliff Walking sample efficiency", panels=("total_timesteps",)
-    ),
-    "fig4_05": _offline(
-        "fig4_05", "Figure 4.5: Taxi sample efficiency", panels=("total_timesteps",)
-    ),
-    "fig4_06": _offline(
-        "fig4_06",
-        "Figure 4.6: Frozen Lake (learning rates)",
-        panels=("label",),
-        curves=("optimizer.lr",),
-    ),
-    "fig4_07": _offline(
-        "fig4_07",
-        "Figure 4.7: Cliff Walking (learning rates)",
-        panels=("label",),
-        curves=("optimizer.lr",),
-    ),
-    "fig4_08": _offline(
-        "fig4_08", "Figure 4.8: Taxi (learning rates)", panels=("label",), curves=("optimizer.lr",)
-    ),
-    "fig4_10": FigureSpec("fig4_10", "Figure 4.10: Frozen Lake Comparison"),
-    "fig4_11": FigureSpec("fig4_11", "Figure 4.11: Cliff Walking Comparison"),
-    "fig4_12": FigureSpec("fig4_12", "Figure 4.12: Taxi sample efficiency"),
-    "fig4_27": _deep_sea("fig4_27", "Figure 4.27: Average Reward Comparison (N=9)"),
-    "fig4_28": _deep_sea("fig4_28", "Figure 4.28: Average Reward Comparison (N=10)"),
-    "fig4_31": _deep_sea("fig4_31", "Figure 4.31: Average Performance Comparison (N=11)"),
-    "fig4_32": _deep_sea("fig4_32", "Figure 4.32: Average Performance Comparison (N=12)"),
-    "fig4_34": FigureSpec("fig4_34", "Figure 4.34: River Swim", success=True),
-    **_j_and_reward(
-        "fig4_35",
-        {
-            "fig4_35": "Figure 4.35: Average J versus number of epochs (lr=0.01)",
-            "fig4_36": "Figure 4.36: Average Reward versus number of epochs (lr=0.01)",
-        },
-        curves=("features.kernel", "features.sine"),
-        curve_name=kernel_name,
-    ),
-    **_j_and_reward(
-        "fig4_37",
-        {
-            "fig4_37": "Figure 4.37: Average J versus number of epochs (gaussian2)",
-            "fig4_38": "Figure 4.38: Average Reward versus number of epochs (gaussian2)",
-        },
-        curves=("optimizer.lr",),
-    ),
-    "fig4_40": FigureSpec("fig4_40", "Figure 4.40: Temperature Control: Performance Comparison"),
-}
+    index = index if index is not None else load_index()
+    if figure not in index["figures"]:
+        raise KeyError(f"{figure}: no run group draws it ({', '.join(index['figures'])})")
+    spec = dict(index["specs"][figure])
+    for key in ("panels", "curves"):
+        if key in spec:
+            spec[key] = tuple(spec[key])
+    if "curve_name" in spec:
+        spec["curve_name"] = CURVE_NAMES[spec["curve_name"]]
+    return FigureSpec(index["figures"][figure], **spec)
 
 
 #: values shown in this order (the thesis'), per column; others sort after them
@@ -449,7 +375,7 @@ def log_to_mlflow(
     name: str, spec: FigureSpec, files: Sequence[Path], run_ids: Sequence[str], profile: str
 ) -> str:
     """One run of experiment ``figures`` holding the figure and the ids of the runs drawn."""
-    from adapt.tracking import TrackedRun
+    from adapt.run.tracking import TrackedRun
 
     joined = ",".join(run_ids)
     tags = {
@@ -459,7 +385,7 @@ def log_to_mlflow(
         "source_runs": joined if len(joined) <= 5000 else "see artifact source_runs.txt",
         "profile": profile,
         "mlflow.note.content": f"{spec.title}; drawn from {len(run_ids)} runs of experiment "
-        f"{spec.group} (results/{spec.group}/curves.csv, profile {profile}).",
+        f"{spec.group} (results/{spec.group}/curves.csv.gz, profile {profile}).",
     }
     with TrackedRun("figures", name, tags=tags) as run:
         for path in files:
@@ -481,17 +407,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m pipelines.plot", description=__doc__.split("\n")[0]
     )
-    parser.add_argument("figure", choices=sorted(FIGURE_SPECS))
+    parser.add_argument("figure", help="a figure of a run group (results/index.yaml)")
     parser.add_argument("--results", type=Path, default=RESULTS)
     parser.add_argument("--out", type=Path, default=FIGURES)
     parser.add_argument("--profile", help="default: params.yaml's (printed on smoke figures)")
     parser.add_argument("--no-mlflow", action="store_true", help="do not log the figure")
     args = parser.parse_args(argv)
     if args.profile is None:
-        from pipelines.spec import load_params
+        from pipelines.spec import current_profile
 
-        args.profile = load_params()["profile"]
-    spec = FIGURE_SPECS[args.figure]
+        args.profile = current_profile()
+    spec = figure_spec(args.figure)
     table = read_curves(spec.group, args.results)
     files = save(draw(spec, table, profile_note(args.profile)), args.figure, args.out)
     print(f"[{args.figure}] wrote " + ", ".join(str(p) for p in files))

@@ -9,8 +9,8 @@ Deep Sea (identical to bsuite's, tests/test_envs.py), exported by the project's 
     /work/rlberry-venv/bin/pip install rlberry==0.7.3 rlberry-scool==0.7.3 gymnasium==0.29.1
     /work/rlberry-venv/bin/pip install <a checkout of github.com/rlberry-py/rlberry-research>
     /work/rlberry-venv/bin/python pipelines/rlberry_peers.py run --agent ucbvi --sizes 10 20 30 \\
-        --seeds 0 1 2 --out results/bsuite_deep_sea/rlberry_ucbvi.csv
-    gzip results/bsuite_deep_sea/rlberry_ucbvi.csv   # a table of pipelines.bsuite (dvc.yaml)
+        --seeds 0 1 2 --out results/bsuite/rlberry_ucbvi.csv
+    gzip results/bsuite/rlberry_ucbvi.csv   # a table of pipelines.bsuite (dvc.yaml)
 
 The table becomes an rlberry ``FiniteMDP`` (every transition of the table; a terminal outcome
 goes to one extra absorbing state of reward 0). Each agent plans over horizon N (γ = 1, the
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite_deep_sea"
+RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite"
 TABLES = RESULTS / "tables"
 CHUNK = 10
 BUDGET = 10_000
@@ -44,8 +44,8 @@ def export_tables(sizes: list[int], folder: Path = TABLES) -> None:
     """(project venv) Write ``deepsea_<N>.npz``: our DeepSea's table (TabularModel.from_env)."""
     import gymnasium as gym
 
-    import adapt.envs  # noqa: F401
-    from adapt.tabular import TabularModel
+    import adapt.core.envs  # noqa: F401
+    from adapt.core.tabular import TabularModel
 
     folder.mkdir(parents=True, exist_ok=True)
     for n in sizes:
@@ -72,7 +72,7 @@ def finite_mdp(path: Path):
 
 
 def solved(returns: list[float]) -> bool:
-    """bsuite's 0.9 criterion on returns (bad ⟺ return < 1/2, adapt.envs.deepsea)."""
+    """bsuite's 0.9 criterion on returns (bad ⟺ return < 1/2, adapt.core.envs.deepsea)."""
     bad = np.cumsum(np.asarray(returns) < 0.5)
     return bool(len(bad) and (bad / np.arange(1, len(bad) + 1) < 0.9).any())
 

@@ -1,16 +1,16 @@
 """``python -m pipelines.run <group>``: the run stage of one run group of dvc.yaml.
 
-1. Expands the group's jobs (``pipelines.spec``) for the profile of ``params.yaml``.
+1. Expands the group's jobs (``pipelines.spec``: its preset's ``pipeline.sweeps``) for the
+   profile of ``params.yaml``.
 2. Looks them up in MLflow: a job is done when a FINISHED run of experiment ``<group>`` has
-   exactly the job's resolved config *and* was produced by the current code (fingerprint of
-   :data:`RESULT_CODE`: the core, ``adapt/runner.py`` and ``pyproject.toml``; tag
-   ``pipeline.code``). A run that FAILED with a
-   ``NumericalError`` (a diverging configuration) is a result too and is not retried.
+   exactly the job's resolved config *and* the job's results version (tag ``results.version``,
+   :func:`adapt.version.job_version`, which every run gets when it starts). A run that FAILED
+   with a ``NumericalError`` (a diverging configuration) is a result too and is not retried.
 3. Runs the missing jobs through the Hydra CLI — ``python -m adapt.train --multirun
    experiment=<group> <sweep> <profile overrides>`` — split by seed into up to ``--jobs``
    commands running side by side (default: the number of CPUs). Output of each command goes
    to ``multirun/pipeline/<group>/<attempt>/``.
-4. Tags the runs (``pipeline.group``, ``pipeline.job``, ``pipeline.code``) and exports them to
+4. Tags the runs (``pipeline.group``, ``pipeline.job``) and exports them to
    ``results/<group>/curves.csv.gz`` (``pipelines.export``; the ``tables`` stage summarises it).
 
 Interrupting (Ctrl-C, SIGTERM) stops the commands (their current runs end KILLED); the next
@@ -21,8 +21,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import hashlib
-import json
 import math
 import os
 import signal
@@ -34,103 +32,31 @@ from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
+from adapt.version import job_version
 from pipelines.spec import PROJECT_ROOT, GroupSpec, Job, job_key
 
 STATE = PROJECT_ROOT / "multirun" / "pipeline"
 TERMINAL_FAILURES = ("NumericalError",)
-
-
-#: the code that decides a run's results: the core, the run path (adapt/runner.py) and the
-#: pinned dependencies; dvc.yaml's run stages depend on exactly these (and on adapt/conf/).
-#: Not in it: naming, the trial loop and the CLI (adapt/train.py), config validation
-#: (adapt/config.py: its resolvers' values are in the resolved config every job is matched on),
-#: tracking, sweeps, contours and pipelines/ (plotting, claims, export).
-RESULT_CODE = (
-    "adapt/envs",
-    "adapt/features",
-    "adapt/algorithms",
-    "adapt/data.py",
-    "adapt/evaluation.py",
-    "adapt/exploration.py",
-    "adapt/objectives.py",
-    "adapt/policies.py",
-    "adapt/runner.py",
-    "adapt/sparse.py",
-    "adapt/tabular.py",
-    "pyproject.toml",
-)
-#: what else decides a sweep's trials and values (the contour stages' studies)
-SWEEP_CODE = ("adapt/studies.py", "adapt/train.py", "hydra_plugins/adapt_sweeper")
-
-
-def fingerprint_files(
-    root: Path = PROJECT_ROOT, paths: tuple[str, ...] = RESULT_CODE
-) -> list[Path]:
-    """The files of ``paths`` (folders: their ``*.py``), sorted."""
-    files: set[Path] = set()
-    for name in paths:
-        path = root / name
-        files.update(path.rglob("*.py") if path.is_dir() else [path])
-    return sorted(files)
-
-
-def code_fingerprint(root: Path = PROJECT_ROOT, paths: tuple[str, ...] = RESULT_CODE) -> str:
-    """sha1 of the code that produces runs (:data:`RESULT_CODE`, or ``paths``)."""
-    digest = hashlib.sha1()
-    for path in fingerprint_files(root, paths):
-        digest.update(str(path.relative_to(root)).encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:12]
-
-
-# --- attempts: when each invocation started, with which code (finds runs of killed drivers) ---
-
-
-def _state_file(group: str) -> Path:
-    return STATE / group / "attempts.json"
-
-
-def load_attempts(group: str) -> list[dict]:
-    path = _state_file(group)
-    return json.loads(path.read_text()) if path.exists() else []
-
-
-def record_attempt(group: str, fingerprint: str, started_ms: int) -> None:
-    path = _state_file(group)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    attempts = [*load_attempts(group), {"code": fingerprint, "started_ms": started_ms}][-50:]
-    path.write_text(json.dumps(attempts, indent=1))
-
-
-def produced_by(run: dict, fingerprint: str, attempts: list[dict]) -> bool:
-    """Whether ``run`` comes from the code ``fingerprint``: its tag, or — for a run left untagged
-    by an interrupted driver — the code of the latest attempt started before it."""
-    tagged = run["tags"].get("pipeline.code")
-    if tagged is not None:
-        return tagged == fingerprint
-    before = [a for a in attempts if a["started_ms"] <= (run["start_time"] or 0)]
-    return bool(before) and max(before, key=lambda a: a["started_ms"])["code"] == fingerprint
+#: the tag of every run: its job's results version (adapt.run.cli.describe)
+VERSION_TAG = "results.version"
 
 
 def is_terminal_failure(run: dict) -> bool:
     return run["status"] == "FAILED" and run["tags"].get("error", "").startswith(TERMINAL_FAILURES)
 
 
-def match_runs(
-    jobs: list[Job], runs: list[dict], fingerprint: str, attempts: list[dict]
-) -> dict[str, dict]:
-    """job key → its run: the latest FINISHED one, else the latest terminal failure."""
-    wanted = {job.key for job in jobs}
+def match_runs(jobs: list[Job], runs: list[dict]) -> dict[str, dict]:
+    """job key → its run: the latest FINISHED one of the job's config and results version,
+    else the latest terminal failure."""
+    wanted = {job.key: job_version(job.params) for job in jobs}
     chosen: dict[str, dict] = {}
     for run in runs:  # oldest first: later ones win
-        if run["status"] not in ("FINISHED", "FAILED") or not produced_by(
-            run, fingerprint, attempts
-        ):
+        if run["status"] not in ("FINISHED", "FAILED"):
             continue
         if run["status"] == "FAILED" and not is_terminal_failure(run):
             continue
         key = job_key(run["params"])
-        if key not in wanted:
+        if key not in wanted or run["tags"].get(VERSION_TAG) != wanted[key]:
             continue
         previous = chosen.get(key)
         if previous is None or run["status"] == "FINISHED" or previous["status"] != "FINISHED":
@@ -321,15 +247,15 @@ def run_commands(commands: list[Command], parallel: int, folder: Path, log) -> l
 # --- the stage ------------------------------------------------------------------------------
 
 
-def reconcile(spec: GroupSpec, fingerprint: str) -> dict[str, dict]:
+def reconcile(spec: GroupSpec) -> dict[str, dict]:
     """Match the group's MLflow runs to its jobs and tag the matched runs."""
-    from adapt.tracking import client, experiment_runs, set_run_tags
+    from adapt.run.tracking import client, experiment_runs, set_run_tags
 
     mlflow_client = client()
     runs = experiment_runs(spec.group, mlflow_client)
-    chosen = match_runs(spec.jobs, runs, fingerprint, load_attempts(spec.group))
+    chosen = match_runs(spec.jobs, runs)
     for key, run in chosen.items():
-        tags = {"pipeline.group": spec.group, "pipeline.job": key, "pipeline.code": fingerprint}
+        tags = {"pipeline.group": spec.group, "pipeline.job": key}
         if any(run["tags"].get(k) != v for k, v in tags.items()):
             set_run_tags(run["run_id"], tags, mlflow_client)
             run["tags"].update(tags)
@@ -340,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m pipelines.run", description=__doc__.split("\n")[0]
     )
-    parser.add_argument("group", help="run group, e.g. fig4_01 (a key of sweeps: in params.yaml)")
+    parser.add_argument("group", help="run group: a preset with pipeline.sweeps")
     parser.add_argument("--profile", choices=("smoke", "full"), help="default: params.yaml's")
     parser.add_argument(
         "--jobs",
@@ -362,13 +288,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     started = time.time()
     jobs = spec.jobs
-    fingerprint = code_fingerprint()
-    record_attempt(spec.group, fingerprint, int(time.time() * 1000))
     attempt = time.strftime("%Y%m%d-%H%M%S")
-    chosen = reconcile(spec, fingerprint)
-    log(
-        f"profile {spec.profile}: {len(jobs)} runs, {len(chosen)} already done (code {fingerprint})"
-    )
+    chosen = reconcile(spec)
+    versions = " ".join(sorted({job_version(job.params) for job in jobs}))
+    log(f"profile {spec.profile}: {len(jobs)} runs, {len(chosen)} done (results {versions})")
     try:
         for round_ in range(1, 4):
             todo = [job for job in jobs if job.key not in chosen]
@@ -382,11 +305,11 @@ def main(argv: list[str] | None = None) -> int:
             )
             run_commands(commands, args.jobs, STATE / spec.group / f"{attempt}-{round_}", log)
             before = len(chosen)
-            chosen = reconcile(spec, fingerprint)
+            chosen = reconcile(spec)
             if len(chosen) == before:
                 break  # no progress: the same commands would fail again
     except KeyboardInterrupt:
-        chosen = reconcile(spec, fingerprint)
+        chosen = reconcile(spec)
         log(f"interrupted: {len(chosen)}/{len(jobs)} runs done; run again to resume")
         return 130
     missing = [job for job in jobs if job.key not in chosen]

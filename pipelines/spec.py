@@ -1,6 +1,11 @@
 """What a run group of the DVC pipeline runs: its sweeps, the profile's overrides and every job.
 
-A run group ``g`` (``fig4_01``, …) is one MLflow experiment and one ``results/g/`` folder. Its
+A run group ``g`` is one file, the preset ``adapt/conf/experiment/g.yaml``, one MLflow experiment
+and one ``results/g/`` folder. The preset's ``pipeline`` block (:class:`GroupFile`; never part
+of a run's config) says how the pipeline runs it: its ``sweeps`` (each one ``--multirun``
+command's overrides), the overrides each profile adds (``smoke``, ``full``), the figures drawn
+from it and, for a contour group, its contour figure. Presets whose name starts with ``_`` are
+bases, and presets without a ``pipeline`` block are for the command line only. A group's
 jobs are exactly those ``python -m adapt.train --multirun experiment=g <sweep> <profile>`` would
 launch (Hydra's basic sweeper expands them here the same way), and each job's identity is its
 resolved config, flattened as ``adapt.train`` logs it as MLflow params: a finished run whose
@@ -28,6 +33,75 @@ PIPELINE_OVERRIDES = ("progress=false",)
 
 def load_params(path: Path | None = None) -> dict[str, Any]:
     return yaml.safe_load((path or PARAMS_FILE).read_text())
+
+
+def current_profile(params: dict[str, Any] | None = None) -> str:
+    """``profile`` of params.yaml (smoke | full)."""
+    profile = (params if params is not None else load_params())["profile"]
+    if profile not in PROFILES:
+        raise ValueError(f"profile={profile}: must be one of {', '.join(PROFILES)}")
+    return profile
+
+
+@dataclass(frozen=True)
+class GroupFile:
+    """A preset as the pipeline reads it: its name, its pipeline block (resolved) and what its
+    config says of the env and algorithm (what claims and contour pairs are derived from)."""
+
+    name: str
+    pipeline: dict[str, Any]
+    env_id: str
+    n: int | None
+    algorithm: str  # names.algorithm: adapt, counting, ppo, ...
+
+    @property
+    def sweeps(self) -> list[list[str]]:
+        return [str(s).split() for s in self.pipeline.get("sweeps") or []]
+
+    def profile_overrides(self, profile: str) -> list[str]:
+        return str(self.pipeline.get(profile) or "").split()
+
+    @property
+    def figures(self) -> dict[str, dict[str, Any]]:
+        return dict(self.pipeline.get("figures") or {})
+
+    @property
+    def contour(self) -> dict[str, Any] | None:
+        return self.pipeline.get("contour")
+
+    @property
+    def is_run_group(self) -> bool:
+        return bool(self.sweeps)
+
+
+def preset_names(conf_dir: Path | None = None) -> list[str]:
+    """Every preset of ``adapt/conf/experiment/`` but the bases (``_*.yaml``), sorted."""
+    from adapt.run.config import CONF_DIR
+
+    folder = (conf_dir or CONF_DIR) / "experiment"
+    return sorted(p.stem for p in folder.glob("*.yaml") if not p.stem.startswith("_"))
+
+
+def load_group_files(names: list[str] | None = None) -> dict[str, GroupFile]:
+    """The presets (default: all) composed through Hydra, so that a base's settings count."""
+    from omegaconf import OmegaConf
+
+    from adapt.run.config import PIPELINE_KEY
+
+    compose, context = _hydra()
+    out = {}
+    with context:
+        for name in names if names is not None else preset_names():
+            cfg = compose("train", overrides=[f"experiment={name}"])
+            block = OmegaConf.select(cfg, PIPELINE_KEY)
+            out[name] = GroupFile(
+                name,
+                OmegaConf.to_container(block, resolve=True) if block is not None else {},
+                str(cfg.env.id),
+                None if cfg.n is None else int(cfg.n),
+                str(OmegaConf.select(cfg, "names.algorithm", default="")),
+            )
+    return out
 
 
 def job_key(params: dict[str, str]) -> str:
@@ -68,17 +142,18 @@ class GroupSpec:
 
     @classmethod
     def load(
-        cls, group: str, profile: str | None = None, params: dict[str, Any] | None = None
+        cls, group: str, profile: str | None = None, file: GroupFile | None = None
     ) -> GroupSpec:
-        params = params if params is not None else load_params()
-        profile = profile or params["profile"]
+        profile = profile or current_profile()
         if profile not in PROFILES:
             raise ValueError(f"profile={profile}: must be one of {', '.join(PROFILES)}")
-        if group not in params["sweeps"]:
-            raise ValueError(f"{group}: no sweeps.{group} in params.yaml")
-        sweeps = [str(s).split() for s in params["sweeps"][group]]
-        overrides = str((params.get(profile) or {}).get(group) or "").split()
-        return cls(group, profile, sweeps, overrides)
+        if file is None:
+            if group not in preset_names():
+                raise ValueError(f"{group}: no preset adapt/conf/experiment/{group}.yaml")
+            file = load_group_files([group])[group]
+        if not file.is_run_group:
+            raise ValueError(f"{group}: its preset has no pipeline.sweeps (not a run group)")
+        return cls(group, profile, file.sweeps, file.profile_overrides(profile))
 
     def arguments(self, sweep: int) -> list[str]:
         """The command-line overrides of sweep ``sweep`` (after ``--multirun``)."""
@@ -101,8 +176,8 @@ def _hydra():
     """Hydra's compose API on the project's adapt/conf/ (registers the adapt.* resolvers first)."""
     from hydra import compose, initialize_config_dir
 
-    import adapt.envs  # noqa: F401  (env registration, used by resolvers)
-    from adapt.config import CONF_DIR  # also registers the resolvers
+    import adapt.core.envs  # noqa: F401  (env registration, used by resolvers)
+    from adapt.run.config import CONF_DIR  # also registers the resolvers
 
     return compose, initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
 
@@ -131,7 +206,8 @@ def expand_jobs(group: str, sweeps_arguments: list[list[str]]) -> list[Job]:
     """Every job of every sweep, with its resolved config (duplicates across sweeps dropped)."""
     from omegaconf import OmegaConf
 
-    from adapt.tracking import flatten
+    from adapt.run.config import run_config
+    from adapt.run.tracking import flatten
 
     compose, context = _hydra()
     jobs: list[Job] = []
@@ -148,7 +224,7 @@ def expand_jobs(group: str, sweeps_arguments: list[list[str]]) -> list[Job]:
                 seeds = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == "seed"]
                 if rest not in composed:
                     composed[rest] = compose("train", overrides=list(rest))
-                cfg = composed[rest].copy()
+                cfg = run_config(composed[rest])
                 if seeds:
                     cfg.seed = int(seeds[-1])
                 params = flatten(OmegaConf.to_container(cfg, resolve=True))

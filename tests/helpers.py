@@ -9,7 +9,7 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
-from adapt.config import CONF_DIR
+from adapt.run.config import CONF_DIR
 
 ROOT = Path(__file__).resolve().parents[1]
 #: written by the tools themselves (bytecode, caches, the venv, the editable install)

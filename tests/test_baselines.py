@@ -13,11 +13,11 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from adapt.algorithms.base import Agent, NumericalError, TrainingCallback
-from adapt.algorithms.reinforce import Reinforce, discounted_returns
-from adapt.algorithms.sb3 import StableBaselinesAgent
-from adapt.data import Transitions
-from adapt.tabular import TabularModel, optimal_return, policy_return
+from adapt.core.algorithms.base import Agent, NumericalError, TrainingCallback
+from adapt.core.algorithms.reinforce import Reinforce, discounted_returns
+from adapt.core.algorithms.sb3 import StableBaselinesAgent
+from adapt.core.data import Transitions
+from adapt.core.tabular import TabularModel, optimal_return, policy_return
 
 torch.set_num_threads(1)
 

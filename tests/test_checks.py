@@ -7,8 +7,8 @@ from typing import Literal
 
 import pytest
 
-from adapt.checks import Annotated, integer, number, rule, rules_of
-from adapt.config import ConfigError, validate
+from adapt.core.checks import Annotated, integer, number, rule, rules_of
+from adapt.run.config import ConfigError, validate
 from hydra_plugins.adapt_sweeper.config import validate_sweeper
 from tests.helpers import compose_train
 

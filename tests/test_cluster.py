@@ -1,9 +1,9 @@
-"""Sweeps beyond one machine, with real servers the tests start and stop (adapt/servers.py): a
+"""Sweeps beyond one machine, with real servers the tests start and stop (adapt/local_servers.py): a
 PostgreSQL server (scram-sha-256 passwords on every connection) holding the studies and the
 MLflow server's store, ``mlflow server --app-name basic-auth`` on it, and a Ray head with token
 authentication (``ray start --head``) that the sweeps join through ``hydra/launcher=ray_cluster``.
 
-A missing server program fails these tests (adapt.servers.ServerError), it never skips them.
+A missing server program fails these tests (adapt.local_servers.ServerError), it never skips them.
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ import optuna
 import pytest
 from optuna.trial import TrialState
 
-from adapt.servers import LOOPBACK_RAY, Postgres, mlflow_server, ray_head, wait_for
-from adapt.studies import redact
+from adapt.local_servers import LOOPBACK_RAY, Postgres, mlflow_server, ray_head, wait_for
+from adapt.run.tracking import redact
 from tests.test_sweep import (
     SLOWER,
     TINY,
@@ -202,12 +202,12 @@ def check_ray_workers(sweep: ClusterSweep, sweep_pids: set[int], reused: bool) -
 def test_schema_and_study_creation_on_an_empty_database_do_not_race(cluster) -> None:
     """Four processes create the schema and one study at the same moment on an empty
     PostgreSQL database: Optuna alone fails with UniqueViolation (``CREATE TYPE
-    studydirection``, Optuna issue 1092); under adapt.studies.schema_lock all succeed."""
+    studydirection``, Optuna issue 1092); under adapt.sweeps.studies.schema_lock all succeed."""
     url = cluster.database("race")
     start = time.time() + 8  # after every interpreter has imported optuna
     code = (
         "import sys, time, optuna\n"
-        "from adapt.studies import schema_lock\n"
+        "from adapt.sweeps.studies import schema_lock\n"
         "from hydra_plugins.adapt_sweeper._study import open_storage\n"
         "url, start = sys.argv[1], float(sys.argv[2])\n"
         "time.sleep(max(0.0, start - time.time()))\n"

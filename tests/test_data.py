@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 from scipy.stats import chi2_contingency
 
-import adapt.envs  # noqa: F401
-from adapt.data import (
+import adapt.core.envs  # noqa: F401
+from adapt.core.data import (
     OutcomeTable,
     RolloutCollector,
     TabularVectorCollector,
     TransitionBuffer,
     make_collector,
 )
-from adapt.features.onehot import OneHotFeatures
+from adapt.core.features.onehot import OneHotFeatures
 
 #: probability that a correct implementation fails one of the chi-square checks below
 FALSE_ALARM = 1e-4

@@ -1,4 +1,4 @@
-"""Tests of the thesis environments (adapt.envs)."""
+"""Tests of the thesis environments (adapt.core.envs)."""
 
 from __future__ import annotations
 
@@ -18,16 +18,16 @@ from gymnasium.envs.toy_text.frozen_lake import MAPS, generate_random_map
 from gymnasium.utils.env_checker import check_env
 from omegaconf import OmegaConf
 
-from adapt.config import CONF_DIR
-from adapt.envs import (
+from adapt.core.envs import (
     DeepSeaEnv,
     DeepSeaThesisCodeEnv,
     RiverSwimEnv,
     TemperatureControlEnv,
     frozenlake_map,
 )
-from adapt.envs.deepsea import BsuiteSolved, bsuite_bad_episodes
-from adapt.tabular import TabularModel, optimal_return
+from adapt.core.envs.deepsea import BsuiteSolved, bsuite_bad_episodes
+from adapt.core.tabular import TabularModel, optimal_return
+from adapt.run.config import CONF_DIR
 
 ENV_IDS = [
     "adapt/DeepSea-v0",
@@ -566,7 +566,7 @@ def test_frozenlake_map() -> None:
 
 @pytest.mark.parametrize("size", [5, 10, 17])
 def test_bsuite_bad_episodes_equal_bsuite_counter(size: int) -> None:
-    """Our bad-episode rule from returns (adapt.envs.deepsea.bsuite_bad_episodes) against
+    """Our bad-episode rule from returns (adapt.core.envs.deepsea.bsuite_bad_episodes) against
     bsuite's own ``total_bad_episodes``, on the same actions in our env and in bsuite's:
     random episodes, biased towards "right" so that good ones occur."""
     rng = np.random.default_rng(size)

@@ -1,4 +1,4 @@
-"""The evaluation protocol (adapt/evaluation.py): horizon, seeding, exact vs sampled, optimum."""
+"""The evaluation protocol (adapt/core/evaluation.py): horizon, seeding, exact vs sampled."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from gymnasium.envs.toy_text.frozen_lake import FrozenLakeEnv
 
-import adapt.envs  # noqa: F401  (registers the adapt/ envs)
-from adapt.algorithms.base import Agent, TrainingCallback
-from adapt.evaluation import Evaluator, RunMonitor, evaluation_horizon
-from adapt.tabular import TabularModel, policy_return
+import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
+from adapt.core.algorithms.base import Agent, TrainingCallback
+from adapt.core.evaluation import Evaluator, RunMonitor, evaluation_horizon
+from adapt.core.tabular import TabularModel, policy_return
 from tests.helpers import compose_train
 
 MAX_STEPS = 500  # adapt/conf/train.yaml: eval.max_steps
@@ -370,7 +370,7 @@ def _induction_without_early_exit(model: TabularModel, horizon: int, policy) -> 
     ],
 )
 def test_finite_horizon_values_stop_early_at_exactly_the_full_inductions_values(make) -> None:
-    from adapt.tabular import finite_horizon_values
+    from adapt.core.tabular import finite_horizon_values
 
     model = TabularModel.from_env(make())
     rng = np.random.default_rng(0)

@@ -1,4 +1,4 @@
-"""The exploration terms (adapt.exploration) against hand values, a learning test on Deep Sea,
+"""The exploration terms (adapt.core.exploration) against hand values, a learning test on Deep Sea,
 and bsuite's deep_sea scoring (pipelines/bsuite.py) on synthetic logs whose answer is known."""
 
 from __future__ import annotations
@@ -12,12 +12,12 @@ import pandas as pd
 import pytest
 import torch
 
-import adapt.envs  # noqa: F401
-from adapt.algorithms.adapt import ADAPT
-from adapt.algorithms.base import TrainingCallback, natural_ascend
-from adapt.algorithms.counting import Counting
-from adapt.envs.deepsea import BsuiteSolved
-from adapt.exploration import (
+import adapt.core.envs  # noqa: F401
+from adapt.core.algorithms.adapt import ADAPT
+from adapt.core.algorithms.base import TrainingCallback, natural_ascend
+from adapt.core.algorithms.counting import Counting
+from adapt.core.envs.deepsea import BsuiteSolved
+from adapt.core.exploration import (
     Bonus,
     NoExploration,
     Posterior,
@@ -27,10 +27,10 @@ from adapt.exploration import (
     gaussian_rewards,
     gaussian_weights,
 )
-from adapt.features.onehot import OneHotFeatures
-from adapt.objectives import TabularReturn
-from adapt.policies import SoftmaxPolicy
-from adapt.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
+from adapt.core.features.onehot import OneHotFeatures
+from adapt.core.objectives import TabularReturn
+from adapt.core.policies import SoftmaxPolicy
+from adapt.core.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
 from pipelines import bsuite
 from pipelines.bsuite import bsuite_log, bsuite_logs, scores, solutions
 from pipelines.episodes import compact, expand, mlflow_episodes, read_episodes
@@ -302,12 +302,12 @@ def test_a_bsuite_group_run_becomes_its_committed_episode_table(preset, tmp_path
     """The group's preset runs its agent without exploration in an MLflow experiment of its own;
     ``pipelines.episodes`` writes that experiment's training episodes, every one of them (N = 4,
     60 episodes), and an experiment without runs is a one-line error."""
-    from adapt import train
+    from adapt.run import cli as train
     from pipelines import episodes
 
     cfg = compose_train(f"experiment={preset}", "n=4", "seed=3", "total_timesteps=240")
     assert cfg.experiment_name == preset
-    assert cfg.algorithm.exploration._target_ == "adapt.exploration.NoExploration"
+    assert cfg.algorithm.exploration._target_ == "adapt.core.exploration.NoExploration"
     train.run(cfg)
     out = tmp_path / "episodes.csv.gz"
     assert episodes.main([preset, "--out", str(out)]) == 0

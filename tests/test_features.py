@@ -10,7 +10,7 @@ import pytest
 import torch
 from scipy import stats
 
-from adapt.features.rff import KERNELS, RandomFourierFeatures, sample_frequencies
+from adapt.core.features.rff import KERNELS, RandomFourierFeatures, sample_frequencies
 
 BOX = gym.spaces.Box(-np.inf, np.inf, shape=(1,), dtype=np.float32)  # Temperature Control's
 ACTIONS = gym.spaces.Discrete(2)

@@ -16,14 +16,15 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from adapt import train
-from adapt.algorithms.adapt import ADAPT
-from adapt.algorithms.base import Agent
-from adapt.data import TransitionBuffer, Transitions
-from adapt.evaluation import Evaluator
-from adapt.features import onehot
-from adapt.features.base import DenseRidgeFit
-from adapt.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
+from adapt.core.algorithms import fits as ridge_fits
+from adapt.core.algorithms.adapt import ADAPT
+from adapt.core.algorithms.base import Agent
+from adapt.core.algorithms.fits import DenseRidgeFit
+from adapt.core.data import TransitionBuffer, Transitions
+from adapt.core.evaluation import Evaluator
+from adapt.core.features import onehot
+from adapt.core.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
+from adapt.run import cli as train
 from pipelines.stats import near_optimal_threshold
 from tests.helpers import compose_train
 
@@ -83,7 +84,7 @@ FROZENLAKE_SEEDS = range(5)
 
 
 def build_agent(cfg: DictConfig) -> ADAPT:
-    """The agent :func:`adapt.train.run` builds from ``cfg`` (without tracking)."""
+    """The agent :func:`adapt.run.cli.run` builds from ``cfg`` (without tracking)."""
     torch.manual_seed(cfg.seed)
     np.random.seed(cfg.seed)
     env = instantiate(cfg.env)
@@ -100,7 +101,7 @@ def build_agent(cfg: DictConfig) -> ADAPT:
 
 
 def evaluate(cfg: DictConfig, agent: Agent) -> dict[str, float]:
-    """The final evaluation of :func:`adapt.train.run` (same env, episodes and seeds)."""
+    """The final evaluation of :func:`adapt.run.cli.run` (same env, episodes and seeds)."""
     episodes = cfg.eval.episodes
     evaluator = Evaluator(
         instantiate(cfg.env), episodes, cfg.eval.max_steps, cfg.eval.seed + cfg.seed * episodes
@@ -250,7 +251,7 @@ def test_adapt_buffer_size_fits_the_most_recent_transitions_and_learns(
     """
     batches: list[Transitions] = []
     fits: list[tuple[int, TransitionCounts]] = []
-    add, fit = onehot.TabularDataset.add, onehot.TabularRidgeFit.__init__
+    add, fit = onehot.TabularDataset.add, ridge_fits.TabularRidgeFit.__init__
 
     def recording_add(self, batch: Transitions) -> None:
         batches.append(batch)
@@ -261,7 +262,7 @@ def test_adapt_buffer_size_fits_the_most_recent_transitions_and_learns(
         fit(self, counts, *args, **kwargs)
 
     monkeypatch.setattr(onehot.TabularDataset, "add", recording_add)
-    monkeypatch.setattr(onehot.TabularRidgeFit, "__init__", recording_fit)
+    monkeypatch.setattr(ridge_fits.TabularRidgeFit, "__init__", recording_fit)
     size = "null" if buffer_size is None else buffer_size
     cfg = compose_train(
         "env=frozenlake",

@@ -11,9 +11,10 @@ import pytest
 from mlflow.tracking import MlflowClient
 from omegaconf import OmegaConf
 
-from adapt import names, train
-from adapt.config import CONF_DIR
-from adapt.studies import study_name_for
+from adapt.run import cli as train
+from adapt.run import names
+from adapt.run.config import CONF_DIR
+from adapt.sweeps.studies import study_name_for
 from pipelines import export, plot
 from tests.helpers import compose_train
 
@@ -67,7 +68,7 @@ def test_ppo_and_a2c_stay_distinct_from_the_compose_api_to_the_tables() -> None:
 
 
 def _flat(cfg) -> dict:
-    from adapt.tracking import flatten
+    from adapt.run.tracking import flatten
 
     return flatten(OmegaConf.to_container(cfg, resolve=True))
 
@@ -121,7 +122,7 @@ def test_study_names_come_from_the_same_names() -> None:
 
 
 def test_export_names_legacy_runs_by_their_algorithm_tag_not_their_class() -> None:
-    params = {"algorithm._target_": "adapt.algorithms.sb3.StableBaselinesAgent"}
+    params = {"algorithm._target_": "adapt.core.algorithms.sb3.StableBaselinesAgent"}
     assert export.algorithm_label(params, {"algorithm": "a2c"}) == "a2c"
     params = {"algorithm.objective": "printed"}
     assert export.algorithm_label(params, {"algorithm": "adapt"}) == "adapt-printed"
@@ -152,7 +153,8 @@ def test_a_config_without_names_is_refused_by_name() -> None:
 
 @pytest.mark.parametrize("env", sorted(p.stem for p in (CONF_DIR / "env").glob("*.yaml")))
 def test_an_env_config_declares_whether_n_sizes_it(env: str) -> None:
-    """``env_sized`` (read by the n rule of adapt.config) is true exactly when n sizes the env."""
+    """``env_sized`` (read by the n rule of adapt.run.config) is true exactly when n sizes the
+    env."""
     extra = ["env.id=Taxi-v4"] if env == "gym" else []
     cfg = compose_train(f"env={env}", *extra)
     if not cfg.env_sized:

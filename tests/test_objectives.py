@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 import torch
 
-import adapt.envs  # noqa: F401
-from adapt import objectives
-from adapt.data import Transitions
-from adapt.features.onehot import OneHotFeatures
-from adapt.features.rff import RandomFourierFeatures
-from adapt.policies import SoftmaxPolicy
-from adapt.tabular import TabularModel, optimal_return
+import adapt.core.envs  # noqa: F401
+from adapt.core import objectives
+from adapt.core.algorithms.fits import fit_ridge
+from adapt.core.data import Transitions
+from adapt.core.features.onehot import OneHotFeatures
+from adapt.core.features.rff import RandomFourierFeatures
+from adapt.core.policies import SoftmaxPolicy
+from adapt.core.tabular import TabularModel, optimal_return
 
 GAMMA = 0.9
 
@@ -48,7 +49,7 @@ def random_policy(features, seed: int, scale: float = 1.0) -> SoftmaxPolicy:
 def fitted(features, data: Transitions, ridge: float, gamma: float):
     dataset = features.dataset(None)
     dataset.add(data)
-    return features.fit_ridge(dataset, ridge, gamma)
+    return fit_ridge(features, dataset, ridge, gamma)
 
 
 def literal_statistics(features, policy, data: Transitions, ridge: float):

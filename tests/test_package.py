@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from adapt import tracking
+from adapt.run import tracking
 from tests.helpers import ROOT, checkout_changes
 
 SMALL_RUN = [
@@ -61,7 +61,7 @@ def test_installed_package_runs_from_any_folder(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "ADAPT_HOME")}
     env["PYTHONPATH"] = str(target)
     where = subprocess.run(
-        [sys.executable, "-c", "import adapt, adapt.config; print(adapt.config.CONF_DIR)"],
+        [sys.executable, "-c", "import adapt, adapt.run.config; print(adapt.run.config.CONF_DIR)"],
         cwd=cwd, env=env, capture_output=True, text=True, check=True, timeout=120,
     )
     assert where.stdout.strip() == str(target / "adapt" / "conf")

@@ -23,8 +23,8 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
-from adapt import names
-from adapt.config import CONF_DIR
+from adapt.run import names
+from adapt.run.config import CONF_DIR
 from pipelines import claims, export, plot, report, rules, run, spec
 from pipelines.stats import (
     Estimate,
@@ -366,9 +366,9 @@ def test_code_fingerprint_follows_the_code_that_decides_results(tmp_path: Path) 
     before, sweep_before = run.code_fingerprint(tmp_path), run.code_fingerprint(tmp_path, sweep)
     for name in (
         "hydra_plugins/adapt_sweeper/_loop.py",
-        "adapt/contour.py",
-        "adapt/tracking.py",
-        "adapt/config.py",
+        "adapt/sweeps/contour.py",
+        "adapt/run/tracking.py",
+        "adapt/run/config.py",
         "pipelines/plot.py",
         "pipelines/claims.py",
     ):
@@ -383,7 +383,7 @@ def test_code_fingerprint_follows_the_code_that_decides_results(tmp_path: Path) 
         handle.write("# an algorithm edit\n")
     assert run.code_fingerprint(tmp_path) != before
     files = {str(p.relative_to(tmp_path)) for p in run.fingerprint_files(tmp_path)}
-    assert "adapt/runner.py" in files and "adapt/algorithms/adapt.py" in files
+    assert "adapt/run/build.py" in files and "adapt/core/algorithms/adapt.py" in files
     assert not {f for f in files if f.startswith(("hydra_plugins", "pipelines"))}
 
 
@@ -391,18 +391,23 @@ def test_the_fingerprint_covers_every_core_module_a_run_imports() -> None:
     """Each adapt module that building and running every algorithm imports decides results,
     unless it only validates, names or tracks (a module left out would let a stale run pass)."""
     script = (
-        "import importlib, sys, adapt.runner\n"
+        "import importlib, sys, adapt.run.build\n"
         "for name in ('adapt', 'counting', 'reinforce', 'sb3'):\n"
-        "    importlib.import_module('adapt.algorithms.' + name)\n"
+        "    importlib.import_module('adapt.core.algorithms.' + name)\n"
         "print('\\n'.join(m.__file__ for n, m in sys.modules.items()\n"
         "                if n.startswith('adapt') and m.__file__))"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True, cwd=ROOT).stdout
     imported = {str(Path(f).resolve().relative_to(ROOT)) for f in out.split()}
-    not_results = {"adapt/__init__.py", "adapt/checks.py", "adapt/config.py", "adapt/tracking.py"}
+    not_results = {
+        "adapt/__init__.py",
+        "adapt/core/checks.py",
+        "adapt/run/config.py",
+        "adapt/run/tracking.py",
+    }
     covered = {str(p.relative_to(ROOT)) for p in run.fingerprint_files(ROOT)}
-    assert "adapt/exploration.py" in imported
+    assert "adapt/core/exploration.py" in imported
     assert imported - not_results <= covered, imported - not_results - covered
 
 
@@ -1148,7 +1153,7 @@ def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> N
     assert again.returncode == 0
     assert "Running stage" not in again.stdout, again.stdout
     assert time.monotonic() - started < 30
-    from adapt.tracking import experiment_runs
+    from adapt.run.tracking import experiment_runs
 
     monkeypatch.setenv("MLFLOW_TRACKING_URI", env["MLFLOW_TRACKING_URI"])
     figures = experiment_runs("figures")
@@ -1226,7 +1231,7 @@ def test_a_fresh_clone_redraws_from_the_committed_tables_running_no_experiment(
     assert _stages_run(call([*dvc, "repro", "plot@fig4_03"], clone, empty)) == expected
     assert (clone / "figures" / "fig4_03.png").stat().st_size > 10_000
     assert "up to date" in call([*dvc, "status", "plot@fig4_03"], clone, empty)
-    from adapt.tracking import experiment_runs
+    from adapt.run.tracking import experiment_runs
 
     monkeypatch.setenv("MLFLOW_TRACKING_URI", empty["MLFLOW_TRACKING_URI"])
     assert experiment_runs("fig4_03") == []  # no experiment ran

@@ -15,8 +15,8 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from adapt import train
-from adapt.data import TransitionBuffer, Transitions
+from adapt.core.data import TransitionBuffer, Transitions
+from adapt.run import cli as train
 from tests.helpers import compose_train
 
 GAMMA = 0.99

@@ -24,11 +24,11 @@ from hydra.core.global_hydra import GlobalHydra
 from mlflow.tracking import MlflowClient
 from optuna.trial import TrialState
 
-from adapt import train
-from adapt.config import CONF_DIR
-from adapt.servers import wait_for
-from adapt.studies import resolve_storage, sqlite_lock, study_name_for
-from adapt.tracking import PROJECT_ROOT
+from adapt.local_servers import wait_for
+from adapt.run import cli as train
+from adapt.run.config import CONF_DIR
+from adapt.run.tracking import PROJECT_ROOT
+from adapt.sweeps.studies import resolve_storage, sqlite_lock, study_name_for
 
 optuna.logging.set_verbosity(optuna.logging.ERROR)
 
@@ -333,7 +333,7 @@ def test_contour_command_redraws_from_storage_only(monkeypatch, tmp_path, tracki
         [
             sys.executable,
             "-m",
-            "adapt.contour",
+            "adapt.sweeps.contour",
             "experiment=fig4_15",
             "n=3",
             "total_timesteps=3000",
@@ -359,7 +359,7 @@ def test_contour_command_redraws_from_storage_only(monkeypatch, tmp_path, tracki
     height, width = imread(png).shape[:2]
     assert width > 1.8 * height  # Counting (not run: a note) beside ADAPT
     bad = subprocess.run(
-        [sys.executable, "-m", "adapt.contour", "experiment=nosuch"],
+        [sys.executable, "-m", "adapt.sweeps.contour", "experiment=nosuch"],
         cwd=tmp_path,
         env=sweep.env,
         capture_output=True,
@@ -372,7 +372,7 @@ def test_contour_command_redraws_from_storage_only(monkeypatch, tmp_path, tracki
 def test_failing_trials_are_recorded_and_the_sweep_goes_on(
     monkeypatch, tmp_path, tracking_uri
 ) -> None:
-    from adapt.features.onehot import TabularRidgeFit
+    from adapt.core.algorithms.fits import TabularRidgeFit
 
     real_run, real_objective = train.run_tracked, TabularRidgeFit.consistent
 
@@ -438,7 +438,7 @@ def test_stale_trials_are_told_fail_or_their_finished_value(tmp_path, tracking_u
     """A dead sweep's RUNNING trials: FAIL with ``fail_reason`` (their MLflow runs KILLED), or
     COMPLETE with the objective of their FINISHED trial run (``recovered``); a trial of another
     host fails once its heartbeat is older than the grace period."""
-    from adapt.tracking import TrackedRun
+    from adapt.run.tracking import TrackedRun
     from hydra_plugins.adapt_sweeper._owners import HEARTBEAT_ATTR, OWNER_ATTR, current_owner
     from hydra_plugins.adapt_sweeper._study import Settler, open_storage
 
@@ -821,39 +821,6 @@ def test_no_private_optuna_or_hydra_api_in_the_tree() -> None:
         if re.search(pattern, line)
     ]
     assert not found, "\n".join(found)
-
-
-def _imports(path: Path) -> set[str]:
-    import ast
-
-    names: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            names.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.add(node.module)
-    return names
-
-
-def test_core_modules_import_nothing_of_the_orchestration() -> None:
-    orchestration = ("hydra_plugins", "adapt.studies", "adapt.contour", "adapt.train", "pipelines")
-    core = ["envs", "features", "algorithms"]
-    core_files = [p for d in core for p in (PROJECT_ROOT / "adapt" / d).rglob("*.py")] + [
-        PROJECT_ROOT / "adapt" / f"{m}.py"
-        for m in ("objectives", "data", "evaluation", "tabular", "sparse", "policies", "runner")
-    ]
-    for path in core_files:
-        bad = {n for n in _imports(path) if n.startswith(orchestration)}
-        assert not bad, f"{path.relative_to(PROJECT_ROOT)} imports {sorted(bad)}"
-    # the trial runs in adapt.train, which the sweeper reaches only as the launched task
-    train_imports = _imports(PROJECT_ROOT / "adapt" / "train.py")
-    assert not {n for n in train_imports if n.startswith(("hydra_plugins", "adapt.contour"))}
-    for module in ("contour", "studies"):
-        assert not {
-            n
-            for n in _imports(PROJECT_ROOT / "adapt" / f"{module}.py")
-            if n.startswith("hydra_plugins")
-        }
 
 
 def test_sweep_syntax_becomes_optuna_distributions() -> None:

@@ -10,10 +10,10 @@ import pytest
 import torch
 from mlflow.tracking import MlflowClient
 
-from adapt import train
-from adapt.algorithms.base import NumericalError
-from adapt.config import ConfigError
-from adapt.features.onehot import TabularRidgeFit
+from adapt.core.algorithms.base import NumericalError
+from adapt.core.algorithms.fits import TabularRidgeFit
+from adapt.run import cli as train
+from adapt.run.config import ConfigError
 from tests.helpers import compose_train
 
 BAD_INPUTS = [
@@ -220,7 +220,7 @@ def test_runs_started_together_on_a_new_sqlite_store_all_succeed(tmp_path) -> No
 
 
 def test_a_sqlite_store_keeps_its_artifacts_beside_it(tmp_path, monkeypatch) -> None:
-    from adapt.tracking import ensure_experiment
+    from adapt.run.tracking import ensure_experiment
 
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'store' / 'mlflow.db'}")
     (tmp_path / "store").mkdir()
@@ -230,7 +230,7 @@ def test_a_sqlite_store_keeps_its_artifacts_beside_it(tmp_path, monkeypatch) -> 
 
 
 def test_experiments_open_in_the_model_training_view(tmp_path, monkeypatch) -> None:
-    from adapt import tracking
+    from adapt.run import tracking
 
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'kinds.db'}")
     client = MlflowClient(tracking.tracking_uri())
@@ -252,7 +252,7 @@ def test_the_seeds_of_a_multirun_equal_their_runs_in_processes_of_their_own(
     """Seeds run one after another in one process (a pipeline command) log the same curves as
     each seed run alone in its own process: nothing carries over from one run to the next.
     Read back through the runs' ``metrics.csv`` artifacts, equal to their metric histories."""
-    from adapt.tracking import experiment_runs, metric_histories, run_series
+    from adapt.run.tracking import experiment_runs, metric_histories, run_series
 
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)

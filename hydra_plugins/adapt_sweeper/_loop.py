@@ -27,16 +27,15 @@ from optuna.distributions import BaseDistribution
 from optuna.samplers import BaseSampler
 from optuna.trial import TrialState
 
-from adapt.config import ConfigError, validate
-from adapt.studies import (
+from adapt.run.config import ConfigError, validate
+from adapt.run.tracking import TrackingError, ensure_experiment, redact
+from adapt.sweeps.studies import (
     SweepError,
-    redact,
     resolve_storage,
     schema_lock,
     storage_error,
     study_name_for,
 )
-from adapt.tracking import TrackingError, ensure_experiment
 from hydra_plugins.adapt_sweeper import _runs, _space
 from hydra_plugins.adapt_sweeper._owners import OWNER_ATTR, Heartbeat, current_owner
 from hydra_plugins.adapt_sweeper._sampler import SamplerFactory, TrialSeededSampler
@@ -314,12 +313,14 @@ class Sweep:
     def _summarise(self, study: optuna.Study, plan: Plan, status: str) -> None:
         png = None
         try:
-            from adapt.contour import draw_for_sweep
+            from adapt.sweeps.contour import draw_for_sweep
 
             png = draw_for_sweep(self.compose, plan.fixed_overrides, self.sweep_dir)
             log.info("Contour plot: %s", png)
         except Exception as error:  # the study is safe; the plot can be redrawn later
-            log.warning("contour plot failed: %s (python -m adapt.contour redraws it)", error)
+            log.warning(
+                "contour plot failed: %s (python -m adapt.sweeps.contour redraws it)", error
+            )
         _runs.summarise(study, self.parent_run_id, self.sweep_dir, png, status)
 
     def open(self, plan: Plan) -> tuple[optuna.Study, bool]:

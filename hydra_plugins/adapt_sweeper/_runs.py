@@ -1,5 +1,5 @@
 """The study's MLflow parent run: created once per study and tracking store, re-used on resume,
-and its summary (trial counts, best trial, the contour PNG); MLflow calls via adapt.tracking."""
+and its summary (trial counts, best trial, the contour PNG); MLflow calls via adapt.run.tracking."""
 
 from __future__ import annotations
 
@@ -12,16 +12,17 @@ import optuna
 from omegaconf import DictConfig, OmegaConf
 from optuna.trial import TrialState
 
-from adapt.studies import parent_attr, redact
-from adapt.tracking import (
+from adapt.run.tracking import (
     TrackedRun,
     log_run_artifact,
     log_run_metrics,
+    redact,
     run_exists,
     set_run_status,
     set_run_tags,
     tracking_uri,
 )
+from adapt.sweeps.studies import parent_attr
 from hydra_plugins.adapt_sweeper._study import CREATED_ATTR, SPACE_ATTR, study_config
 
 log = logging.getLogger(__name__)

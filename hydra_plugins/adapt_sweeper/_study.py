@@ -14,8 +14,9 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from optuna.samplers import BaseSampler
 from optuna.trial import TrialState
 
-from adapt.studies import SweepError, redact
-from adapt.tracking import flatten, kill_running, study_runs
+from adapt.run.config import run_config
+from adapt.run.tracking import flatten, kill_running, redact, study_runs
+from adapt.sweeps.studies import SweepError
 from hydra_plugins.adapt_sweeper._owners import stale_reason
 
 log = logging.getLogger(__name__)
@@ -45,8 +46,9 @@ def without_hydra(cfg: DictConfig) -> DictConfig:
 
 
 def study_config(job_cfg: DictConfig, swept: Iterable[str]) -> dict[str, str]:
-    """The trial config a study's results depend on: everything but the swept keys."""
-    flat = flatten(OmegaConf.to_container(without_hydra(job_cfg), resolve=True))
+    """The trial config a study's results depend on: everything but the swept keys (and the
+    preset's pipeline block, :func:`adapt.run.config.run_config`)."""
+    flat = flatten(OmegaConf.to_container(run_config(without_hydra(job_cfg)), resolve=True))
     drop = set(swept) | set(NEUTRAL_KEYS)
     return {k: v for k, v in flat.items() if k not in drop}
 

@@ -13,8 +13,8 @@ import hydra_plugins.hydra_optuna_sweeper.config  # noqa: F401  (registers the s
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
 
-from adapt.checks import integer, number, one_of, rule, rules_of
-from adapt.config import check_node
+from adapt.core.checks import integer, number, one_of, rule, rules_of
+from adapt.run.config import check_node
 
 
 @dataclass
@@ -28,7 +28,8 @@ class AdaptOptunaSweeperConf:
     # the thesis maximises the average reward
     direction: str = field(default="maximize", metadata=rule(one_of(("maximize", "minimize"))))
 
-    # SQLAlchemy URL; null: $ADAPT_SWEEP_STORAGE or sqlite:///<home>/optuna.db (adapt.tracking.home)
+    # SQLAlchemy URL; null: $ADAPT_SWEEP_STORAGE or sqlite:///<home>/optuna.db
+    # (adapt.run.tracking.home)
     storage: str | None = None
 
     # null: <experiment_name>/<algorithm>-<objective>/<env>-n<N> of the composed trial config

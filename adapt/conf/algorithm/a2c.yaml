@@ -4,6 +4,6 @@ names:
   algorithm: a2c
   algorithm_title: A2C
 algorithm:
-  _target_: adapt.algorithms.sb3.StableBaselinesAgent
+  _target_: adapt.core.algorithms.sb3.StableBaselinesAgent
   algorithm_class: stable_baselines3.A2C
   eval_every: ${eval.every}

@@ -4,6 +4,6 @@ names:
   algorithm: ppo
   algorithm_title: PPO
 algorithm:
-  _target_: adapt.algorithms.sb3.StableBaselinesAgent
+  _target_: adapt.core.algorithms.sb3.StableBaselinesAgent
   algorithm_class: stable_baselines3.PPO
   eval_every: ${eval.every}

@@ -4,6 +4,6 @@ names:
   algorithm: reinforce
   algorithm_title: REINFORCE
 algorithm:
-  _target_: adapt.algorithms.reinforce.Reinforce
+  _target_: adapt.core.algorithms.reinforce.Reinforce
   gamma: 0.99
   eval_every: ${eval.every}

@@ -13,10 +13,14 @@ eval:
   episodes: 1        # the greedy policy's sampled return (its exact return is computed too)
   every: ${adapt.mul:${n},100}   # PPO: a greedy evaluation every 100 episodes
   stop_when:         # end a run once bsuite's criterion is met (its score depends on no later episode)
-    _target_: adapt.envs.deepsea.BsuiteSolved
+    _target_: adapt.core.envs.deepsea.BsuiteSolved
 
 hydra:
   sweeper:
     params:
       n: range(10,51,2)
       seed: range(5)
+
+# How the DVC pipeline runs these groups (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  episodes: true   # export every run's training episodes (bsuite's scoring, pipelines/episodes.py)

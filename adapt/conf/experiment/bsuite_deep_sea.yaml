@@ -33,3 +33,10 @@ algorithm:
 optimizer:
   lr: 0.3
   eps: 1.0e-30
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=counting exploration=bonus algorithm.natural_step=10
+  - algorithm=counting exploration=bonus
+  smoke: seed=0 n=10,12

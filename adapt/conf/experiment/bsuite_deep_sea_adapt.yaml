@@ -10,3 +10,9 @@ defaults:
   - override /exploration: none
 
 experiment_name: bsuite_deep_sea_adapt
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - ''
+  smoke: seed=0 n=10,12

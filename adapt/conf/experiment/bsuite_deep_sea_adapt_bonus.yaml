@@ -8,3 +8,9 @@ defaults:
   - override /algorithm: adapt
 
 experiment_name: bsuite_deep_sea_adapt_bonus
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - ''
+  smoke: seed=0 n=10,12

@@ -9,3 +9,9 @@ defaults:
   - override /exploration: none
 
 experiment_name: bsuite_deep_sea_counting
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - ''
+  smoke: seed=0 n=10,12

@@ -15,3 +15,9 @@ hydra:
   sweeper:
     params:
       n: 100
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm.natural_step=10
+  smoke: seed=0

@@ -17,3 +17,9 @@ hydra:
   sweeper:
     params:
       n: range(28,51,2)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - ''
+  smoke: seed=0 n=28

@@ -13,3 +13,9 @@ hydra:
   sweeper:
     params:
       n: range(10,27,2)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - ''
+  smoke: seed=0 n=10

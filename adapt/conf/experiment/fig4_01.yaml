@@ -25,3 +25,18 @@ hydra:
       optimizer: sgd,adam
       algorithm.objective: printed,consistent
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt
+  smoke: seed=0,1 algorithm.epochs=100
+  figures:
+    fig4_01:
+      title: 'Figure 4.1: ADAPT: SGD versus Adam (exploitation-only)'
+      panels:
+      - env.id
+      curves:
+      - label
+      - optimizer._target_
+      xlabel: Epochs

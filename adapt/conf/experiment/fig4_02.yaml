@@ -24,3 +24,19 @@ hydra:
       env: frozenlake,cliffwalking,taxi
       optimizer: sgd,adam
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=counting
+  - algorithm=counting algorithm.perfect_model=true optimizer=adam
+  smoke: seed=0,1 algorithm.epochs=100
+  figures:
+    fig4_02:
+      title: 'Figure 4.2: Counting Algorithm: SGD versus Adam (exploitation-only)'
+      panels:
+      - env.id
+      curves:
+      - label
+      - optimizer._target_
+      xlabel: Epochs

@@ -23,3 +23,16 @@ hydra:
     params:
       total_timesteps: 800,1000,2000,5000,10000
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent
+  - algorithm=counting
+  smoke: seed=0,1 algorithm.epochs=100 total_timesteps=800,10000
+  figures:
+    fig4_03:
+      title: 'Figure 4.3: Frozen Lake sample efficiency'
+      panels:
+      - total_timesteps
+      xlabel: Epochs

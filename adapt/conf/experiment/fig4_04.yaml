@@ -23,3 +23,16 @@ hydra:
     params:
       total_timesteps: 15000,20000,30000,50000
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent
+  - algorithm=counting
+  smoke: seed=0,1 algorithm.epochs=100 total_timesteps=15000,50000
+  figures:
+    fig4_04:
+      title: 'Figure 4.4: Cliff Walking sample efficiency'
+      panels:
+      - total_timesteps
+      xlabel: Epochs

@@ -23,3 +23,16 @@ hydra:
     params:
       total_timesteps: 80000,100000
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent
+  - algorithm=counting
+  smoke: seed=0,1 algorithm.epochs=100
+  figures:
+    fig4_05:
+      title: 'Figure 4.5: Taxi sample efficiency'
+      panels:
+      - total_timesteps
+      xlabel: Epochs

@@ -22,3 +22,18 @@ hydra:
     params:
       optimizer.lr: 0.001,0.01,0.1,1.0
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent
+  - algorithm=counting
+  smoke: seed=0,1 algorithm.epochs=100
+  figures:
+    fig4_08:
+      title: 'Figure 4.8: Taxi (learning rates)'
+      panels:
+      - label
+      curves:
+      - optimizer.lr
+      xlabel: Epochs

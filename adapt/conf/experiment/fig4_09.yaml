@@ -24,3 +24,9 @@ hydra:
       # a batch larger than the 1,000-step budget is the same run as a batch of 1,000
       algorithm.batch_size: int(interval(10, 1000))
       algorithm.epochs: int(interval(1, 100))
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  contour:
+    title: 'Figure 4.9: Contour plots of the counting (LHS) and ADAPT (RHS) algorithms'
+  smoke: hydra.sweeper.n_trials=3 sweep.seeds=1

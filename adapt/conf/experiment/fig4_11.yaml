@@ -26,3 +26,16 @@ hydra:
   sweeper:
     params:
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.1 algorithm.batch_size=1000 algorithm.epochs=40
+  - algorithm=counting optimizer.lr=0.1 algorithm.batch_size=1000 algorithm.epochs=40
+  - algorithm=reinforce optimizer.lr=0.01
+  - algorithm=ppo
+  - algorithm=a2c
+  smoke: seed=0,1 eval.episodes=5 total_timesteps=6000 eval.every=1500
+  figures:
+    fig4_11:
+      title: 'Figure 4.11: Cliff Walking Comparison'

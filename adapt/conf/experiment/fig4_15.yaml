@@ -1,19 +1,14 @@
 # @package _global_
-# Figure 4.15: ADAPT (N=5) (lr=0.01) -- Deep Sea, thesis §4.2.1; 10,000 episodes
-# (10,000·N steps; protocol=thesis_code: the thesis code's Deep Sea, 10,000·(N-1) steps, and its
-# ADAPT with the printed J). python -m adapt.train --multirun experiment=fig4_15 [n=...] [algorithm.objective=printed | protocol=thesis_code]
+# Figure 4.15: ADAPT (N=5) (lr=0.01) -- Deep Sea contour (_deepsea_contour.yaml).
+#   python -m adapt.train --multirun experiment=fig4_15 [algorithm.objective=printed | protocol=thesis_code]
 defaults:
-  - _sweep
-  - override /env: deepsea
+  - _deepsea_contour
   - override /algorithm: adapt
-  - override /features: onehot
-  - override /optimizer: adam
 
 experiment_name: fig4_15
 n: 5
 optimizer:
   lr: 0.01
-sweep:
-  panels:
-    Counting: [experiment=fig4_14]
-    ADAPT: [experiment=fig4_15]
+pipeline:
+  contour:
+    title: 'Figure 4.15: ADAPT (N=5) (lr=0.01)'

@@ -29,3 +29,21 @@ hydra:
     params:
       protocol: text,thesis_code
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=3600 algorithm.epochs=62
+  - algorithm=counting optimizer.lr=0.0015 algorithm.batch_size=3600 algorithm.epochs=62
+  - algorithm=reinforce optimizer.lr=0.01
+  - algorithm=ppo
+  - algorithm=a2c
+  smoke: seed=0,1 eval.episodes=5 total_timesteps=4500 eval.every=900
+  figures:
+    fig4_27:
+      title: 'Figure 4.27: Average Reward Comparison (N=9)'
+      panels:
+      - protocol.name
+      xlabel: Episodes
+      per_episode: true
+      success: true

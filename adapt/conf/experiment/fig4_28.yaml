@@ -29,3 +29,21 @@ hydra:
     params:
       protocol: text,thesis_code
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.0015 algorithm.batch_size=4000 algorithm.epochs=62
+  - algorithm=counting optimizer.lr=0.0015 algorithm.batch_size=4000 algorithm.epochs=62
+  - algorithm=reinforce optimizer.lr=0.0015
+  - algorithm=ppo
+  - algorithm=a2c
+  smoke: seed=0,1 eval.episodes=5 total_timesteps=5000 eval.every=1000
+  figures:
+    fig4_28:
+      title: 'Figure 4.28: Average Reward Comparison (N=10)'
+      panels:
+      - protocol.name
+      xlabel: Episodes
+      per_episode: true
+      success: true

@@ -29,3 +29,21 @@ hydra:
     params:
       protocol: text,thesis_code
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.0012 algorithm.batch_size=4000 algorithm.epochs=62
+  - algorithm=counting optimizer.lr=0.0012 algorithm.batch_size=4000 algorithm.epochs=62
+  - algorithm=reinforce optimizer.lr=0.0012
+  - algorithm=ppo
+  - algorithm=a2c
+  smoke: seed=0,1 eval.episodes=5 total_timesteps=5500 eval.every=1100
+  figures:
+    fig4_31:
+      title: 'Figure 4.31: Average Performance Comparison (N=11)'
+      panels:
+      - protocol.name
+      xlabel: Episodes
+      per_episode: true
+      success: true

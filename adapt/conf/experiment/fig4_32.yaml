@@ -29,3 +29,21 @@ hydra:
     params:
       protocol: text,thesis_code
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.001 algorithm.batch_size=4335 algorithm.epochs=62
+  - algorithm=counting optimizer.lr=0.001 algorithm.batch_size=4335 algorithm.epochs=62
+  - algorithm=reinforce optimizer.lr=0.001
+  - algorithm=ppo
+  - algorithm=a2c
+  smoke: seed=0,1 eval.episodes=5 total_timesteps=6000 eval.every=1200
+  figures:
+    fig4_32:
+      title: 'Figure 4.32: Average Performance Comparison (N=12)'
+      panels:
+      - protocol.name
+      xlabel: Episodes
+      per_episode: true
+      success: true

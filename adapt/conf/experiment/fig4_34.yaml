@@ -21,3 +21,17 @@ hydra:
   sweeper:
     params:
       seed: range(5)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45
+  - algorithm=counting optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45
+  - algorithm=reinforce optimizer.lr=0.001
+  - algorithm=ppo
+  - algorithm=a2c
+  smoke: seed=0,1 eval.episodes=5 total_timesteps=10000 eval.every=1000
+  figures:
+    fig4_34:
+      title: 'Figure 4.34: River Swim'
+      success: true

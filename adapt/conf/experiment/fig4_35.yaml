@@ -34,3 +34,32 @@ hydra:
       features.sine: false,true
       algorithm.objective: printed,consistent
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt
+  smoke: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
+  figures:
+    fig4_35:
+      title: 'Figure 4.35: Average J versus number of epochs (lr=0.01)'
+      panels:
+      - label
+      curves:
+      - features.kernel
+      - features.sine
+      metric: train/objective
+      xlabel: Epochs
+      ylabel: Average J
+      optimum: false
+      curve_name: kernel
+    fig4_36:
+      title: 'Figure 4.36: Average Reward versus number of epochs (lr=0.01)'
+      panels:
+      - label
+      curves:
+      - features.kernel
+      - features.sine
+      metric: eval/return
+      xlabel: Epochs
+      curve_name: kernel

@@ -31,3 +31,28 @@ hydra:
       optimizer.lr: 0.001,0.01,0.1,1.0
       algorithm.objective: printed,consistent
       seed: range(5)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt
+  smoke: seed=0,1 algorithm.epochs=50 eval.every_epochs=5
+  figures:
+    fig4_37:
+      title: 'Figure 4.37: Average J versus number of epochs (gaussian2)'
+      panels:
+      - label
+      curves:
+      - optimizer.lr
+      metric: train/objective
+      xlabel: Epochs
+      ylabel: Average J
+      optimum: false
+    fig4_38:
+      title: 'Figure 4.38: Average Reward versus number of epochs (gaussian2)'
+      panels:
+      - label
+      curves:
+      - optimizer.lr
+      metric: eval/return
+      xlabel: Epochs

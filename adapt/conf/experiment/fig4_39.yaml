@@ -23,3 +23,9 @@ hydra:
       # below 500 a trial costs minutes per seed (100 epochs x 40+ batches of RFF ridge fits)
       algorithm.batch_size: int(interval(500, 5000))
       algorithm.epochs: int(interval(1, 100))
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  contour:
+    title: 'Figure 4.39: Temperature Control Environment: Contour Plot'
+  smoke: hydra.sweeper.n_trials=3 sweep.seeds=1 total_timesteps=5000

@@ -26,3 +26,14 @@ hydra:
   sweeper:
     params:
       seed: range(10)
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=4000 algorithm.epochs=45
+  - algorithm=ppo
+  - algorithm=a2c
+  smoke: seed=0,1 eval.episodes=5 total_timesteps=10000
+  figures:
+    fig4_40:
+      title: 'Figure 4.40: Temperature Control: Performance Comparison'

@@ -3,5 +3,5 @@
 names:
   features: onehot
 features:
-  _target_: adapt.features.onehot.OneHotFeatures
+  _target_: adapt.core.features.onehot.OneHotFeatures
   dense: false   # true: the literal |S||A|-sized formulas (slow; for checks)

@@ -3,7 +3,7 @@
 names:
   features: rff
 features:
-  _target_: adapt.features.rff.RandomFourierFeatures
+  _target_: adapt.core.features.rff.RandomFourierFeatures
   num_features: 30
   kernel: gaussian   # gaussian | laplace | cauchy (distribution of the frequencies, thesis labels)
   sine: true         # cosine-sine ("gaussian2") or cosine-only ("gaussian1")

@@ -1,0 +1,178 @@
+"""The command line ``python -m adapt.train env=<env> n=<size> algorithm=<alg> ...``: one run (or
+one Optuna trial of a sweep), validated, built, trained and tracked in MLflow."""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import signal
+import sys
+from typing import Any
+
+import hydra
+import numpy as np
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
+from adapt.core.algorithms.base import NumericalError
+from adapt.run.build import execute
+from adapt.run.config import ConfigError, check_group_choices, run_config, validate
+from adapt.run.names import run_names
+from adapt.run.tracking import TrackedRun, flatten, redact, run_exists, tracking_uri
+from adapt.version import job_version
+
+
+def _choices() -> dict[str, str]:
+    if not HydraConfig.initialized():
+        return {}
+    return {k: v for k, v in HydraConfig.get().runtime.choices.items() if v is not None}
+
+
+def describe(
+    cfg: DictConfig, choices: dict[str, str] | None = None
+) -> tuple[str, dict[str, str]]:
+    """Run name (``adapt-consistent/deepsea-n10/seed0``; other protocols than ``text`` add
+    theirs: ``counting/deepsea-n9/thesis_code/seed0``) and tags, from the config's names
+    (:mod:`adapt.run.names`), the same from the CLI, ``hydra.compose`` and Python.
+
+    ``choices`` are the config-group choices (default: those of the running Hydra job); only
+    ``experiment`` is read from them.
+    """
+    choices = _choices() if choices is None else choices
+    names = run_names(cfg)
+    objective = names.label.objective
+    tags = {
+        "env": names.env_label,
+        "env_id": str(cfg.env.id),
+        "algorithm": names.label.algorithm,
+        "label": names.label.key,
+        "features": str(OmegaConf.select(cfg, "names.features", default="-")),
+        "optimizer": str(OmegaConf.select(cfg, "names.optimizer", default="-")),
+        "seed": str(cfg.seed),
+        "objective": objective or "-",
+        "mode": "exploitation-only" if names.offline else "online",
+        "protocol": names.protocol,
+        # what the run's numbers are keyed by, with its config (adapt/version.py)
+        "results.version": job_version(flatten(OmegaConf.to_container(cfg, resolve=True))),
+    }
+    if "experiment" in choices:
+        tags["experiment"] = choices["experiment"]
+    return names.run_name, tags
+
+
+def _raise_keyboard_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+def run(cfg: DictConfig) -> dict[str, float]:
+    """Validate, build, train and track one run; returns the final evaluation metrics."""
+    return run_tracked(cfg)[0]
+
+
+def run_tracked(
+    cfg: DictConfig, parent_run_id: str | None = None, tags: dict[str, str] | None = None
+) -> tuple[dict[str, float], list[dict[str, float]], str]:
+    """:func:`run`, optionally as a child of ``parent_run_id`` (sweeps) with extra ``tags``.
+
+    Returns the final evaluation metrics, the evaluation history (one row per checkpoint,
+    with its ``step``) and the MLflow run id (:func:`adapt.run.build.execute`).
+    """
+    validate(cfg)
+    run_name, run_tags = describe(cfg)
+    run_tags.update(tags or {})
+    return execute(cfg, run_name, run_tags, parent_run_id)
+
+
+def run_trial(cfg: DictConfig) -> float:
+    """One Optuna trial of a sweep (the job the sweeper launches, README "Sweeps"):
+    ``sweep.seeds`` single runs, tracked as children of the trial's run, itself a child of the
+    sweep's parent run; returns the mean final ``eval/exact_return`` (tabular envs) or
+    ``eval/return``."""
+    validate(cfg)
+    meta = cfg.sweep
+    seeds = int(OmegaConf.select(cfg, "sweep.seeds", default=3))
+    swept = [str(k) for k in (meta.get("swept") or [])]
+    values = {k: OmegaConf.select(cfg, k) for k in swept}
+    _, tags = describe(cfg)
+    tags.pop("seed", None)
+    study_tags = {"optuna.study": str(meta.study), "optuna.trial": str(meta.trial)}
+    trial_tags = {
+        **tags,
+        "sweep.role": "trial",
+        **study_tags,
+        "seeds": ",".join(str(cfg.seed + i) for i in range(seeds)),
+    }
+    if not run_exists(str(meta.parent_run_id)):  # a remote worker with another store
+        raise RuntimeError(
+            f"the sweep's parent run {meta.parent_run_id} is not in this worker's MLflow store "
+            f"{redact(tracking_uri())}: give the workers the sweep's MLFLOW_TRACKING_URI"
+        )
+    label = " ".join(f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values.items())
+    params = flatten(OmegaConf.to_container(cfg, resolve=True))
+    finals, means, metric = [], [], "eval/return"
+    with TrackedRun(
+        cfg.experiment_name,
+        f"trial{int(meta.trial):03d} {label}",
+        tags=trial_tags,
+        params=params,
+        parent_run_id=str(meta.parent_run_id),
+    ) as tracked:
+        for i in range(seeds):
+            seed_cfg = copy.deepcopy(cfg)
+            seed_cfg.seed = int(cfg.seed) + i
+            seed_tags = {"sweep.role": "seed", **study_tags}
+            final, history, _ = run_tracked(seed_cfg, parent_run_id=tracked.run_id, tags=seed_tags)
+            metric = "eval/exact_return" if "eval/exact_return" in final else "eval/return"
+            value = final.get(metric)
+            if value is None or not math.isfinite(value):
+                raise NumericalError(f"seed {seed_cfg.seed}: final {metric} is {value}")
+            curve = [(int(row["step"]), float(row[metric])) for row in history if metric in row]
+            for step, point in curve:
+                tracked.log_metric(f"seed{i}/{metric}", point, step)
+            finals.append(float(value))
+            means.append(float(np.mean([p for _, p in curve])))
+            tracked.log_metric(f"seed{i}/final", value, 0)
+            tracked.log_metric(f"seed{i}/mean_over_training", means[-1], 0)
+        objective = float(np.mean(finals))
+        tracked.log_metric("objective", objective, 0)
+        tracked.log_metric("objective/std", float(np.std(finals)), 0)
+        tracked.log_metric("objective/mean_over_training", float(np.mean(means)), 0)
+        tracked.set_tags(
+            {
+                "objective_metric": metric,
+                "torch_threads": str(torch.get_num_threads()),
+                "worker_pid": str(os.getpid()),
+            }
+        )
+    return objective
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="train")
+def main(cfg: DictConfig) -> float | None:
+    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+    cfg = run_config(cfg)
+    if OmegaConf.select(cfg, "sweep.trial") is not None:
+        return run_trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
+    try:
+        final = run(cfg)
+    except (ConfigError, NumericalError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2 if isinstance(error, ConfigError) else 1)
+    print(" ".join(f"{k}={v:.4f}" for k, v in final.items()))
+    return final.get("eval/exact_return", final.get("eval/return"))
+
+
+def cli() -> None:
+    try:
+        check_group_choices(sys.argv[1:])
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2)
+    main()
+
+
+if __name__ == "__main__":
+    cli()

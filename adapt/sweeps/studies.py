@@ -1,0 +1,117 @@
+"""Where sweep studies live and what they are called (README, "Sweeps", "Studies and storage").
+
+Shared by the sweeper (``hydra_plugins/adapt_sweeper``) and ``python -m adapt.sweeps.contour``,
+which reads the studies only; it imports neither of them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+from adapt.run.config import ConfigError
+from adapt.run.tracking import home, redact, sqlite_lock  # noqa: F401  (sqlite_lock re-exported)
+
+STORAGE_ENV = "ADAPT_SWEEP_STORAGE"
+#: study user attr prefix of the study's MLflow parent run id (one per tracking store)
+PARENT_ATTR = "adapt:mlflow_parent"
+#: key of the PostgreSQL advisory lock under which a sweep creates the schema and its study
+SCHEMA_LOCK_KEY = 0x4144415054  # "ADAPT"
+#: the password of any ``scheme://user:password@host`` in a text
+
+
+class SweepError(ConfigError):
+    """Bad sweep input, reported in one line before any trial runs."""
+
+
+def default_storage() -> str:
+    """``$ADAPT_SWEEP_STORAGE`` or SQLite at ``<home>/optuna.db``
+    (:func:`adapt.run.tracking.home`)."""
+    return os.environ.get(STORAGE_ENV) or f"sqlite:///{home() / 'optuna.db'}"
+
+
+def resolve_storage(storage: str | None) -> str:
+    """A usable SQLAlchemy URL; relative SQLite paths become absolute (one store, any cwd)."""
+    from sqlalchemy.engine import make_url
+    from sqlalchemy.exc import ArgumentError
+
+    url = str(storage) if storage else default_storage()
+    try:
+        parsed = make_url(url)
+    except ArgumentError as error:
+        raise SweepError(
+            f"hydra.sweeper.storage={redact(url)}: not a SQLAlchemy URL ({redact(str(error))})"
+        ) from None
+    if parsed.get_backend_name() == "sqlite":
+        if not parsed.database or parsed.database == ":memory:":
+            raise SweepError(
+                f"hydra.sweeper.storage={redact(url)}: needs a file (a study must persist)"
+            )
+        path = Path(parsed.database).expanduser()
+        if not path.is_absolute():
+            path = Path.cwd() / path
+        if not path.parent.is_dir():
+            raise SweepError(
+                f"hydra.sweeper.storage={redact(url)}: folder {path.parent} does not exist"
+            )
+        url = f"sqlite:///{path.resolve()}"
+    return url
+
+
+
+
+@contextmanager
+def schema_lock(url: str) -> Iterator[None]:
+    """Serialise creating a store's schema and a study among sweeps started together: a file
+    lock for SQLite (:func:`sqlite_lock`), an advisory lock for PostgreSQL, where two first users
+    race in Optuna's ``CREATE TYPE studydirection`` (UniqueViolation, Optuna issue 1092); other
+    databases are not serialised."""
+    if url.startswith("sqlite"):
+        with sqlite_lock(url):
+            yield
+        return
+    import sqlalchemy
+    from sqlalchemy.pool import NullPool
+
+    if sqlalchemy.engine.make_url(url).get_backend_name() != "postgresql":
+        yield
+        return
+    engine = sqlalchemy.create_engine(url, poolclass=NullPool)
+    try:
+        with engine.connect() as connection:
+            lock = sqlalchemy.text("SELECT pg_advisory_lock(:key)")
+            connection.execute(lock, {"key": SCHEMA_LOCK_KEY})
+            try:
+                yield
+            finally:
+                unlock = sqlalchemy.text("SELECT pg_advisory_unlock(:key)")
+                connection.execute(unlock, {"key": SCHEMA_LOCK_KEY})
+    finally:
+        engine.dispose()
+
+
+def storage_error(url: str, error: BaseException) -> SweepError:
+    """One line for a store that cannot be reached or refuses us (bad password, no password,
+    no such database): the driver's own first line, the URL without its password."""
+    reason = str(getattr(error, "orig", None) or error)
+    lines = [" ".join(line.split()) for line in reason.splitlines() if line.strip()]
+    first = next((line for line in lines if "FATAL" in line), lines[0] if lines else "")
+    return SweepError(f"hydra.sweeper.storage={redact(url)}: cannot open: {redact(first)}")
+
+
+def study_name_for(job_cfg: DictConfig) -> str:
+    """``<experiment_name>/<algorithm>[-<objective>]/<env>[-n<N>]``, e.g.
+    ``fig4_15/adapt-consistent/deepsea-n5``: the two ADAPT objectives never share a study."""
+    from adapt.run.names import run_names
+
+    return f"{job_cfg.experiment_name}/{run_names(job_cfg).condition}"
+
+
+def parent_attr(tracking_uri: str) -> str:
+    """The study user attr holding its parent run's id in the MLflow store ``tracking_uri``."""
+    return f"{PARENT_ATTR}:{hashlib.sha1(tracking_uri.encode()).hexdigest()[:10]}"

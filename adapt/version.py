@@ -1,0 +1,27 @@
+"""The results version: what the committed results (``results/``) were computed by.
+
+A job's results are keyed by its resolved config and by this version, never by the text of the
+code: a change of the code that keeps every golden run's numbers (``tests/goldens/``,
+CONTRIBUTING.md) keeps every result, and one that changes them must bump a version here.
+
+``"*"`` is the version of the whole core. A change that touches one component only (a class the
+configs name as a ``_target_`` or ``algorithm_class``, such as
+``adapt.core.features.rff.RandomFourierFeatures``) bumps that component's own entry instead (add
+it, at 2), so that only the jobs whose configs name it are re-run. :func:`job_version` is the
+version of one job; ``python -m pipelines.index --stale`` lists the stages a bump makes stale.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+#: component → version ("*": everything; the DVC stages and MLflow job matching read this)
+RESULTS_VERSION: dict[str, int] = {"*": 1}
+
+
+def job_version(params: Mapping[str, str], versions: Mapping[str, int] = RESULTS_VERSION) -> str:
+    """The results version of a job from its flattened resolved config: ``"1"``, or with the
+    components it uses that have their own entry, ``"1+adapt.core.features.rff.…=2"``."""
+    used = {str(value) for value in params.values()}
+    own = sorted(f"{name}={versions[name]}" for name in versions if name != "*" and name in used)
+    return "+".join([str(versions["*"]), *own])

@@ -1,0 +1,760 @@
+# Written by `python -m pipelines.index` (the `index` stage of dvc.yaml) from the presets
+# adapt/conf/experiment/*.yaml and adapt/version.py: do not edit. dvc.yaml reads it (vars).
+for_profile: full
+run_groups:
+- bsuite_deep_sea
+- bsuite_deep_sea_adapt
+- bsuite_deep_sea_adapt_bonus
+- bsuite_deep_sea_counting
+- bsuite_deep_sea_n100
+- bsuite_deep_sea_ppo_1000
+- bsuite_deep_sea_ppo_n10_26
+- fig4_01
+- fig4_02
+- fig4_03
+- fig4_04
+- fig4_05
+- fig4_06
+- fig4_07
+- fig4_08
+- fig4_10
+- fig4_11
+- fig4_12
+- fig4_27
+- fig4_28
+- fig4_31
+- fig4_32
+- fig4_34
+- fig4_35
+- fig4_37
+- fig4_40
+table_groups:
+- fig4_01
+- fig4_02
+- fig4_03
+- fig4_04
+- fig4_05
+- fig4_06
+- fig4_07
+- fig4_08
+- fig4_10
+- fig4_11
+- fig4_12
+- fig4_27
+- fig4_28
+- fig4_31
+- fig4_32
+- fig4_34
+- fig4_35
+- fig4_37
+- fig4_40
+episode_groups:
+- bsuite_deep_sea
+- bsuite_deep_sea_adapt
+- bsuite_deep_sea_adapt_bonus
+- bsuite_deep_sea_counting
+- bsuite_deep_sea_n100
+- bsuite_deep_sea_ppo_1000
+- bsuite_deep_sea_ppo_n10_26
+figures:
+  fig4_01: fig4_01
+  fig4_02: fig4_02
+  fig4_03: fig4_03
+  fig4_04: fig4_04
+  fig4_05: fig4_05
+  fig4_06: fig4_06
+  fig4_07: fig4_07
+  fig4_08: fig4_08
+  fig4_10: fig4_10
+  fig4_11: fig4_11
+  fig4_12: fig4_12
+  fig4_27: fig4_27
+  fig4_28: fig4_28
+  fig4_31: fig4_31
+  fig4_32: fig4_32
+  fig4_34: fig4_34
+  fig4_35: fig4_35
+  fig4_36: fig4_35
+  fig4_37: fig4_37
+  fig4_38: fig4_37
+  fig4_40: fig4_40
+contours:
+  fig4_09:
+    a: fig4_09
+    b: fig4_09
+    panels:
+    - fig4_09
+  fig4_14:
+    a: fig4_14
+    b: fig4_15
+    panels:
+    - fig4_14
+    - fig4_15
+  fig4_15:
+    a: fig4_14
+    b: fig4_15
+    panels:
+    - fig4_14
+    - fig4_15
+  fig4_16:
+    a: fig4_16
+    b: fig4_17
+    panels:
+    - fig4_16
+    - fig4_17
+  fig4_17:
+    a: fig4_16
+    b: fig4_17
+    panels:
+    - fig4_16
+    - fig4_17
+  fig4_18:
+    a: fig4_18
+    b: fig4_22
+    panels:
+    - fig4_18
+    - fig4_22
+  fig4_19:
+    a: fig4_19
+    b: fig4_23
+    panels:
+    - fig4_19
+    - fig4_23
+  fig4_20:
+    a: fig4_20
+    b: fig4_24
+    panels:
+    - fig4_20
+    - fig4_24
+  fig4_21:
+    a: fig4_21
+    b: fig4_25
+    panels:
+    - fig4_21
+    - fig4_25
+  fig4_22:
+    a: fig4_18
+    b: fig4_22
+    panels:
+    - fig4_18
+    - fig4_22
+  fig4_23:
+    a: fig4_19
+    b: fig4_23
+    panels:
+    - fig4_19
+    - fig4_23
+  fig4_24:
+    a: fig4_20
+    b: fig4_24
+    panels:
+    - fig4_20
+    - fig4_24
+  fig4_25:
+    a: fig4_21
+    b: fig4_25
+    panels:
+    - fig4_21
+    - fig4_25
+  fig4_29:
+    a: fig4_29
+    b: fig4_29
+    panels:
+    - fig4_29
+  fig4_30:
+    a: fig4_30
+    b: fig4_30
+    panels:
+    - fig4_30
+  fig4_39:
+    a: fig4_39
+    b: fig4_39
+    panels:
+    - fig4_39
+run:
+  bsuite_deep_sea:
+    jobs: 53940747043b76b3
+    count: 210
+    version: '1'
+    components:
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_adapt:
+    jobs: 2d8c24ee08668173
+    count: 105
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_adapt_bonus:
+    jobs: 2d0dad21fbe110a4
+    count: 105
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_counting:
+    jobs: af722920dbc4cad7
+    count: 105
+    version: '1'
+    components:
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_n100:
+    jobs: 3c5f31d21add63cc
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_ppo_1000:
+    jobs: 24988a45e91abaeb
+    count: 60
+    version: '1'
+    components:
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  bsuite_deep_sea_ppo_n10_26:
+    jobs: ee1059d7a5629ea1
+    count: 45
+    version: '1'
+    components:
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_01:
+    jobs: ea531fcd856e1794
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+    - torch.optim.SGD
+  fig4_02:
+    jobs: 83534eff18a8463a
+    count: 90
+    version: '1'
+    components:
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+    - torch.optim.SGD
+  fig4_03:
+    jobs: 7d009428c3e90d15
+    count: 150
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  fig4_04:
+    jobs: b7d7277ca1c24684
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  fig4_05:
+    jobs: 831bdc04322f02c7
+    count: 60
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  fig4_06:
+    jobs: ae2e9fa284cb1949
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  fig4_07:
+    jobs: 42a0c41d79b1823e
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  fig4_08:
+    jobs: 3a3eef597302cd9c
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  fig4_10:
+    jobs: 7f700d529f6fe065
+    count: 60
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_11:
+    jobs: b4f0fdd6f856c0b9
+    count: 60
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_12:
+    jobs: 4a67d8e10d269f22
+    count: 60
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_27:
+    jobs: 5e4e50a826fb297f
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_28:
+    jobs: 909f8c3e575be491
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_31:
+    jobs: 0d46339f011a696e
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_32:
+    jobs: 304bac3a2449231f
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_34:
+    jobs: 89f804055809259f
+    count: 30
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.reinforce.Reinforce
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+  fig4_35:
+    jobs: 2221bf0cb53fcd02
+    count: 120
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.rff.RandomFourierFeatures
+    - torch.optim.Adam
+  fig4_37:
+    jobs: 4a16b2abf4b10b9a
+    count: 40
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.rff.RandomFourierFeatures
+    - torch.optim.Adam
+  fig4_40:
+    jobs: 02bfe820d0242d46
+    count: 40
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.rff.RandomFourierFeatures
+    - stable_baselines3.A2C
+    - stable_baselines3.PPO
+    - torch.optim.Adam
+sweep:
+  fig4_09:
+    studies: 3dab147084b5ae35
+    count: 3
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_14: &id001
+    studies: 44e4da31443ba949
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_15: *id001
+  fig4_16: &id002
+    studies: 61aebe22c29adbda
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_17: *id002
+  fig4_18: &id003
+    studies: 167660f3e7be2c4c
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_19: &id004
+    studies: 36427c5856a82572
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_20: &id005
+    studies: 1202bfd89bed7706
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_21: &id006
+    studies: dfbc8c0ab285c9ea
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_22: *id003
+  fig4_23: *id004
+  fig4_24: *id005
+  fig4_25: *id006
+  fig4_29:
+    studies: ad4ca37c1ec8145a
+    count: 3
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_30:
+    studies: d1f807ab9adef92f
+    count: 3
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.onehot.OneHotFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+  fig4_39:
+    studies: 490ccc6bc109532f
+    count: 2
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.exploration.NoExploration
+    - adapt.core.features.rff.RandomFourierFeatures
+    - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
+    - torch.optim.Adam
+specs:
+  fig4_01:
+    title: 'Figure 4.1: ADAPT: SGD versus Adam (exploitation-only)'
+    panels:
+    - env.id
+    curves:
+    - label
+    - optimizer._target_
+    xlabel: Epochs
+  fig4_02:
+    title: 'Figure 4.2: Counting Algorithm: SGD versus Adam (exploitation-only)'
+    panels:
+    - env.id
+    curves:
+    - label
+    - optimizer._target_
+    xlabel: Epochs
+  fig4_03:
+    title: 'Figure 4.3: Frozen Lake sample efficiency'
+    panels:
+    - total_timesteps
+    xlabel: Epochs
+  fig4_04:
+    title: 'Figure 4.4: Cliff Walking sample efficiency'
+    panels:
+    - total_timesteps
+    xlabel: Epochs
+  fig4_05:
+    title: 'Figure 4.5: Taxi sample efficiency'
+    panels:
+    - total_timesteps
+    xlabel: Epochs
+  fig4_06:
+    title: 'Figure 4.6: Frozen Lake (learning rates)'
+    panels:
+    - label
+    curves:
+    - optimizer.lr
+    xlabel: Epochs
+  fig4_07:
+    title: 'Figure 4.7: Cliff Walking (learning rates)'
+    panels:
+    - label
+    curves:
+    - optimizer.lr
+    xlabel: Epochs
+  fig4_08:
+    title: 'Figure 4.8: Taxi (learning rates)'
+    panels:
+    - label
+    curves:
+    - optimizer.lr
+    xlabel: Epochs
+  fig4_09:
+    contour: true
+    title: 'Figure 4.9: Contour plots of the counting (LHS) and ADAPT (RHS) algorithms'
+  fig4_10:
+    title: 'Figure 4.10: Frozen Lake Comparison'
+  fig4_11:
+    title: 'Figure 4.11: Cliff Walking Comparison'
+  fig4_12:
+    title: 'Figure 4.12: Taxi sample efficiency'
+  fig4_14:
+    contour: true
+    title: 'Figure 4.14: Counting (N=5) (lr=0.01)'
+  fig4_15:
+    contour: true
+    title: 'Figure 4.15: ADAPT (N=5) (lr=0.01)'
+  fig4_16:
+    contour: true
+    title: 'Figure 4.16: Counting (N=6) (lr=0.01)'
+  fig4_17:
+    contour: true
+    title: 'Figure 4.17: ADAPT (N=6) (lr=0.01)'
+  fig4_18:
+    contour: true
+    title: 'Figure 4.18: Counting (N=7) (lr=0.01)'
+  fig4_19:
+    contour: true
+    title: 'Figure 4.19: Counting (N=8) (lr=0.01)'
+  fig4_20:
+    contour: true
+    title: 'Figure 4.20: Counting (N=9) (lr=0.01)'
+  fig4_21:
+    contour: true
+    title: 'Figure 4.21: Counting (N=10) (lr=0.0015)'
+  fig4_22:
+    contour: true
+    title: 'Figure 4.22: ADAPT (N=7) (lr=0.01)'
+  fig4_23:
+    contour: true
+    title: 'Figure 4.23: ADAPT (N=8) (lr=0.01)'
+  fig4_24:
+    contour: true
+    title: 'Figure 4.24: ADAPT (N=9) (lr=0.01)'
+  fig4_25:
+    contour: true
+    title: 'Figure 4.25: ADAPT (N=10) (lr=0.0015)'
+  fig4_27:
+    title: 'Figure 4.27: Average Reward Comparison (N=9)'
+    panels:
+    - protocol.name
+    xlabel: Episodes
+    per_episode: true
+    success: true
+  fig4_28:
+    title: 'Figure 4.28: Average Reward Comparison (N=10)'
+    panels:
+    - protocol.name
+    xlabel: Episodes
+    per_episode: true
+    success: true
+  fig4_29:
+    contour: true
+    title: 'Figure 4.29: ADAPT (N=11) (lr=0.0012)'
+  fig4_30:
+    contour: true
+    title: 'Figure 4.30: ADAPT (N=12) (lr=0.001)'
+  fig4_31:
+    title: 'Figure 4.31: Average Performance Comparison (N=11)'
+    panels:
+    - protocol.name
+    xlabel: Episodes
+    per_episode: true
+    success: true
+  fig4_32:
+    title: 'Figure 4.32: Average Performance Comparison (N=12)'
+    panels:
+    - protocol.name
+    xlabel: Episodes
+    per_episode: true
+    success: true
+  fig4_34:
+    title: 'Figure 4.34: River Swim'
+    success: true
+  fig4_35:
+    title: 'Figure 4.35: Average J versus number of epochs (lr=0.01)'
+    panels:
+    - label
+    curves:
+    - features.kernel
+    - features.sine
+    metric: train/objective
+    xlabel: Epochs
+    ylabel: Average J
+    optimum: false
+    curve_name: kernel
+  fig4_36:
+    title: 'Figure 4.36: Average Reward versus number of epochs (lr=0.01)'
+    panels:
+    - label
+    curves:
+    - features.kernel
+    - features.sine
+    metric: eval/return
+    xlabel: Epochs
+    curve_name: kernel
+  fig4_37:
+    title: 'Figure 4.37: Average J versus number of epochs (gaussian2)'
+    panels:
+    - label
+    curves:
+    - optimizer.lr
+    metric: train/objective
+    xlabel: Epochs
+    ylabel: Average J
+    optimum: false
+  fig4_38:
+    title: 'Figure 4.38: Average Reward versus number of epochs (gaussian2)'
+    panels:
+    - label
+    curves:
+    - optimizer.lr
+    metric: eval/return
+    xlabel: Epochs
+  fig4_39:
+    contour: true
+    title: 'Figure 4.39: Temperature Control Environment: Contour Plot'
+  fig4_40:
+    title: 'Figure 4.40: Temperature Control: Performance Comparison'

@@ -179,9 +179,7 @@ class ClusterSweep(Sweep):
 
 
 def log_tail(folder: Path, *names: str) -> str:
-    return "\n".join(
-        f"--- {n}\n" + (folder / n).read_text(errors="replace")[-3000:] for n in names
-    )
+    return "\n".join(f"--- {n}\n" + (folder / n).read_text(errors="replace")[-3000:] for n in names)
 
 
 def check_ray_workers(sweep: ClusterSweep, sweep_pids: set[int], reused: bool) -> None:
@@ -232,9 +230,7 @@ def test_schema_and_study_creation_on_an_empty_database_do_not_race(cluster) -> 
 
 
 @pytest.mark.slow
-def test_two_ray_sweeps_started_together_on_an_empty_postgresql_study(
-    cluster, tmp_path
-) -> None:
+def test_two_ray_sweeps_started_together_on_an_empty_postgresql_study(cluster, tmp_path) -> None:
     sweep = ClusterSweep(tmp_path, cluster, "two_sweeps")
     procs = [sweep.start(*TINY, *RAY, n_trials=6, log=f"sweep{i}.log") for i in range(2)]
     for proc in procs:
@@ -364,9 +360,7 @@ def test_a_password_on_the_command_line_is_written_nowhere(cluster, tmp_path) ->
     secret_url = cluster.with_password(sweep.storage)
     sweep.env = _without(sweep.env, "PGPASSWORD", "ADAPT_SWEEP_STORAGE")
     sweep.env["PGPASSFILE"] = str(tmp_path / "no.pgpass")
-    proc = sweep.run(
-        *TINY, *RAY, f"hydra.sweeper.storage={secret_url}", n_trials=4, timeout=900
-    )
+    proc = sweep.run(*TINY, *RAY, f"hydra.sweeper.storage={secret_url}", n_trials=4, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     study = sweep.study()
     assert len(study.get_trials(states=(TrialState.COMPLETE,))) == 4

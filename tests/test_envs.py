@@ -581,8 +581,10 @@ def test_bsuite_bad_episodes_equal_bsuite_counter(size: int) -> None:
         while not done:
             row, col = divmod(s, size)
             right = rng.random() < p_right
-            action = int(ours.action_mapping[row, col]) if right else 1 - int(
-                ours.action_mapping[row, col]
+            action = (
+                int(ours.action_mapping[row, col])
+                if right
+                else 1 - int(ours.action_mapping[row, col])
             )
             s, r, done, _, _ = ours.step(action)
             theirs.step(action)

@@ -65,9 +65,13 @@ def _counts() -> TransitionCounts:
     """State 0, action 0 visited 4 times: to state 1 twice, to state 2 once, terminal once;
     action 1 visited twice, both to state 1. Rewards 2.0 (sum, action 0) and 1.0 (action 1)."""
     return TransitionCounts(
-        n_states=3, n_actions=2,
-        sa=np.array([0, 0, 1]), next_state=np.array([1, 2, 1]), count=np.array([2.0, 1.0, 2.0]),
-        n_sa=np.array([4.0, 2.0, 0, 0, 0, 0]), reward_sum=np.array([2.0, 1.0, 0, 0, 0, 0]),
+        n_states=3,
+        n_actions=2,
+        sa=np.array([0, 0, 1]),
+        next_state=np.array([1, 2, 1]),
+        count=np.array([2.0, 1.0, 2.0]),
+        n_sa=np.array([4.0, 2.0, 0, 0, 0, 0]),
+        reward_sum=np.array([2.0, 1.0, 0, 0, 0, 0]),
         start_counts=np.array([6.0, 0, 0]),
     )
 
@@ -106,8 +110,10 @@ def test_bonus_and_posterior_change_the_tabular_model() -> None:
     counts = _counts()
     model = TabularModel.from_counts(counts)
     boosted = Bonus(0.1).tabular(model, counts, 0.9)
-    np.testing.assert_allclose(boosted.reward - model.reward,
-                               [[0.1 / math.sqrt(5), 0.1 / math.sqrt(3)], [1.0, 1.0], [1.0, 1.0]])
+    np.testing.assert_allclose(
+        boosted.reward - model.reward,
+        [[0.1 / math.sqrt(5), 0.1 / math.sqrt(3)], [1.0, 1.0], [1.0, 1.0]],
+    )
     assert NoExploration().tabular(model, counts, 0.9) is model
     drawn = Posterior(scale=0.0).tabular(model, counts, 0.9)  # σ = 0: rewards unchanged
     np.testing.assert_allclose(drawn.reward, model.reward)
@@ -129,9 +135,17 @@ def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int, *
     env = gym.make("adapt/DeepSea-v0", size=size)
     features = OneHotFeatures(env.observation_space, env.action_space)
     agent = algorithm(
-        env, features, partial(torch.optim.Adam, lr=0.3, eps=1e-30), batch_size=10 * size,
-        epochs=10, gamma=0.99, temperature=1.0, seed=seed, exploration=exploration,
-        reset_optimizer=True, **kwargs,
+        env,
+        features,
+        partial(torch.optim.Adam, lr=0.3, eps=1e-30),
+        batch_size=10 * size,
+        epochs=10,
+        gamma=0.99,
+        temperature=1.0,
+        seed=seed,
+        exploration=exploration,
+        reset_optimizer=True,
+        **kwargs,
     )
     callback = _Returns()
     agent.learn(episodes * size, callback)
@@ -161,15 +175,23 @@ def test_explorer_solves_deep_sea_and_none_does_not(algorithm, seed, size, kwarg
 def test_a_natural_step_moves_every_logit_by_eta_times_its_advantage() -> None:
     """A one-state bandit, rewards (1, 0), uniform start: A = (0.5, −0.5), so η = 0.4 at τ = 2
     moves θ by η·τ·A = (0.4, −0.4) and π to softmax(0.2, −0.2); J before the step is 0.5."""
-    model = TabularModel(1, 2, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-                         np.zeros(0), np.array([[1.0, 0.0]]), np.array([1.0]))
+    model = TabularModel(
+        1,
+        2,
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0),
+        np.array([[1.0, 0.0]]),
+        np.array([1.0]),
+    )
     features = OneHotFeatures(gym.spaces.Discrete(1), gym.spaces.Discrete(2))
     policy = SoftmaxPolicy(features, temperature=2.0)
     value = natural_ascend(policy, TabularReturn(model, 0.9), 0.4)
     assert value == pytest.approx(0.5)
     np.testing.assert_allclose(policy.theta.detach().numpy(), [0.4, -0.4])
-    np.testing.assert_allclose(policy.table().detach().numpy()[0],
-                               np.exp([0.2, -0.2]) / np.exp([0.2, -0.2]).sum())
+    np.testing.assert_allclose(
+        policy.table().detach().numpy()[0], np.exp([0.2, -0.2]) / np.exp([0.2, -0.2]).sum()
+    )
 
 
 def test_bsuite_scoring_on_synthetic_logs() -> None:
@@ -206,9 +228,16 @@ def test_bsuite_scoring_leaves_matplotlibs_style_alone() -> None:
 def test_mlflow_runs_become_one_episode_table_and_bsuite_logs(tmp_path) -> None:
     """Of two finished runs of one agent, seed and size the newest counts; sweep parents and
     unfinished runs are left out; bsuite's log of the table solves where the returns do."""
+
     def run(run_id, status="FINISHED", seed="0", **tags):
-        return {"run_id": run_id, "status": status, "tags": {"label": "x", **tags},
-                "params": {"seed": seed, "n": "10"}, "start_time": 0, "end_time": 2500}
+        return {
+            "run_id": run_id,
+            "status": status,
+            "tags": {"label": "x", **tags},
+            "params": {"seed": seed, "n": "10"},
+            "start_time": 0,
+            "end_time": 2500,
+        }
 
     returns = {"old": [0.0] * 30, "new": [0.0] * 49 + [0.99] * 100, "s1": [0.0] * 20}
 
@@ -217,8 +246,13 @@ def test_mlflow_runs_become_one_episode_table_and_bsuite_logs(tmp_path) -> None:
         pd.DataFrame({"return": returns[run_id]}).to_csv(path, index=False)
         return path
 
-    runs = [run("old"), run("new"), run("s1", seed="1"), run("parent", **{"sweep.role": "p"}),
-            run("dead", status="KILLED")]
+    runs = [
+        run("old"),
+        run("new"),
+        run("s1", seed="1"),
+        run("parent", **{"sweep.role": "p"}),
+        run("dead", status="KILLED"),
+    ]
     table = mlflow_episodes(runs, download)
     assert list(table.columns) == ["agent", "seed", "size", "episode", "return", "wall_seconds"]
     assert table.groupby("seed").size().to_dict() == {0: 149, 1: 20}
@@ -230,26 +264,43 @@ def test_mlflow_runs_become_one_episode_table_and_bsuite_logs(tmp_path) -> None:
 def test_episode_tables_are_run_length_encoded_losslessly(tmp_path) -> None:
     """Two runs, by hand: a row wherever the run or the return changes (a return equal across
     the boundary of two runs still starts a row); expanding gives back every episode."""
-    table = pd.DataFrame({
-        "agent": ["a"] * 7, "seed": [0, 0, 0, 0, 1, 1, 1], "size": 10,
-        "episode": [1, 2, 3, 4, 1, 2, 3],
-        "return": [-0.003, 0.0, 0.0, 0.99, 0.99, 0.99, -0.001],
-        "wall_seconds": [2.0] * 4 + [3.0] * 3,
-    })
-    rows = compact(table.sample(frac=1.0, random_state=0))   # any row order
+    table = pd.DataFrame(
+        {
+            "agent": ["a"] * 7,
+            "seed": [0, 0, 0, 0, 1, 1, 1],
+            "size": 10,
+            "episode": [1, 2, 3, 4, 1, 2, 3],
+            "return": [-0.003, 0.0, 0.0, 0.99, 0.99, 0.99, -0.001],
+            "wall_seconds": [2.0] * 4 + [3.0] * 3,
+        }
+    )
+    rows = compact(table.sample(frac=1.0, random_state=0))  # any row order
     assert rows[["seed", "episode", "episodes", "return"]].values.tolist() == [
-        [0, 1, 1, -0.003], [0, 2, 2, 0.0], [0, 4, 1, 0.99], [1, 1, 2, 0.99], [1, 3, 1, -0.001]]
+        [0, 1, 1, -0.003],
+        [0, 2, 2, 0.0],
+        [0, 4, 1, 0.99],
+        [1, 1, 2, 0.99],
+        [1, 3, 1, -0.001],
+    ]
     pd.testing.assert_frame_equal(expand(rows), table)
     rows.to_csv(tmp_path / "t.csv.gz", index=False)
     pd.testing.assert_frame_equal(read_episodes(tmp_path / "t.csv.gz"), table)
-    table.to_csv(tmp_path / "long.csv", index=False)   # rlberry's tables: one row per episode
+    table.to_csv(tmp_path / "long.csv", index=False)  # rlberry's tables: one row per episode
     pd.testing.assert_frame_equal(read_episodes(tmp_path / "long.csv"), table)
 
 
 def test_bsuite_scores_committed_tables_and_names_a_missing_one(tmp_path) -> None:
     """Scoring reads episode tables only; a missing table is a one-line error before any work."""
-    episodes = pd.DataFrame({"agent": "x", "seed": 0, "size": 10, "episode": range(1, 150),
-                             "return": [0.0] * 49 + [0.99] * 100, "wall_seconds": 1.0})
+    episodes = pd.DataFrame(
+        {
+            "agent": "x",
+            "seed": 0,
+            "size": 10,
+            "episode": range(1, 150),
+            "return": [0.0] * 49 + [0.99] * 100,
+            "wall_seconds": 1.0,
+        }
+    )
     compact(episodes).to_csv(tmp_path / "x.csv.gz", index=False)
     found = bsuite.export([tmp_path / "x.csv.gz"], tmp_path / "out")
     assert found["solutions"][["size", "episode", "solved"]].values.tolist() == [[10, 55, True]]
@@ -262,20 +313,37 @@ def test_a_table_cut_short_is_a_censored_agent_of_its_own(tmp_path) -> None:
     """By hand: agent x ran N = 10 with the whole budget (unsolved at 10,000) in one table and,
     in another, N = 12 cut at 30 episodes (unsolved) and N = 14 (solved at 55 before the cut):
     the second table's runs are x@30; r@40 (rlberry's --budget) keeps its name."""
+
     def table(name, agent, runs):
-        rows = [pd.DataFrame({"agent": agent, "seed": 0, "size": n, "episode": range(1, len(r) + 1),
-                              "return": r, "wall_seconds": 1.0}) for n, r in runs]
+        rows = [
+            pd.DataFrame(
+                {
+                    "agent": agent,
+                    "seed": 0,
+                    "size": n,
+                    "episode": range(1, len(r) + 1),
+                    "return": r,
+                    "wall_seconds": 1.0,
+                }
+            )
+            for n, r in runs
+        ]
         compact(pd.concat(rows, ignore_index=True)).to_csv(tmp_path / name, index=False)
         return tmp_path / name
 
-    tables = [table("whole.csv.gz", "x", [(10, [0.0] * 10_000)]),
-              table("cut.csv.gz", "x", [(12, [0.0] * 30), (14, [0.0] * 49 + [0.99] * 10)]),
-              table("peer.csv.gz", "r@40", [(10, [0.0] * 40)])]
+    tables = [
+        table("whole.csv.gz", "x", [(10, [0.0] * 10_000)]),
+        table("cut.csv.gz", "x", [(12, [0.0] * 30), (14, [0.0] * 49 + [0.99] * 10)]),
+        table("peer.csv.gz", "r@40", [(10, [0.0] * 40)]),
+    ]
     found = bsuite.export(tables, tmp_path / "out")
     columns = ["agent", "size", "episode", "solved", "finished"]
     assert found["solutions"][columns].values.tolist() == [
-        ["r@40", 10, 40, False, False], ["x", 10, 10_000, False, True],
-        ["x@30", 12, 30, False, False], ["x@30", 14, 55, True, True]]
+        ["r@40", 10, 40, False, False],
+        ["x", 10, 10_000, False, True],
+        ["x@30", 12, 30, False, False],
+        ["x@30", 14, 55, True, True],
+    ]
     assert found["scores"].set_index("agent")["sizes"].to_dict() == {"r@40": 1, "x": 1, "x@30": 2}
 
 
@@ -283,9 +351,19 @@ def test_a_size_outside_bsuites_sweep_is_found_but_not_scored(tmp_path) -> None:
     """By hand: x solves N = 10 at episode 55 and not N = 100 in 10,000 episodes. N = 100 is not
     in bsuite's sweep (10, ..., 50): its run goes to solutions_unscored.csv, and x's score is
     bsuite's over N = 10 alone (1.0 of 1 size, not 0.5 of 2)."""
-    rows = [pd.DataFrame({"agent": "x", "seed": 0, "size": n, "episode": range(1, len(r) + 1),
-                          "return": r, "wall_seconds": 1.0})
-            for n, r in [(10, [0.0] * 49 + [0.99] * 10), (100, [0.0] * 10_000)]]
+    rows = [
+        pd.DataFrame(
+            {
+                "agent": "x",
+                "seed": 0,
+                "size": n,
+                "episode": range(1, len(r) + 1),
+                "return": r,
+                "wall_seconds": 1.0,
+            }
+        )
+        for n, r in [(10, [0.0] * 49 + [0.99] * 10), (100, [0.0] * 10_000)]
+    ]
     compact(pd.concat(rows, ignore_index=True)).to_csv(tmp_path / "x.csv.gz", index=False)
     found = bsuite.export([tmp_path / "x.csv.gz"], tmp_path / "out")
     columns = ["agent", "size", "episode", "solved", "finished"]
@@ -326,8 +404,12 @@ def test_a_censored_peer_is_a_lower_bound_in_its_agents_column() -> None:
     from pipelines import beyond
 
     rows = [("counting-bonus-natural", 0, n, e, True) for n, e in ((10, 250), (12, 90), (14, 300))]
-    rows += [("rlberry-ucbvi", 0, 10, 200, True), ("rlberry-ucbvi", 0, 12, 740, True),
-             ("rlberry-ucbvi@1000", 0, 12, 1000, False), ("rlberry-ucbvi@1000", 0, 14, 1000, False)]
+    rows += [
+        ("rlberry-ucbvi", 0, 10, 200, True),
+        ("rlberry-ucbvi", 0, 12, 740, True),
+        ("rlberry-ucbvi@1000", 0, 12, 1000, False),
+        ("rlberry-ucbvi@1000", 0, 14, 1000, False),
+    ]
     found = pd.DataFrame(rows, columns=["agent", "seed", "size", "episode", "solved"])
     found["wall_seconds"] = 1.0
     assert beyond.censored_at("rlberry-ucbvi@1000") == 1000
@@ -337,9 +419,15 @@ def test_a_censored_peer_is_a_lower_bound_in_its_agents_column() -> None:
     assert beyond.agent_order(order[::-1]) == order
     table = beyond.per_size(found)
     assert table["UCBVI (rlberry-scool)"].to_dict() == {
-        10: "200", 12: "740", 14: ">1000 (0/1, cut at 1,000)"}
+        10: "200",
+        12: "740",
+        14: ">1000 (0/1, cut at 1,000)",
+    }
     assert beyond.versus(found, "counting-bonus-natural", "rlberry-ucbvi") == {
-        "no worse": [12, 14], "worse": [10], "undecided": []}
+        "no worse": [12, 14],
+        "worse": [10],
+        "undecided": [],
+    }
     (line,) = beyond.versus_lines(found)
     assert "no worse at 2 sizes (12, 14); worse at 10; undecided at none" in line
     assert "cut at 1,000 episodes where it has no whole-budget run" in line

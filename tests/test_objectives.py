@@ -344,8 +344,15 @@ def test_sparse_solve_reports_a_singular_system() -> None:
 def test_advantages_of_a_one_step_bandit_by_hand() -> None:
     """One state, rewards 1 and 0, every action ends the episode: V = 0.5 under the uniform
     policy, so A = (+0.5, −0.5); under π = (0.8, 0.2), V = 0.8 and A = (0.2, −0.8)."""
-    model = TabularModel(1, 2, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-                         np.zeros(0), np.array([[1.0, 0.0]]), np.array([1.0]))
+    model = TabularModel(
+        1,
+        2,
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0),
+        np.array([[1.0, 0.0]]),
+        np.array([1.0]),
+    )
     for pi, expected in (([0.5, 0.5], [0.5, -0.5]), ([0.8, 0.2], [0.2, -0.8])):
         table = torch.tensor([pi], dtype=torch.float64)
         advantages = objectives.tabular_advantages(model, table, GAMMA)
@@ -385,8 +392,9 @@ def test_advantages_with_pseudo_counts_follow_the_dense_model() -> None:
     dense = torch.as_tensor(model.transition_matrix().toarray()).reshape(n_states, n_actions, -1)
     p_pi = torch.einsum("sa,sat->st", pi, dense)
     reward = torch.as_tensor(model.reward)
-    values = torch.linalg.solve(torch.eye(n_states, dtype=torch.float64) - GAMMA * p_pi,
-                                (pi * reward).sum(1))
+    values = torch.linalg.solve(
+        torch.eye(n_states, dtype=torch.float64) - GAMMA * p_pi, (pi * reward).sum(1)
+    )
     q = reward + GAMMA * dense @ values
     expected = q - (pi * q).sum(1, keepdim=True)
     assert torch.allclose(objectives.tabular_advantages(model, pi, GAMMA), expected, atol=1e-12)

@@ -62,12 +62,21 @@ def test_installed_package_runs_from_any_folder(tmp_path: Path) -> None:
     env["PYTHONPATH"] = str(target)
     where = subprocess.run(
         [sys.executable, "-c", "import adapt, adapt.run.config; print(adapt.run.config.CONF_DIR)"],
-        cwd=cwd, env=env, capture_output=True, text=True, check=True, timeout=120,
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=120,
     )
     assert where.stdout.strip() == str(target / "adapt" / "conf")
     done = subprocess.run(
         [sys.executable, "-m", "adapt.train", *SMALL_RUN, "experiment_name=installed"],
-        cwd=cwd, env=env, capture_output=True, text=True, timeout=300,
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert done.returncode == 0, done.stderr[-3000:]
     assert "eval/return=" in done.stdout

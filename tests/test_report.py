@@ -1,0 +1,113 @@
+"""The claims report (pipelines/report.py)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from pipelines import claims, report, spec
+from tests.synthetic import river_swim_tables
+
+
+def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
+    tables = river_swim_tables(tmp_path, adapt_final=1.0)
+    params = spec.load_params() | {"profile": "smoke"}
+    text = report.render(tables, params)
+    assert "not evidence" in text
+    rows = [
+        line for line in text.splitlines() if line.startswith("| ") and line[2:4].strip().isdigit()
+    ]
+    numbers = [int(line.split("|")[1]) for line in rows if "Thesis" not in line]
+    assert sorted(set(numbers)) == list(range(1, 15))
+    assert "Fig. 4.34" in text and "**reproduced**" in text
+    full = report.render(tables, params | {"profile": "full"})
+    assert "not evidence" not in full
+
+
+def test_the_verdicts_read_back_from_a_report_are_the_ones_it_rendered(tmp_path: Path) -> None:
+    tables = river_swim_tables(tmp_path, adapt_final=1.0)
+    text = report.render(tables, spec.load_params() | {"profile": "full"})
+    results = report.evaluate(tables)
+    rendered = {c.number: c.verdicts(results[c.number]) for c in claims.CLAIMS}
+    assert report.verdicts_of(text) == rendered
+
+
+def test_moved_lists_each_changed_verdict_and_the_scopes_one_report_lacks() -> None:
+    def rendered(*rows: tuple[int, str]) -> str:
+        head = "## Verdicts\n\n| # | Thesis | Measured | Seeds | Rule | Verdict |\n| --- |"
+        body = [f"| {n} | t \\| x | ✓ a<br>✗ b | 0–9 | r | {cell} |" for n, cell in rows]
+        return "\n".join([head, *body, "", "## Next", "| 9 | a | **reproduced** |"])
+
+    old = rendered(
+        (1, "printed J: **not reproduced**<br>consistent J: **inconclusive**"),
+        (
+            6,
+            "randomised mapping, printed J: **not reproduced**<br>"
+            "fixed mapping, printed J: **not run**",
+        ),
+        (13, "**reproduced**"),
+    )
+    new = rendered(
+        (1, "printed J: **not reproduced**<br>consistent J: **reproduced**"),
+        (6, "text, printed J: **not reproduced**"),
+        (13, "**reproduced**"),
+        (14, "**not reproduced**"),
+    )
+    assert report.moved(old, new) == [
+        "claim 1: consistent J: inconclusive → reproduced",
+        "claim 6: scopes were randomised mapping, printed J: not reproduced; fixed mapping, "
+        "printed J: not run; now text, printed J: not reproduced",
+        "claim 13: unchanged",
+        "claim 14: new (all: not reproduced)",
+    ]
+    with pytest.raises(SystemExit, match="no such report: nowhere.md"):
+        report.main(["--moved-from", "nowhere.md"])
+
+
+def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Path) -> None:
+    tables = river_swim_tables(tmp_path, adapt_final=1.0)
+    params = spec.load_params() | {"profile": "full"}
+    assert "Not run: no bsuite_deep_sea/solutions.csv" in report.render(tables, params)
+    folder = tmp_path / "bsuite_deep_sea"
+    folder.mkdir()
+    pd.DataFrame(
+        {
+            "agent": ["counting-bonus"] * 2 + ["counting"] * 2,
+            "seed": [0, 1, 0, 1],
+            "size": [20] * 4,
+            "episode": [300, 500, 10000, 10000],
+            "solved": [True, True, False, False],
+            "finished": [True] * 4,
+            "wall_seconds": [10.0, 20.0, 90.0, 95.0],
+        }
+    ).to_csv(folder / "solutions.csv", index=False)
+    pd.DataFrame(
+        {
+            "agent": ["counting-bonus"] * 2 + ["counting"] * 2,
+            "seed": [0, 1, 0, 1],
+            "score": [1.0, 1.0, 0.0, 0.0],
+            "sizes": [1] * 4,
+        }
+    ).to_csv(folder / "scores.csv", index=False)
+    assert "Not run: no bsuite_deep_sea/solutions_unscored.csv" in report.render(tables, params)
+    pd.DataFrame(
+        {
+            "agent": ["counting-bonus-natural"] * 2,
+            "seed": [0, 1],
+            "size": [100] * 2,
+            "episode": [686, 10000],
+            "solved": [True, False],
+            "finished": [True] * 2,
+            "wall_seconds": [30.0, 75.0],
+        }
+    ).to_csv(folder / "solutions_unscored.csv", index=False)
+    text = report.render(tables, params)
+    section = text[text.index("## Beyond the thesis") :]
+    n100 = "| Counting + bonus, natural steps (ours) | 100 | 686, >10000 | 5343 | 1/2 | 52.5 |"
+    assert n100 in section
+    adam = "| Counting + bonus, Adam (ours) | 1.000 [1.00, 1.00]; 1 | 2/2 | 1/1 | 400 (2/2) |"
+    assert adam in section
+    assert "| Counting (thesis) | 0.000 [0.00, 0.00]; 1 | 0/2 | 0/1 | – (0/2) |" in section
+    assert "| 20 | 400 | >10000 (0/2) |" in section

@@ -247,8 +247,10 @@ def bench_e() -> list[dict]:
                 "-m",
                 "adapt.train",
                 "--multirun",
-                "experiment=fig4_15",
+                "experiment=_deepsea_contour",  # an ADAPT Deep Sea contour study (N = 8)
+                "algorithm=adapt",
                 "n=8",
+                "optimizer.lr=0.01",
                 "hydra.sweeper.n_trials=8",
                 f"hydra.sweeper.storage=sqlite:///{folder}/optuna.db",
                 "hydra/launcher=joblib",
@@ -354,7 +356,11 @@ def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]
             "-m",
             "adapt.train",
             "--multirun",
-            "experiment=fig4_25",
+            "experiment=_deepsea_contour",  # Figure 4.25's study: ADAPT, N = 10, lr 0.0015
+            "algorithm=adapt",
+            "n=10",
+            "optimizer.lr=0.0015",
+            "experiment_name=sweep_throughput",
             "sweep.seeds=3",
             "algorithm.batch_size=int(interval(3990,4010))",
             "algorithm.epochs=int(interval(60,62))",
@@ -369,7 +375,7 @@ def _timed_sweep(launcher: str, workers: int, n_trials: int) -> dict[str, float]
         subprocess.run(command, cwd=ROOT, env=env, check=True, capture_output=True)
         wall, ended_at = time.perf_counter() - start, time.time()
         client = MlflowClient(store)
-        experiment = client.get_experiment_by_name("fig4_25")
+        experiment = client.get_experiment_by_name("sweep_throughput")
         runs = client.search_runs(
             [experiment.experiment_id], "tags.`sweep.role` = 'trial'", max_results=1000
         )

@@ -113,18 +113,32 @@ def _instrument(sections: Sections) -> None:
 
 @dataclass(frozen=True)
 class RunKind:
+    """A kind of job, run from the preset that declares it (its ``pipeline.benchmark_kinds``)."""
+
     name: str
-    group: str
+    kind: str
     overrides: tuple[str, ...]
+
+    @property
+    def group(self) -> str:
+        return benchmark_groups()[self.kind]
+
+
+@functools.cache
+def benchmark_groups() -> dict[str, str]:
+    """kind → the run group whose preset declares it (results/index.yaml)."""
+    from pipelines.index import load_index
+
+    return load_index()["benchmark_kinds"]
 
 
 DEEP_SEA = ("protocol=text", "seed=0")
 FIFTH = "total_timesteps=20000"
-#: one representative job per kind of a full-profile group (params.yaml's sweeps)
+#: one representative job per kind of a full-profile group (its preset's sweeps)
 RUN_KINDS = (
     RunKind(
-        "ADAPT one-hot online, Deep Sea N=10, 100k steps (fig4_28)",
-        "fig4_28",
+        "ADAPT one-hot online, Deep Sea N=10, 100k steps",
+        "deep-sea-comparison",
         (
             "algorithm=adapt",
             "algorithm.objective=consistent",
@@ -135,8 +149,8 @@ RUN_KINDS = (
         ),
     ),
     RunKind(
-        "Counting online, Deep Sea N=10, 100k steps (fig4_28)",
-        "fig4_28",
+        "Counting online, Deep Sea N=10, 100k steps",
+        "deep-sea-comparison",
         (
             "algorithm=counting",
             "optimizer.lr=0.0015",
@@ -146,33 +160,33 @@ RUN_KINDS = (
         ),
     ),
     RunKind(
-        "REINFORCE, Deep Sea N=10, 100k steps (fig4_28)",
-        "fig4_28",
+        "REINFORCE, Deep Sea N=10, 100k steps",
+        "deep-sea-comparison",
         ("algorithm=reinforce", "optimizer.lr=0.0015", *DEEP_SEA),
     ),
     RunKind(
-        "PPO, Deep Sea N=10, 20k of its 100k steps (fig4_28)",
-        "fig4_28",
+        "PPO, Deep Sea N=10, 20k of its 100k steps",
+        "deep-sea-comparison",
         ("algorithm=ppo", FIFTH, *DEEP_SEA),
     ),
     RunKind(
-        "A2C, Deep Sea N=10, 20k of its 100k steps (fig4_28)",
-        "fig4_28",
+        "A2C, Deep Sea N=10, 20k of its 100k steps",
+        "deep-sea-comparison",
         ("algorithm=a2c", FIFTH, *DEEP_SEA),
     ),
     RunKind(
-        "ADAPT one-hot exploitation-only, CliffWalking 20k steps, 1,000 epochs (fig4_07)",
-        "fig4_07",
+        "ADAPT one-hot exploitation-only, CliffWalking 20k steps, 1,000 epochs",
+        "one-hot-offline-adapt",
         ("algorithm=adapt", "algorithm.objective=consistent", "optimizer.lr=0.01", "seed=0"),
     ),
     RunKind(
-        "Counting exploitation-only, Taxi 75k steps, 1,000 epochs (fig4_08)",
-        "fig4_08",
+        "Counting exploitation-only, Taxi 75k steps, 1,000 epochs",
+        "one-hot-offline-counting",
         ("algorithm=counting", "optimizer.lr=0.01", "seed=0"),
     ),
     RunKind(
-        "ADAPT RFF exploitation-only, Temperature 10k steps, 100 epochs (fig4_35)",
-        "fig4_35",
+        "ADAPT RFF exploitation-only, Temperature 10k steps, 100 epochs",
+        "rff-offline",
         (
             "algorithm=adapt",
             "features.kernel=gaussian",
@@ -182,8 +196,8 @@ RUN_KINDS = (
         ),
     ),
     RunKind(
-        "ADAPT RFF online, Temperature 20k steps (fig4_40)",
-        "fig4_40",
+        "ADAPT RFF online, Temperature 20k steps",
+        "rff-online",
         (
             "algorithm=adapt",
             "algorithm.objective=consistent",
@@ -194,14 +208,14 @@ RUN_KINDS = (
         ),
     ),
     RunKind(
-        "PPO, River Swim, 40k of its 200k steps (fig4_34)",
-        "fig4_34",
+        "PPO, River Swim, 40k of its 200k steps",
+        "river-swim",
         ("algorithm=ppo", "total_timesteps=40000", "seed=0"),
     ),
 )
 WARM_UP = RunKind(
     "warm-up",
-    "fig4_28",
+    "deep-sea-comparison",
     ("algorithm=counting", "total_timesteps=400", "algorithm.batch_size=200", "seed=1"),
 )
 
@@ -385,8 +399,9 @@ if __name__ == "__main__" and sys.argv[1:2] == ["worker"]:
 
 # --- (i) exports: one query per run and metric vs one artifact per run --------------------------
 
-#: a Deep Sea group's runs as they log (fig4_28, 120 runs): (label, runs, objective points,
-#: checkpoints); exploitation-only groups log ~1,000 objective points and 1,000 checkpoints
+#: a Deep Sea group's runs as they log (the N = 10 comparison, 120 runs): (label, runs,
+#: objective points, checkpoints); exploitation-only groups log ~1,000 objective points and
+#: 1,000 checkpoints
 GROUP_RUNS = (
     ("adapt-consistent", 40, 1550, 25),
     ("counting", 20, 1550, 25),
@@ -506,12 +521,13 @@ def _cost(params: dict[str, str], kinds: dict[str, dict[str, float]], when: str)
 
 def bench_j(results: Path | None = None) -> list[dict]:
     """(j) the full profile's run stages on 2 cores, before and after, from (h)'s costs."""
+    from pipelines.index import load_index
     from pipelines.run import plan_commands
-    from pipelines.spec import GroupSpec, load_params
+    from pipelines.spec import GroupSpec
 
     kinds = _measured((results or ROOT / "benchmarks" / "results.md").read_text())
     rows, totals = [], {"before": 0.0, "after": 0.0}
-    for group in load_params()["sweeps"]:
+    for group in load_index()["table_groups"]:  # the thesis' run groups
         spec = GroupSpec.load(group, "full")
         commands = len(plan_commands(spec, spec.jobs, 2))
         seconds = {}

@@ -1,7 +1,7 @@
 """Why an exploring run stays unsolved (``benchmarks/exploration.md``, phase 4): train one
-``experiment=bsuite_deep_sea`` run in-process, as ``adapt.run.build.execute`` builds it (no
-MLflow), then report the untried pairs among reachable states, how likely the final policy
-reaches them, and the logit gaps.
+bsuite Deep Sea run of the explorer (``_bsuite_model_based.yaml``) in-process, built by
+``adapt.run.build.build`` (no MLflow), then report the untried pairs among reachable states,
+how likely the final policy reaches them, and the logit gaps.
 
     python -m benchmarks.stalled_run 14 1                     # N=14, seed 1 (Adam, chosen)
     python -m benchmarks.stalled_run 14 1 optimizer._target_=torch.optim.Rprop '~optimizer.eps'
@@ -12,14 +12,12 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-import torch
 from hydra import compose, initialize_config_dir
-from hydra.utils import instantiate
 
 import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.core.envs.deepsea import BsuiteSolved
-from adapt.core.evaluation import Evaluator, RunMonitor
 from adapt.core.tabular import TabularModel
+from adapt.run.build import build
 from adapt.run.config import CONF_DIR
 
 
@@ -28,22 +26,20 @@ def main(argv: list[str]) -> None:
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(
             "train",
-            overrides=["experiment=bsuite_deep_sea", f"n={size}", f"seed={seed}", *overrides],
+            overrides=[
+                "experiment=_bsuite_model_based",
+                "experiment_name=stalled_run",
+                f"n={size}",
+                f"seed={seed}",
+                "eval.episodes=1",
+                "progress=false",
+                *overrides,
+            ],
         )
-    torch.manual_seed(seed)
-    np.random.seed(seed)
-    env = instantiate(cfg.env)
-    features = instantiate(
-        cfg.features, observation_space=env.observation_space, action_space=env.action_space
-    )
-    agent = instantiate(
-        cfg.algorithm, env=env, features=features, optimizer=instantiate(cfg.optimizer), seed=seed
-    )
-    solved = BsuiteSolved()
-    evaluator = Evaluator(instantiate(cfg.env), 1, cfg.eval.max_steps, seed=cfg.eval.seed)
-    monitor = RunMonitor(
-        evaluator, lambda *_: None, per_epoch=False, progress=False, stop_when=solved
-    ).watch(agent)
+    run = build(cfg)
+    agent, env = run.agent, run.env
+    solved = run.stop_when or BsuiteSolved()
+    monitor = run.monitor(lambda *_: None)
     agent.learn(cfg.total_timesteps, callback=monitor)
     print(
         f"N={size} seed={seed}: {len(monitor.episode_returns)} episodes, "

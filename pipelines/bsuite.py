@@ -1,4 +1,4 @@
-"""bsuite's deep_sea scoring of the ``bsuite_deep_sea*`` run groups, with bsuite's own code
+"""bsuite's deep_sea scoring of the bsuite run groups (``episodes: true``), with bsuite's own code
 (issue 14), from their committed episode tables only (no MLflow store needed).
 
 Each group's training episodes are in ``results/episodes/<group>.csv.gz``

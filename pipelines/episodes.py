@@ -1,11 +1,11 @@
 """``python -m pipelines.episodes <group>``: a bsuite run group's training episodes, as a table
 committed to the repository (issue 14; issue 15: redrawable from a fresh clone).
 
-Every run of a ``bsuite_deep_sea*`` group logs its training episodes' returns (MLflow artifact
-``episodes.csv``, :data:`adapt.core.evaluation.EPISODES_ARTIFACT`). This stage of dvc.yaml
-(``episodes@<group>``, right after ``run@<group>``, while the runs are in the store) writes them
-to ``results/episodes/<group>.csv.gz``; ``pipelines/bsuite.py`` scores those tables only, so
-the scores, figures and report are redrawn on a clone that has no MLflow store.
+Every run of a bsuite group (its preset: ``episodes: true``) logs its training episodes' returns
+(MLflow artifact ``episodes.csv``, :data:`adapt.core.evaluation.EPISODES_ARTIFACT`). This stage
+of dvc.yaml (``episodes@<group>``, right after ``run@<group>``, while the runs are in the store)
+writes them to ``results/episodes/<group>.csv.gz``; ``pipelines/bsuite.py`` scores those tables
+only, so the scores, figures and report are redrawn on a clone that has no MLflow store.
 
 The table is the episode table (:data:`EPISODE_COLUMNS`) run-length encoded: one row per
 stretch of consecutive episodes of a run with the same return (``episode``: its first,
@@ -13,7 +13,7 @@ stretch of consecutive episodes of a run with the same return (``episode``: its 
 10,000 episodes take a few dozen rows; :func:`expand` gives back every episode, bit for bit.
 
     python -m pipelines.episodes bsuite_deep_sea_counting      # results/episodes/<group>.csv.gz
-    python -m pipelines.episodes bsuite_deep_sea --out t.csv.gz  # elsewhere
+    python -m pipelines.episodes <group> --out t.csv.gz  # elsewhere
 """
 
 from __future__ import annotations
@@ -121,7 +121,7 @@ def write_episodes(experiment: str, out: Path) -> pd.DataFrame:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("group", help="the run group (MLflow experiment), e.g. bsuite_deep_sea")
+    parser.add_argument("group", help="the run group (MLflow experiment)")
     parser.add_argument("--out", type=Path, help="default: results/episodes/<group>.csv.gz")
     args = parser.parse_args(argv)
     out = args.out or RESULTS / "episodes" / f"{args.group}.csv.gz"

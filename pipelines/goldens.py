@@ -28,8 +28,13 @@ from typing import Any
 
 import pandas as pd
 import yaml
+from omegaconf import OmegaConf
 
+from adapt.run.build import build
+from adapt.run.tracking import flatten
+from adapt.version import job_version
 from pipelines.export import CURVE_METRICS, RESULTS
+from pipelines.index import INDEX, components, load_index, stages_using
 
 #: metrics compared: the curves' and, per epoch, the objective of online runs too
 REPLAYED = (*CURVE_METRICS, "eval/optimal_return")
@@ -93,9 +98,6 @@ def replay(config: Mapping[str, Any], checkpoints: int) -> Series:
     """Build ``config`` (:func:`adapt.run.build.build`) and train it until its ``checkpoints``-th
     evaluation point (the initial policy's is the first); every metric logged until then, the
     last value of each (metric, step) kept, as the MLflow run's ``metrics.csv`` keeps it."""
-    from omegaconf import OmegaConf
-
-    from adapt.run.build import build
 
     cfg = OmegaConf.create(dict(config))
     cfg.progress = False
@@ -186,8 +188,6 @@ def table_differences(golden: Golden, series: Series, results: Path = RESULTS) -
 
 def bump_message(golden: Golden, problems: list[str]) -> str:
     """The one message of a golden that changed: what changed, and what to do about it."""
-    from adapt.run.tracking import flatten
-    from pipelines.index import INDEX, components, load_index, stages_using
 
     used = sorted(components(flatten(golden.config)))
     lines = [
@@ -210,8 +210,6 @@ def bump_message(golden: Golden, problems: list[str]) -> str:
 
 def record(golden: Golden) -> Golden:
     """Re-run the golden's config and keep what it logs now, under the current version."""
-    from adapt.run.tracking import flatten
-    from adapt.version import job_version
 
     series = replay(golden.config, golden.checkpoints)
     golden.values = series

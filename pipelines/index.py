@@ -15,9 +15,9 @@ what dvc.yaml needs and writes it to ``results/index.yaml``, which dvc.yaml read
   group uses, from which a results-version bump's stale stages follow (``--stale``).
 
 A contour figure's panels are derived, not written: the contour presets of the same env and N,
-Counting before ADAPT (Figures 4.14 and 4.15 are both drawn from fig4_14's and fig4_15's
-studies). ``python -m pipelines.index --check`` fails when the file is not what the presets say;
-the ``index`` stage rewrites it and, when the set of groups changed, asks for another
+Counting before ADAPT (Figures 4.14 and 4.15 are both drawn from the studies of Counting N=5
+and ADAPT N=5). ``python -m pipelines.index --check`` fails when the file is not what the presets
+say; the ``index`` stage rewrites it and, when the set of groups changed, asks for another
 ``dvc repro`` (DVC reads ``foreach`` lists before any stage runs).
 """
 
@@ -31,7 +31,13 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf, open_dict
 
+from adapt.run.config import CONF_DIR, run_config  # also registers the resolvers
+from adapt.run.tracking import flatten
+from adapt.sweeps.contour import Panel, panels_for
+from adapt.version import job_version
 from pipelines.spec import (
     PROJECT_ROOT,
     GroupFile,
@@ -51,6 +57,8 @@ PRINTED = "algorithm.objective=printed"
 THESIS_CODE = "protocol=thesis_code"
 DEEP_SEA = ("adapt/DeepSea-v0",)
 ALGORITHM_ORDER = ("counting", "adapt")
+#: keys of a composed sweep config that do not change its studies' trials
+NEUTRAL = ("progress", "threads", "sweep.panels")
 
 
 def digest(value: Any) -> str:
@@ -86,9 +94,72 @@ def contour_variants(file: GroupFile) -> list[tuple[str, str, list[str]]]:
     return out
 
 
-def _run_entry(spec: GroupSpec) -> dict[str, Any]:
-    from adapt.version import job_version
+def compose_sweep(overrides: list[str]):
+    """``train`` composed with ``overrides``, the Hydra config included."""
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose("train", overrides=list(overrides), return_hydra_config=True)
 
+
+def _panels(overrides: list[str]):
+    """adapt.sweeps.contour's panels (label, study, the sweep command) for these overrides."""
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        panels, _ = panels_for(
+            lambda o: compose("train", overrides=list(o), return_hydra_config=True), overrides
+        )
+    return panels
+
+
+def figure_studies(
+    panels: list[str], files: dict[str, GroupFile], profile: str, store: str | None = None
+) -> list[Panel]:
+    """The Panel of every study of a figure whose panels are the presets ``panels``, each study
+    once (Counting's text study serves both objectives)."""
+    studies, seen = [], set()
+    for group in panels:
+        base = [f"experiment={group}", *files[group].profile_overrides(profile), "progress=false"]
+        if store:
+            base.append(f"hydra.sweeper.storage={store}")
+        for _, _, extra in contour_variants(files[group]):
+            for panel in _panels([*base, *extra]):
+                if panel.study_name in seen:
+                    continue
+                seen.add(panel.study_name)
+                studies.append(panel)
+    return studies
+
+
+def study_identities(
+    figure: str, panels: list[str], files: dict[str, GroupFile], profile: str
+) -> list[dict]:
+    """What decides each study's trials: the study name, its trial config (without the keys
+    that change no result), the sweeper's settings, their results version and components."""
+
+    out = []
+    for panel in figure_studies(panels, files, profile):
+        cfg = compose_sweep(panel.command.split()[4:])
+        sweeper = OmegaConf.to_container(cfg.hydra.sweeper, resolve=True)
+        sweeper.pop("storage", None)
+        body = run_config(cfg)
+        with open_dict(body):
+            body.pop("hydra")
+        params = {
+            k: v
+            for k, v in flatten(OmegaConf.to_container(body, resolve=True)).items()
+            if k not in NEUTRAL
+        }
+        every = {**params, **flatten(sweeper, "hydra.sweeper.")}
+        out.append(
+            {
+                "study": panel.study_name,
+                "config": every,
+                "version": job_version(every),
+                "components": sorted(components(every)),
+            }
+        )
+    return out
+
+
+def _run_entry(spec: GroupSpec) -> dict[str, Any]:
     jobs = spec.jobs
     return {
         "jobs": digest(sorted(job.key for job in jobs)),
@@ -100,8 +171,6 @@ def _run_entry(spec: GroupSpec) -> dict[str, Any]:
 
 def _study_entries(figure: str, panels: list[str], files: dict[str, GroupFile], profile: str):
     """The studies of a contour figure: each one's config identity and version."""
-    from pipelines.contour import study_identities
-
     identities = study_identities(figure, panels, files, profile)
     return {
         "studies": digest(identities),
@@ -145,6 +214,9 @@ def build_index(profile: str | None = None, progress=None) -> dict[str, Any]:
         "run": run,
         "sweep": sweep,
         "specs": dict(sorted(specs.items())),
+        "benchmark_kinds": {
+            kind: g for g in run_groups for kind in files[g].pipeline.get("benchmark_kinds") or []
+        },
     }
 
 

@@ -23,6 +23,13 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import OmegaConf
+
+import adapt.core.envs  # noqa: F401  (env registration, used by resolvers)
+from adapt.run.config import CONF_DIR, PIPELINE_KEY, run_config  # also registers the resolvers
+from adapt.run.tracking import flatten
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 PARAMS_FILE = PROJECT_ROOT / "params.yaml"
@@ -76,7 +83,6 @@ class GroupFile:
 
 def preset_names(conf_dir: Path | None = None) -> list[str]:
     """Every preset of ``adapt/conf/experiment/`` but the bases (``_*.yaml``), sorted."""
-    from adapt.run.config import CONF_DIR
 
     folder = (conf_dir or CONF_DIR) / "experiment"
     return sorted(p.stem for p in folder.glob("*.yaml") if not p.stem.startswith("_"))
@@ -84,9 +90,6 @@ def preset_names(conf_dir: Path | None = None) -> list[str]:
 
 def load_group_files(names: list[str] | None = None) -> dict[str, GroupFile]:
     """The presets (default: all) composed through Hydra, so that a base's settings count."""
-    from omegaconf import OmegaConf
-
-    from adapt.run.config import PIPELINE_KEY
 
     compose, context = _hydra()
     out = {}
@@ -174,10 +177,6 @@ class GroupSpec:
 
 def _hydra():
     """Hydra's compose API on the project's adapt/conf/ (registers the adapt.* resolvers first)."""
-    from hydra import compose, initialize_config_dir
-
-    import adapt.core.envs  # noqa: F401  (env registration, used by resolvers)
-    from adapt.run.config import CONF_DIR  # also registers the resolvers
 
     return compose, initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
 
@@ -187,7 +186,6 @@ def sweep_overrides(preset_params: dict[str, Any], arguments: list[str]) -> list
     ``hydra.sweeper.params`` first, then the command line (a later value of a key takes its
     place, the key keeps its first position); the cartesian product of the keys' values, the
     first key varying slowest."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
 
     merged = [f"{key}={value}" for key, value in preset_params.items()] + list(arguments)
     values: dict[str, list[str]] = {}
@@ -204,10 +202,6 @@ def sweep_overrides(preset_params: dict[str, Any], arguments: list[str]) -> list
 
 def expand_jobs(group: str, sweeps_arguments: list[list[str]]) -> list[Job]:
     """Every job of every sweep, with its resolved config (duplicates across sweeps dropped)."""
-    from omegaconf import OmegaConf
-
-    from adapt.run.config import run_config
-    from adapt.run.tracking import flatten
 
     compose, context = _hydra()
     jobs: list[Job] = []

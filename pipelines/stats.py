@@ -16,11 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from adapt.core.evaluation import NEAR_OPTIMAL, near_optimal_threshold  # noqa: F401  (the core's)
+
 CONFIDENCE = 0.95
 N_RESAMPLES = 2000
 SEED = 0
-#: "near-optimal": within this fraction of |optimal return| below the optimum
-NEAR_OPTIMAL = 0.10
 
 
 @dataclass(frozen=True)
@@ -135,11 +135,6 @@ def binomial_ci(successes: int, trials: int) -> Estimate:
         return Estimate(np.nan, np.nan, np.nan, 0)
     ci = stats.binomtest(int(successes), int(trials)).proportion_ci(CONFIDENCE, method="exact")
     return Estimate(successes / trials, float(ci.low), float(ci.high), int(trials))
-
-
-def near_optimal_threshold(optimum: float) -> float:
-    """Returns at or above this are "near-optimal": within 10% of |optimum| of the optimum."""
-    return optimum - NEAR_OPTIMAL * abs(optimum)
 
 
 def area_under_curve(steps, values) -> float:

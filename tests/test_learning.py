@@ -21,10 +21,10 @@ from adapt.core.algorithms.adapt import ADAPT
 from adapt.core.algorithms.base import Agent
 from adapt.core.algorithms.fits import DenseRidgeFit
 from adapt.core.data import TransitionBuffer, Transitions
-from adapt.core.evaluation import Evaluator
 from adapt.core.features import onehot
 from adapt.core.tabular import TabularModel, TransitionCounts, optimal_return, policy_return
 from adapt.run import cli as train
+from adapt.run.build import build
 from pipelines.stats import near_optimal_threshold
 from tests.helpers import compose_train
 
@@ -84,29 +84,13 @@ FROZENLAKE_SEEDS = range(5)
 
 
 def build_agent(cfg: DictConfig) -> ADAPT:
-    """The agent :func:`adapt.run.cli.run` builds from ``cfg`` (without tracking)."""
-    torch.manual_seed(cfg.seed)
-    np.random.seed(cfg.seed)
-    env = instantiate(cfg.env)
-    features = instantiate(
-        cfg.features, observation_space=env.observation_space, action_space=env.action_space
-    )
-    return instantiate(
-        cfg.algorithm,
-        env=env,
-        features=features,
-        optimizer=instantiate(cfg.optimizer),
-        seed=cfg.seed,
-    )
+    """The agent :func:`adapt.run.cli.run` builds from ``cfg`` (:func:`adapt.run.build.build`)."""
+    return build(cfg).agent
 
 
 def evaluate(cfg: DictConfig, agent: Agent) -> dict[str, float]:
     """The final evaluation of :func:`adapt.run.cli.run` (same env, episodes and seeds)."""
-    episodes = cfg.eval.episodes
-    evaluator = Evaluator(
-        instantiate(cfg.env), episodes, cfg.eval.max_steps, cfg.eval.seed + cfg.seed * episodes
-    )
-    return evaluator(agent)
+    return build(cfg).evaluator(agent)
 
 
 def discounted_optimum(model: TabularModel, gamma: float) -> tuple[float, np.ndarray]:

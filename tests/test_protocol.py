@@ -12,26 +12,19 @@ from collections import deque
 import numpy as np
 import pytest
 import torch
-from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from adapt.core.data import TransitionBuffer, Transitions
 from adapt.run import cli as train
+from adapt.run.build import build
 from tests.helpers import compose_train
 
 GAMMA = 0.99
 
 
 def _agent(*overrides: str):
-    cfg = compose_train("env=deepsea", "n=5", *overrides)
-    env = instantiate(cfg.env)
-    features = instantiate(
-        cfg.features, observation_space=env.observation_space, action_space=env.action_space
-    )
-    agent = instantiate(
-        cfg.algorithm, env=env, features=features, optimizer=instantiate(cfg.optimizer), seed=3
-    )
-    return cfg, agent
+    cfg = compose_train("env=deepsea", "n=5", "seed=3", *overrides)
+    return cfg, build(cfg).agent
 
 
 def _record_batches(agent, sizes: list[int]) -> list[Transitions]:

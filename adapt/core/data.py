@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
-from functools import reduce
 
 import gymnasium as gym
 import numpy as np
@@ -31,8 +30,15 @@ class Transitions:
         return self.obs[self.episode_start]
 
     def concat(self, other: Transitions) -> Transitions:
+        return Transitions.join([self, other])
+
+    @staticmethod
+    def join(chunks: Sequence[Transitions]) -> Transitions:
+        """The chunks one after another (one chunk: itself)."""
+        if len(chunks) == 1:
+            return chunks[0]
         return Transitions(
-            *(np.concatenate([getattr(self, f.name), getattr(other, f.name)]) for f in fields(self))
+            *(np.concatenate([getattr(c, f.name) for c in chunks]) for f in fields(Transitions))
         )
 
     def tail(self, size: int | None) -> Transitions:
@@ -319,7 +325,7 @@ class TabularVectorCollector(_Collector):
             part = self._episodes(policy, remaining)
             remaining -= len(part)
             parts.append(part)
-        return reduce(Transitions.concat, parts)  # one part, or a few when estimates fell short
+        return Transitions.join(parts)  # one part, or a few when estimates fell short
 
     def _width(self, n_steps: int) -> int:
         """Episodes to simulate for ``n_steps`` steps: the estimate plus 10 %, at most n_steps."""

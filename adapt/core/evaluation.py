@@ -18,6 +18,14 @@ from tqdm.auto import tqdm
 from adapt.core.algorithms.base import Agent, TrainingCallback
 from adapt.core.tabular import TabularModel, optimal_return, policy_return
 
+#: a return within this share of |optimum| of the optimum is near-optimal (the report's criterion)
+NEAR_OPTIMAL = 0.10
+
+
+def near_optimal_threshold(optimum: float) -> float:
+    """Returns at or above this are "near-optimal": within 10% of |optimum| of the optimum."""
+    return optimum - NEAR_OPTIMAL * abs(optimum)
+
 
 def evaluation_horizon(env: gym.Env, max_steps: int) -> int:
     """Steps an evaluation episode may last: the env's own time limit, capped at ``max_steps``."""

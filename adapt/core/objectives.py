@@ -33,20 +33,19 @@ def discounted_return(initial: Tensor, p_pi: Tensor, r_pi: Tensor, gamma: float)
     return initial @ values
 
 
-def ridge_statistics(
-    x: Tensor, y: Tensor, rewards: Tensor, ridge: float
-) -> tuple[Tensor, Tensor, Tensor]:
-    """C_λ = XᵀX + λI, D = XᵀY, E = XᵀR (thesis §3.2.1).
+def ridge_statistics(x: Tensor, rewards: Tensor, ridge: float) -> tuple[Tensor, Tensor]:
+    """C_λ = XᵀX + λI and E = XᵀR (thesis §3.2.1): what a ridge fit keeps of a batch; the third
+    statistic, D = XᵀY with Y the next states' mean embeddings, depends on π (each epoch).
 
     Args:
-        x, y, rewards: the data rows X (m, K), Y (m, K) and R (m,).
+        x, rewards: the data rows X (m, K) and R (m,).
         ridge: λ, added to XᵀX as it is: C_λ = XᵀX + λI, the thesis' printed closed form
             (XᵀX + λI)⁻¹XᵀY. The 1/m-scaled objective §3.2.1 writes next to it,
             (1/m)Σᵢ‖M̂φ(xᵢ, aᵢ) − yᵢ‖² + λ‖M̂‖², would give (XᵀX + mλI)⁻¹XᵀY, i.e. C_{mλ};
             pass ``ridge = m·λ`` for that reading.
     """
-    eye = torch.eye(x.shape[1], dtype=x.dtype, device=x.device)
-    return x.T @ x + ridge * eye, x.T @ y, x.T @ rewards
+    eye = torch.eye(x.shape[1], dtype=x.dtype)
+    return x.T @ x + ridge * eye, x.T @ rewards
 
 
 def printed_objective(

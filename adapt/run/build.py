@@ -76,14 +76,20 @@ def build(cfg: DictConfig) -> Run:
     agent = instantiate(
         cfg.algorithm, env=env, features=features, optimizer=optimizer, seed=cfg.seed
     )
-    evaluator = Evaluator(
-        eval_env,
+    evaluator = make_evaluator(cfg, eval_env)
+    stop_when = instantiate(cfg.eval.stop_when) if cfg.eval.get("stop_when") else None
+    return Run(cfg, env, agent, evaluator, stop_when)
+
+
+def make_evaluator(cfg: DictConfig, env: gym.Env | None = None) -> Evaluator:
+    """The run's evaluator on its own env (``env``, else a new one): ``eval.episodes`` greedy
+    episodes seeded ``eval.seed + seed·episodes + i``; its ``optimal_return`` is the env's."""
+    return Evaluator(
+        env if env is not None else instantiate(cfg.env),
         cfg.eval.episodes,
         cfg.eval.max_steps,
         seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes,
     )
-    stop_when = instantiate(cfg.eval.stop_when) if cfg.eval.get("stop_when") else None
-    return Run(cfg, env, agent, evaluator, stop_when)
 
 
 def execute(

@@ -1,9 +1,12 @@
-"""``python -m adapt.sweeps.contour experiment=fig4_15 [n=5] [...]``: re-draw a contour plot.
+"""Contour plots of Optuna studies over batch size × epochs per batch (thesis §4.2).
 
-Reads the stored Optuna studies (nothing is run) and draws, with
-``optuna.visualization.matplotlib.plot_contour``, the objective over batch size × epochs per
-batch, one panel per study of the preset's ``sweep.panels`` (Counting left, ADAPT right where the
-thesis shows a pair). Takes the same overrides as the sweep command; writes
+:func:`trials_table` reads the trials of some studies into one table; :func:`draw_contours`
+draws a table as panels of the mean final return (``tricontourf`` over the trials) on one colour
+scale — the sweeper's artifact of each sweep, ``python -m adapt.sweeps.contour`` and the
+pipeline's contour figures (``pipelines/contour.py``) all draw with it.
+
+``python -m adapt.sweeps.contour experiment=<contour preset> [n=5] [...]`` re-draws a sweep's
+studies (nothing is run): the same overrides as the sweep command; writes
 ``contours/<study>.png`` (or ``--out DIR``) and logs it to the study's MLflow parent run.
 """
 
@@ -11,15 +14,19 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
+import textwrap
 from collections.abc import Callable, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
+from adapt.core.evaluation import near_optimal_threshold
+from adapt.run import names
+from adapt.run.build import make_evaluator
 from adapt.run.config import CONF_DIR, ConfigError, check_group_choices
 from adapt.run.names import run_names
 from adapt.run.tracking import home
@@ -43,6 +50,8 @@ class Panel:
     command: str
     seeds: int
     tabular: bool
+    objective: str  # "-" (no objective: Counting), "consistent J" or "printed J"
+    protocol: str
 
 
 def _key(override: str) -> str:
@@ -62,6 +71,8 @@ def _panel(label: str, cfg: DictConfig, overrides: Sequence[str]) -> Panel:
         command="python -m adapt.train --multirun " + " ".join(overrides),
         seeds=int(OmegaConf.select(cfg, "sweep.seeds", default=3)),
         tabular=bool(getattr(get_class(cfg.features._target_), "tabular", False)),
+        objective=f"{objective} J" if objective else "-",
+        protocol=str(OmegaConf.select(cfg, "protocol.name", default="text")),
     )
 
 
@@ -101,95 +112,250 @@ def panels_for(compose: Compose, overrides: Sequence[str]) -> tuple[list[Panel],
     return panels, own
 
 
-@contextmanager
-def _drawing_into(fig, ax):  # noqa: ANN001
-    """Make ``plt.subplots()`` (as called inside optuna's plot_contour) return ``fig, ax``."""
-    import matplotlib.pyplot as plt
+def optimal_return(overrides: list[str]) -> float:
+    """The env's optimal return within the evaluation horizon (as the runs log it)."""
+    from hydra import compose, initialize_config_dir
 
-    original = plt.subplots
-    plt.subplots = lambda *args, **kwargs: (fig, ax)
-    try:
-        yield
-    finally:
-        plt.subplots = original
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose("train", overrides=[o for o in overrides if not o.startswith("hydra.")])
+    value = make_evaluator(cfg).optimal_return
+    return float("nan") if value is None else float(value)
 
 
-def _draw_panel(fig, ax, panel: Panel) -> int:  # noqa: ANN001
+#: panel columns: Counting, then ADAPT's consistent J, then its printed J
+OBJECTIVE_ORDER = {"-": 0, "consistent J": 1, "printed J": 2}
+TRIAL_COLUMNS = [
+    "figure",
+    "panel",
+    "objective",
+    "protocol",
+    "study",
+    "number",
+    "state",
+    "algorithm.batch_size",
+    "algorithm.epochs",
+    "value",
+    "seeds",
+    "optimal_return",
+]
+
+
+def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
+    """One row per trial of each panel's study (a study not created yet has none)."""
     import optuna
-    from optuna.visualization.matplotlib import plot_contour
 
-    ax.set_title(panel.title, fontsize=10)
-    try:
-        study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
-    except KeyError:
-        study = None
-    complete = (
-        []
-        if study is None
-        else study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    rows = []
+    for panel in panels:
+        try:
+            study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+        except KeyError:
+            continue
+        optimum = optimal_return(panel.command.split()[4:])
+        for trial in study.get_trials(deepcopy=False):
+            rows.append(
+                {
+                    "figure": figure,
+                    "panel": panel.title,
+                    "objective": panel.objective,
+                    "protocol": panel.protocol,
+                    "study": panel.study_name,
+                    "number": trial.number,
+                    "state": trial.state.name,
+                    "algorithm.batch_size": trial.params.get("algorithm.batch_size"),
+                    "algorithm.epochs": trial.params.get("algorithm.epochs"),
+                    "value": trial.value,
+                    "seeds": panel.seeds,
+                    "optimal_return": optimum,
+                }
+            )
+    return pd.DataFrame(rows, columns=TRIAL_COLUMNS)
+
+
+def _grid(table: pd.DataFrame) -> tuple[list[str], list[str], dict]:
+    """The figure's rows (protocols, text first), its columns (objectives: Counting "-", then
+    ADAPT's consistent and printed J) and {(protocol, objective): (title, trials)}."""
+    if "protocol" not in table:
+        table = table.assign(protocol="text")
+    protocols = sorted(
+        table["protocol"].unique(), key=lambda p: (list(names.protocol_titles()) + [p]).index(p)
     )
-    usable = [t for t in complete if all(p in t.params for p in PARAMS)]
-    if len(usable) < 3:
-        text = (
-            f"study {panel.study_name}: not run yet"
-            if study is None
-            else f"study {panel.study_name}: {len(usable)} complete trials (need 3)"
-        )
-        ax.text(
-            0.5,
-            0.5,
-            f"{text}\n\n{panel.command}",
-            ha="center",
-            va="center",
-            fontsize=8,
-            wrap=True,
-            transform=ax.transAxes,
-        )
-        ax.set_xticks([])
-        ax.set_yticks([])
-        return len(usable)
-    from matplotlib.ticker import FormatStrFormatter
-
-    kind = "exact return" if panel.tabular else "return"
-    before = set(fig.axes)
-    with warnings.catch_warnings(), _drawing_into(fig, ax):
-        warnings.simplefilter("ignore")
-        optuna.logging.set_verbosity(optuna.logging.ERROR)
-        plot_contour(
-            study, params=list(PARAMS), target_name=f"mean final {kind} ({panel.seeds} seeds)"
-        )
-    for colorbar in set(fig.axes) - before:
-        colorbar.yaxis.set_major_formatter(FormatStrFormatter("%.3f"))
-    ax.tick_params(axis="both", labelleft=True, labelbottom=True)  # undo label_outer()
-    values = [t.value for t in usable]
-    spread = f"objective {min(values):.3f} … {max(values):.3f}"
-    if max(values) - min(values) < 1e-9:
-        spread = f"every trial's objective is {values[0]:.3f}"
-    ax.set_title(f"{panel.title}\n{len(usable)} trials, {spread}", fontsize=10)
-    ax.set_xlabel(AXIS_LABELS[PARAMS[0]])
-    ax.set_ylabel(AXIS_LABELS[PARAMS[1]])
-    x, y = (usable[-1].distributions[p] for p in PARAMS)
-    pad_x, pad_y = 0.02 * (x.high - x.low), 0.02 * (y.high - y.low)
-    ax.set_xlim(x.low - pad_x, x.high + pad_x)
-    ax.set_ylim(y.low - pad_y, y.high + pad_y)
-    return len(usable)
+    objectives = sorted(table["objective"].unique(), key=lambda o: OBJECTIVE_ORDER.get(o, 3))
+    studies = {}
+    for (protocol, objective), trials in table.groupby(["protocol", "objective"], sort=False):
+        title = str(trials["panel"].iloc[0]).replace(" (", "\n(", 1)
+        if len(protocols) > 1:
+            title = f"{names.protocol_titles().get(protocol, protocol)}: {title}"
+        studies[(protocol, objective)] = (title, trials)
+    return protocols, objectives, studies
 
 
-def draw(panels: Sequence[Panel], path: Path) -> Path:
-    """One PNG with a contour plot per panel, side by side."""
+def _optimum(trials: pd.DataFrame) -> float:
+    values = trials["optimal_return"].dropna()
+    return float(values.iloc[0]) if len(values) else np.nan
+
+
+def _caption(optima: dict[str, float]) -> str:
+    """The colour bar's reference lines: one optimum, or one per protocol (row)."""
+    finite = {p: o for p, o in optima.items() if np.isfinite(o)}
+    if not finite:
+        return "One colour scale for all panels."
+    if len(set(finite.values())) == 1:
+        optimum = next(iter(finite.values()))
+        return (
+            f"One colour scale for all panels. Colour bar: red line = optimal return "
+            f"({optimum:.3g}), dashed = near-optimal threshold "
+            f"({near_optimal_threshold(optimum):.3g})."
+        )
+    listed = lambda f: ", ".join(  # noqa: E731
+        f"{names.protocol_titles().get(p, p)} {f(o):.4g}" for p, o in finite.items()
+    )
+    return (
+        "Rows: protocol text (Algorithms 5/6 on bsuite's Deep Sea) and thesis code (its Deep Sea "
+        "and algorithms). One colour scale for all panels. Colour bar: red lines = optimal "
+        f"returns ({listed(float)}), dashed = near-optimal thresholds "
+        f"({listed(near_optimal_threshold)}); each panel counts its trials against its own "
+        "env's threshold."
+    )
+
+
+def draw_contours(table: pd.DataFrame, title: str, note: str = ""):
+    """One contour panel per study (batch size × epochs → mean final return), one row per
+    protocol, drawn from the trials table with one colour scale for all panels, so that their
+    regions compare directly.
+
+    The surface is matplotlib's linear interpolation over the Delaunay triangulation of the
+    COMPLETE trials (``tricontourf``); trials are dots, filled white where the trial is
+    near-optimal against its own study's optimum (``near_optimal_threshold``; the thesis
+    code's Deep Sea has a slightly different one), the share the claims count.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    with plt.style.context("ggplot"):
-        fig, axes = plt.subplots(1, len(panels), figsize=(6.6 * len(panels), 5.2), squeeze=False)
-        for ax, panel in zip(axes[0], panels, strict=True):
-            _draw_panel(fig, ax, panel)
-        fig.tight_layout()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=130)
-        plt.close(fig)
+    protocols, objectives, studies = _grid(table)
+    # one env per row: its optimum, from any of its studies
+    optima = {p: next(_optimum(s[1]) for k, s in studies.items() if k[0] == p) for p in protocols}
+    complete = table[table["state"] == "COMPLETE"]
+    values = complete["value"].to_numpy(dtype=float)
+    low = float(np.nanmin(values)) if len(values) else 0.0
+    high = float(np.nanmax(values)) if len(values) else 1.0
+    high = max([high, *(o for o in optima.values() if np.isfinite(o))])
+    if high - low < 1e-9:
+        low, high = low - 0.5, high + 0.5
+    levels = np.linspace(low, high, 21)
+    # filled contours leave out values lying exactly on the outer levels (a flat study at the
+    # optimum drew nothing): widen the outer levels by a hair
+    levels[0], levels[-1] = low - 1e-6 * (high - low), high + 1e-6 * (high - low)
+    height = 4.9  # inches per row
+    rows, columns = max(1, len(protocols)), max(1, len(objectives))
+    fig, axes = plt.subplots(
+        rows,
+        columns,
+        figsize=(4.6 * columns + 1.2, height * rows),
+        squeeze=False,
+        layout="constrained",  # sizes the colour bar with its ticks and label
+    )
+    # below the panels, in inches: the note, the caption (wrapped left of the legend), a margin
+    width = fig.get_size_inches()[0]
+    caption = textwrap.wrap(_caption(optima), int((width - 2.6) * 17))
+    note_height = 0.2 if note else 0.0
+    strip = (0.17 + note_height + 0.13 * len(caption)) / (height * rows)
+    fig.get_layout_engine().set(rect=(0, strip, 1, 1 - strip))
+    filled, drawn = None, []
+    for row, protocol in enumerate(protocols):
+        for column, objective in enumerate(objectives):
+            ax = axes[row][column]
+            if (protocol, objective) not in studies:
+                ax.set_visible(False)  # e.g. no consistent-J study of the thesis code
+                continue
+            panel_title, trials = studies[(protocol, objective)]
+            optimum = _optimum(trials)
+            threshold = near_optimal_threshold(optimum) if np.isfinite(optimum) else np.inf
+            contours = _draw_panel(ax, panel_title, trials, levels, threshold)
+            filled = contours if contours is not None else filled
+            drawn.append(ax)
+    if filled is not None:
+        bar = fig.colorbar(filled, ax=drawn, fraction=0.03, pad=0.02)
+        bar.set_ticks(np.linspace(low, high, 6))
+        bar.ax.yaxis.set_major_formatter("{x:.3g}")
+        bar.set_label("mean final return over seeds")
+        for optimum in {o for o in optima.values() if np.isfinite(o)}:
+            bar.ax.axhline(optimum, color="red", linewidth=2.5)
+            bar.ax.axhline(
+                near_optimal_threshold(optimum), color="white", linewidth=1.5, linestyle="--"
+            )
+    if drawn:  # below the panels, off the data
+        handles, labels = drawn[0].get_legend_handles_labels()
+        fig.legend(handles, labels, fontsize=7, loc="lower right", ncol=2, frameon=False)
+    fig.suptitle(title, fontsize=11)
+    inch = 1 / (height * rows)
+    fig.text(
+        0.01,
+        (0.05 + note_height) * inch,
+        "\n".join(caption),
+        fontsize=7,
+        color="dimgray",
+        va="bottom",
+    )
+    if note:
+        fig.text(0.01, 0.05 * inch, note, fontsize=8, color="firebrick", va="bottom")
+    return fig
+
+
+def _draw_panel(ax, title: str, trials: pd.DataFrame, levels: np.ndarray, threshold: float):  # noqa: ANN001
+    """One study's contour and trials in ``ax``; the filled contour set (None if too few)."""
+    done = trials[trials["state"] == "COMPLETE"].dropna(
+        subset=["algorithm.batch_size", "algorithm.epochs", "value"]
+    )
+    x = done["algorithm.batch_size"].to_numpy(dtype=float)
+    y = done["algorithm.epochs"].to_numpy(dtype=float)
+    z = done["value"].to_numpy(dtype=float)
+    seeds = int(done["seeds"].iloc[0]) if len(done) else 0
+    good = z >= threshold
+    filled = None
+    if len(done) >= 3 and np.ptp(x) > 0 and np.ptp(y) > 0:
+        filled = ax.tricontourf(x, y, z, levels=levels, cmap="viridis", extend="neither")
+        ax.tricontour(x, y, z, levels=levels[::4], colors="k", linewidths=0.4, alpha=0.5)
+    else:
+        ax.text(
+            0.5,
+            0.5,
+            f"{len(done)} complete trials: too few to draw",
+            ha="center",
+            va="center",
+            transform=ax.transAxes,
+            fontsize=9,
+        )
+    ax.scatter(x[~good], y[~good], s=14, c="black", zorder=3, label="trial")
+    ax.scatter(
+        x[good], y[good], s=18, c="white", edgecolors="black", zorder=3, label="near-optimal trial"
+    )
+    share = f"{int(good.sum())}/{len(done)} near-optimal" if np.isfinite(threshold) else ""
+    ax.set_title(
+        f"{title}\n{len(done)} trials × {seeds} seed{'s' if seeds != 1 else ''}, {share}",
+        fontsize=9,
+    )
+    ax.set_xlabel("batch size (env steps per batch)")
+    ax.set_ylabel("epochs of policy optimisation per batch")
+    ax.grid(alpha=0.3)
+    if len(done):  # pad the trials' range so that dots on its edge are drawn whole
+        for set_lim, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
+            pad = 0.04 * max(np.ptp(v), 1.0)
+            set_lim(v.min() - pad, v.max() + pad)
+    return filled
+
+
+def draw(panels: Sequence[Panel], path: Path, title: str = "") -> Path:
+    """One PNG of the panels' studies (:func:`draw_contours` of their :func:`trials_table`)."""
+    import matplotlib.pyplot as plt
+
+    table = trials_table("", panels)
+    title = title or " / ".join(p.study_name for p in panels)
+    fig = draw_contours(table, title)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
     return path
 
 
@@ -224,14 +390,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m adapt.sweeps.contour", description=__doc__.splitlines()[0]
     )
     parser.add_argument(
-        "overrides", nargs="*", help="the sweep's overrides, e.g. experiment=fig4_15 n=5"
+        "overrides", nargs="*", help="the sweep's overrides, e.g. experiment=<contour preset> n=5"
     )
     parser.add_argument("--out", type=Path, default=None, help="folder (default: <home>/contours)")
     args = parser.parse_args(argv)
     try:
         check_group_choices(args.overrides)
         if not any(_key(o) == "experiment" for o in args.overrides):
-            raise ConfigError("experiment=<preset> is required, e.g. experiment=fig4_15")
+            raise ConfigError("experiment=<preset> is required: a contour preset")
         from hydra import compose, initialize_config_dir
 
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):

@@ -106,7 +106,7 @@ def storage_error(url: str, error: BaseException) -> SweepError:
 
 def study_name_for(job_cfg: DictConfig) -> str:
     """``<experiment_name>/<algorithm>[-<objective>]/<env>[-n<N>]``, e.g.
-    ``fig4_15/adapt-consistent/deepsea-n5``: the two ADAPT objectives never share a study."""
+    ``<experiment>/adapt-consistent/deepsea-n5``: the two ADAPT objectives never share a study."""
     from adapt.run.names import run_names
 
     return f"{job_cfg.experiment_name}/{run_names(job_cfg).condition}"

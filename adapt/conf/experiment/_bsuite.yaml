@@ -1,12 +1,11 @@
 # @package _global_
-# Shared by experiment=bsuite_deep_sea (the ADAPT family) and bsuite_deep_sea_ppo: bsuite's
+# Shared by the bsuite presets (the ADAPT family's base, _bsuite_model_based.yaml, and PPO's): bsuite's
 # deep_sea sweep -- N = 10, 12, ..., 50, mapping_seed 42 (conf/env/deepsea.yaml), 10,000
 # episodes (the env's budget), 5 seeds -- one run group (MLflow experiment) per agent, scored by
 # pipelines/bsuite.py from their episode tables (pipelines/episodes.py).
 defaults:
   - override /env: deepsea
 
-experiment_name: bsuite_deep_sea
 progress: false
 n: 10
 eval:

@@ -1,38 +1,12 @@
 # @package _global_
-# bsuite's deep_sea experiment (issue 14, beyond the thesis): sizes N = 10, 12, ..., 50,
-# mapping_seed 42, 10,000 episodes, 5 seeds; scored by bsuite's own analysis
-# (bsuite.experiments.deep_sea.analysis.score / find_solution) in pipelines/bsuite.py from every
-# run's episodes.csv artifact (pipelines/episodes.py). The ADAPT-family explorers by default
-# (Counting, exploration=bonus); the peers with the same sizes, seeds and budget, each a run group
-# (MLflow experiment) of its own:
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea                    # Counting-bonus
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm.natural_step=10  # natural steps
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt_bonus        # ADAPT-bonus
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea_counting           # Counting
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt              # ADAPT
-#   python -m adapt.train --multirun experiment=bsuite_deep_sea_ppo                # PPO (SB3 defaults)
-# (add hydra/launcher=joblib hydra.launcher.n_jobs=2 for two workers). rlberry's UCBVI and PSRL:
-# pipelines/rlberry_peers.py, in a venv of their own (README there).
-# Batches of 10 episodes, 10 epochs of Adam (lr 0.3, eps 1e-30: a step of ~lr on every logit
-# whose gradient is not exactly 0, however rarely the policy visits its state) from a fresh
-# optimizer state every batch: the settings of the scan in benchmarks/exploration.md (sizes 15,
-# 25, 41 and, in its first phases, 12 -- the only one among bsuite's scored sizes; the tests use 8).
-# algorithm.natural_step=10 replaces the Adam steps by natural policy gradient steps (phase 5 of
-# the scan: every stalled run of the Adam sweep solves).
+# bsuite's deep_sea experiment run by the explorers of issue 14: Counting with the count bonus,
+# natural policy gradient steps (η = 10) and Adam, on bsuite's sweep (_bsuite_model_based.yaml):
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea                    # Adam
+#   python -m adapt.train --multirun experiment=bsuite_deep_sea algorithm.natural_step=10
 defaults:
-  - _bsuite
-  - override /algorithm: counting
-  - override /exploration: bonus
-  - override /features: onehot
-  - override /optimizer: adam
+  - _bsuite_model_based
 
-algorithm:
-  batch_size: ${adapt.mul:${n},10}
-  epochs: 10
-  reset_optimizer: true
-optimizer:
-  lr: 0.3
-  eps: 1.0e-30
+experiment_name: bsuite_deep_sea
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:

@@ -1,11 +1,10 @@
 # @package _global_
-# bsuite's deep_sea sweep (experiment=bsuite_deep_sea: sizes, seeds, budget, batches, Adam) run
-# by ADAPT without exploration (issue 14): the thesis' ADAPT on the same footing as its Counting
-# (experiment=bsuite_deep_sea_counting). A run group of its own (dvc.yaml
-# run@bsuite_deep_sea_adapt) since an unsolved run uses the whole 10,000 episodes:
+# bsuite's deep_sea sweep (_bsuite_model_based.yaml: sizes, seeds, budget, batches, Adam) run
+# by ADAPT without exploration (issue 14): the thesis' ADAPT on the same footing as its Counting.
+# A run group of its own since an unsolved run uses the whole 10,000 episodes:
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt
 defaults:
-  - bsuite_deep_sea
+  - _bsuite_model_based
   - override /algorithm: adapt
   - override /exploration: none
 

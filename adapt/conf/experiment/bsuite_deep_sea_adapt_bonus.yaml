@@ -1,10 +1,9 @@
 # @package _global_
-# bsuite's deep_sea sweep (experiment=bsuite_deep_sea: sizes, seeds, budget, batches, Adam) run
-# by ADAPT with the count bonus (issue 14): the thesis' ADAPT given the explorer's optimism. A
-# run group of its own (dvc.yaml run@bsuite_deep_sea_adapt_bonus):
+# bsuite's deep_sea sweep (_bsuite_model_based.yaml: sizes, seeds, budget, batches, Adam) run
+# by ADAPT with the count bonus (issue 14): the thesis' ADAPT given the explorer's optimism:
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_adapt_bonus
 defaults:
-  - bsuite_deep_sea
+  - _bsuite_model_based
   - override /algorithm: adapt
 
 experiment_name: bsuite_deep_sea_adapt_bonus

@@ -1,11 +1,11 @@
 # @package _global_
-# bsuite's deep_sea sweep (experiment=bsuite_deep_sea: sizes, seeds, budget, batches, Adam) run
+# bsuite's deep_sea sweep (_bsuite_model_based.yaml: sizes, seeds, budget, batches, Adam) run
 # by Counting without exploration (issue 14): the thesis' Counting, the reference the explorers
-# are measured against. A run group of its own (dvc.yaml run@bsuite_deep_sea_counting) since
-# an unsolved run uses the whole 10,000 episodes:
+# are measured against. A run group of its own since an unsolved run uses the whole 10,000
+# episodes:
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_counting
 defaults:
-  - bsuite_deep_sea
+  - _bsuite_model_based
   - override /exploration: none
 
 experiment_name: bsuite_deep_sea_counting

@@ -5,7 +5,7 @@
 # budget at N = 28..50 would be ~9 h on 2 cores. An unsolved run of this group says only that PPO
 # needs more than 1,000 episodes there: pipelines/bsuite.py names its agent ppo@1000 (bsuite's
 # find_solution: not finished) and pipelines/beyond.py reports it as that lower bound, as it does
-# rlberry's UCBVI cut at 1,000 at the same sizes. N = 10..26: bsuite_deep_sea_ppo_n10_26.
+# rlberry's UCBVI cut at 1,000 at the same sizes. N = 10..26: the other group of PPO's preset.
 #   python -m adapt.train --multirun experiment=bsuite_deep_sea_ppo_1000
 defaults:
   - bsuite_deep_sea_ppo

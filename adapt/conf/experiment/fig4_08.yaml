@@ -37,3 +37,4 @@ pipeline:
       curves:
       - optimizer.lr
       xlabel: Epochs
+  benchmark_kinds: [one-hot-offline-counting]   # benchmarks/overhead.py's run kinds taken from this group

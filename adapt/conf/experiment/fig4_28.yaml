@@ -47,3 +47,4 @@ pipeline:
       xlabel: Episodes
       per_episode: true
       success: true
+  benchmark_kinds: [deep-sea-comparison]   # benchmarks/overhead.py's run kinds taken from this group

@@ -35,3 +35,4 @@ pipeline:
     fig4_34:
       title: 'Figure 4.34: River Swim'
       success: true
+  benchmark_kinds: [river-swim]   # benchmarks/overhead.py's run kinds taken from this group

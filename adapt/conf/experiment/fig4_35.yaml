@@ -63,3 +63,4 @@ pipeline:
       metric: eval/return
       xlabel: Epochs
       curve_name: kernel
+  benchmark_kinds: [rff-offline]   # benchmarks/overhead.py's run kinds taken from this group

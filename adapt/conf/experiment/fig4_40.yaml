@@ -37,3 +37,4 @@ pipeline:
   figures:
     fig4_40:
       title: 'Figure 4.40: Temperature Control: Performance Comparison'
+  benchmark_kinds: [rff-online]   # benchmarks/overhead.py's run kinds taken from this group

@@ -64,8 +64,7 @@ class DenseRidgeFit(RidgeFit):
         x = features.encode(data.obs, data.actions)
         rewards = torch.as_tensor(data.rewards, dtype=x.dtype)
         self.x = x
-        self.c = x.T @ x + ridge * torch.eye(x.shape[1], dtype=x.dtype)
-        self.e = x.T @ rewards
+        self.c, self.e = objectives.ridge_statistics(x, rewards, ridge)
         self.live = torch.as_tensor(~data.terminated, dtype=x.dtype)[:, None]
         self.start_obs = data.start_obs
         self._encoded: tuple[Tensor, Tensor] | None = None  # φ(x′, ·), φ(x₀, ·): at first use

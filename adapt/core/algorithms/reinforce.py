@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import fields
 from functools import partial
 
 import gymnasium as gym
@@ -17,14 +16,6 @@ from adapt.core.features.base import Features
 from adapt.core.policies import SquaremaxPolicy
 
 Tensor = torch.Tensor
-
-
-def _concat(chunks: list[Transitions]) -> Transitions:
-    if len(chunks) == 1:
-        return chunks[0]
-    return Transitions(
-        *(np.concatenate([getattr(c, f.name) for c in chunks]) for f in fields(Transitions))
-    )
 
 
 def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
@@ -135,7 +126,7 @@ class Reinforce(Agent):
             finished = self.collector.pop_episode_returns()
             if finished:
                 returns.extend(finished)
-                callback.on_objective(self.update(_concat(self._episode)))
+                callback.on_objective(self.update(Transitions.join(self._episode)))
                 self._episode = []
                 self.num_episodes += 1
                 sampler = self._sampler()

@@ -251,7 +251,7 @@ class BsuiteSolved:
     """bsuite's deep_sea criterion met: the running fraction of bad episodes
     ``total_bad_episodes / episode`` has fallen below ``threshold`` (0.9) at some episode
     (``bsuite/experiments/deep_sea/analysis.py``, ``find_solution``). As ``eval.stop_when``
-    (``experiment=bsuite_deep_sea``) a run ends once solved: bsuite's score and its
+    (the bsuite presets, ``_bsuite.yaml``) a run ends once solved: bsuite's score and its
     episode-to-solve depend only on that first episode, and unsolved runs still use the whole
     budget. ``pipelines/bsuite.py`` scores the logs with bsuite's own code."""
 

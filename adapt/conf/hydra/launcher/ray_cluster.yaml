@@ -1,6 +1,6 @@
 # Ray on an existing cluster (extra `cluster`; `ray start --head` and workers, README "Several
 # machines"). `hydra/launcher=ray` (the plugin's own config) starts a Ray on this machine instead.
-#   RAY_ADDRESS=<head>:6379 python -m adapt.train --multirun experiment=fig4_15 \
+#   RAY_ADDRESS=<head>:6379 python -m adapt.train --multirun experiment=<contour preset> \
 #     hydra/launcher=ray_cluster hydra.sweeper.n_jobs=<trials per batch> \
 #     hydra.sweeper.storage=postgresql://<role>@<db host>/<db>
 # with MLFLOW_TRACKING_URI=http://<mlflow server> exported and the cluster's token in

@@ -1,5 +1,5 @@
 # SLURM through submitit (extra `slurm`: pip install -e '.[slurm]'); one trial per array task.
-# python -m adapt.train --multirun experiment=fig4_15 hydra/launcher=slurm \
+# python -m adapt.train --multirun experiment=<contour preset> hydra/launcher=slurm \
 #   hydra.sweeper.n_jobs=32 hydra.launcher.partition=<partition> \
 #   hydra.sweeper.storage=postgresql://... (or sqlite on a shared disk; see README, "Sweeps")
 # with MLFLOW_TRACKING_URI=http://<mlflow server> exported.

@@ -6,9 +6,11 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
+from adapt.core.tabular import TabularModel
 from adapt.run.config import CONF_DIR
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -40,3 +42,16 @@ def checkout_changes(root: Path = ROOT) -> set[str]:
         for line in out.splitlines()
         if not any(part in TOOLING for part in Path(line[3:].strip('"')).parts)
     }
+
+
+def one_state_bandit() -> TabularModel:
+    """One state, two actions with rewards 1 and 0, every action ending the episode."""
+    return TabularModel(
+        1,
+        2,
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0),
+        np.array([[1.0, 0.0]]),
+        np.array([1.0]),
+    )

@@ -34,7 +34,7 @@ from adapt.core.tabular import TabularModel, TransitionCounts, optimal_return, p
 from pipelines import bsuite
 from pipelines.bsuite import bsuite_log, bsuite_logs, scores, solutions
 from pipelines.episodes import compact, expand, mlflow_episodes, read_episodes
-from tests.helpers import compose_train
+from tests.helpers import compose_train, one_state_bandit
 
 
 def test_count_bonus_hand_values() -> None:
@@ -175,15 +175,7 @@ def test_explorer_solves_deep_sea_and_none_does_not(algorithm, seed, size, kwarg
 def test_a_natural_step_moves_every_logit_by_eta_times_its_advantage() -> None:
     """A one-state bandit, rewards (1, 0), uniform start: A = (0.5, −0.5), so η = 0.4 at τ = 2
     moves θ by η·τ·A = (0.4, −0.4) and π to softmax(0.2, −0.2); J before the step is 0.5."""
-    model = TabularModel(
-        1,
-        2,
-        np.zeros(0, dtype=np.int64),
-        np.zeros(0, dtype=np.int64),
-        np.zeros(0),
-        np.array([[1.0, 0.0]]),
-        np.array([1.0]),
-    )
+    model = one_state_bandit()
     features = OneHotFeatures(gym.spaces.Discrete(1), gym.spaces.Discrete(2))
     policy = SoftmaxPolicy(features, temperature=2.0)
     value = natural_ascend(policy, TabularReturn(model, 0.9), 0.4)

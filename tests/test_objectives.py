@@ -15,6 +15,7 @@ from adapt.core.features.onehot import OneHotFeatures
 from adapt.core.features.rff import RandomFourierFeatures
 from adapt.core.policies import SoftmaxPolicy
 from adapt.core.tabular import TabularModel, optimal_return
+from tests.helpers import one_state_bandit
 
 GAMMA = 0.9
 
@@ -344,15 +345,7 @@ def test_sparse_solve_reports_a_singular_system() -> None:
 def test_advantages_of_a_one_step_bandit_by_hand() -> None:
     """One state, rewards 1 and 0, every action ends the episode: V = 0.5 under the uniform
     policy, so A = (+0.5, −0.5); under π = (0.8, 0.2), V = 0.8 and A = (0.2, −0.8)."""
-    model = TabularModel(
-        1,
-        2,
-        np.zeros(0, dtype=np.int64),
-        np.zeros(0, dtype=np.int64),
-        np.zeros(0),
-        np.array([[1.0, 0.0]]),
-        np.array([1.0]),
-    )
+    model = one_state_bandit()
     for pi, expected in (([0.5, 0.5], [0.5, -0.5]), ([0.8, 0.2], [0.2, -0.8])):
         table = torch.tensor([pi], dtype=torch.float64)
         advantages = objectives.tabular_advantages(model, table, GAMMA)

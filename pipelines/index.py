@@ -12,12 +12,15 @@ what dvc.yaml needs and writes it to ``results/index.yaml``, which dvc.yaml read
   version (:func:`adapt.version.job_version`); for a contour figure the same of its studies;
   never the text of the code (CONTRIBUTING.md, "The results version");
 * what each figure is drawn with (its spec), and the components (configured classes) each
-  group uses, from which a results-version bump's stale stages follow (``--stale``).
+  group uses, from which a results-version bump's stale stages follow (``--stale``);
+* for the report (``pipelines.report``), the claims each preset takes part in (its
+  ``pipeline.claims``) with its env, N and algorithm, from which the claims' checks are built
+  (:mod:`pipelines.claims.thesis`).
 
 A contour figure's panels are derived, not written: the contour presets of the same env and N,
-Counting before ADAPT (Figures 4.14 and 4.15 are both drawn from fig4_14's and fig4_15's
-studies). ``python -m pipelines.index --check`` fails when the file is not what the presets say;
-the ``index`` stage rewrites it and, when the set of groups changed, asks for another
+Counting before ADAPT (Figures 4.14 and 4.15 are both drawn from the studies of Deep Sea N = 5's
+two presets). ``python -m pipelines.index --check`` fails when the file is not what the presets
+say; the ``index`` stage rewrites it and, when the set of groups changed, asks for another
 ``dvc repro`` (DVC reads ``foreach`` lists before any stage runs).
 """
 
@@ -145,6 +148,11 @@ def build_index(profile: str | None = None, progress=None) -> dict[str, Any]:
         "run": run,
         "sweep": sweep,
         "specs": dict(sorted(specs.items())),
+        "claims": {
+            g: {"claims": f.claims, "env": f.env_id, "n": f.n, "algorithm": f.algorithm}
+            for g, f in sorted(files.items())
+            if f.claims
+        },
     }
 
 

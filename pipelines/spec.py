@@ -70,6 +70,12 @@ class GroupFile:
         return self.pipeline.get("contour")
 
     @property
+    def claims(self) -> dict[int, str | bool]:
+        """The claims of the report this group takes part in (``pipeline.claims``): claim number
+        → ``True``, or the group's part where a claim reads its groups in parts."""
+        return dict(self.pipeline.get("claims") or {})
+
+    @property
     def is_run_group(self) -> bool:
         return bool(self.sweeps)
 

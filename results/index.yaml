@@ -758,3 +758,210 @@ specs:
     title: 'Figure 4.39: Temperature Control Environment: Contour Plot'
   fig4_40:
     title: 'Figure 4.40: Temperature Control: Performance Comparison'
+claims:
+  fig4_01:
+    claims:
+      1: true
+    env: adapt/DeepSea-v0
+    n: 10
+    algorithm: adapt
+  fig4_02:
+    claims:
+      1: true
+    env: adapt/DeepSea-v0
+    n: 10
+    algorithm: counting
+  fig4_03:
+    claims:
+      2: true
+    env: FrozenLake-v1
+    n: 4
+    algorithm: adapt
+  fig4_04:
+    claims:
+      2: true
+    env: CliffWalking-v1
+    n: null
+    algorithm: adapt
+  fig4_05:
+    claims:
+      2: true
+    env: Taxi-v4
+    n: null
+    algorithm: adapt
+  fig4_06:
+    claims:
+      3: true
+    env: FrozenLake-v1
+    n: 4
+    algorithm: adapt
+  fig4_07:
+    claims:
+      3: true
+    env: CliffWalking-v1
+    n: null
+    algorithm: adapt
+  fig4_08:
+    claims:
+      3: true
+    env: Taxi-v4
+    n: null
+    algorithm: adapt
+  fig4_09:
+    claims:
+      4: true
+    env: FrozenLake-v1
+    n: 4
+    algorithm: adapt
+  fig4_10:
+    claims:
+      5: true
+    env: FrozenLake-v1
+    n: 4
+    algorithm: adapt
+  fig4_11:
+    claims:
+      5: true
+    env: CliffWalking-v1
+    n: null
+    algorithm: adapt
+  fig4_12:
+    claims:
+      5: true
+    env: Taxi-v4
+    n: null
+    algorithm: adapt
+  fig4_14:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 5
+    algorithm: counting
+  fig4_15:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 5
+    algorithm: adapt
+  fig4_16:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 6
+    algorithm: counting
+  fig4_17:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 6
+    algorithm: adapt
+  fig4_18:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 7
+    algorithm: counting
+  fig4_19:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 8
+    algorithm: counting
+  fig4_20:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 9
+    algorithm: counting
+  fig4_21:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 10
+    algorithm: counting
+  fig4_22:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 7
+    algorithm: adapt
+  fig4_23:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 8
+    algorithm: adapt
+  fig4_24:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 9
+    algorithm: adapt
+  fig4_25:
+    claims:
+      6: true
+    env: adapt/DeepSea-v0
+    n: 10
+    algorithm: adapt
+  fig4_27:
+    claims:
+      7: true
+      13: true
+      14: true
+    env: adapt/DeepSea-v0
+    n: 9
+    algorithm: adapt
+  fig4_28:
+    claims:
+      7: true
+      13: true
+      14: true
+    env: adapt/DeepSea-v0
+    n: 10
+    algorithm: adapt
+  fig4_31:
+    claims:
+      8: true
+      13: true
+      14: true
+    env: adapt/DeepSea-v0
+    n: 11
+    algorithm: adapt
+  fig4_32:
+    claims:
+      8: true
+      13: true
+      14: true
+    env: adapt/DeepSea-v0
+    n: 12
+    algorithm: adapt
+  fig4_34:
+    claims:
+      9: true
+    env: adapt/RiverSwim-v0
+    n: 6
+    algorithm: adapt
+  fig4_35:
+    claims:
+      10: rff variants
+    env: adapt/TemperatureControl-v0
+    n: null
+    algorithm: adapt
+  fig4_37:
+    claims:
+      10: learning rates
+    env: adapt/TemperatureControl-v0
+    n: null
+    algorithm: adapt
+  fig4_39:
+    claims:
+      11: true
+    env: adapt/TemperatureControl-v0
+    n: null
+    algorithm: adapt
+  fig4_40:
+    claims:
+      12: true
+    env: adapt/TemperatureControl-v0
+    n: null
+    algorithm: adapt

@@ -28,6 +28,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {1: true}
   sweeps:
   - algorithm=adapt
   smoke: seed=0,1 algorithm.epochs=100

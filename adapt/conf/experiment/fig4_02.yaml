@@ -27,6 +27,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {1: true}
   sweeps:
   - algorithm=counting
   - algorithm=counting algorithm.perfect_model=true optimizer=adam

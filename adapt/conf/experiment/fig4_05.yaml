@@ -26,6 +26,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {2: true}
   sweeps:
   - algorithm=adapt algorithm.objective=printed,consistent
   - algorithm=counting

@@ -25,6 +25,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {3: true}
   sweeps:
   - algorithm=adapt algorithm.objective=printed,consistent
   - algorithm=counting

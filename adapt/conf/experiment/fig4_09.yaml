@@ -27,6 +27,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its studies decide (pipelines/claims/thesis.py)
+  claims: {4: true}
   contour:
     title: 'Figure 4.9: Contour plots of the counting (LHS) and ADAPT (RHS) algorithms'
   smoke: hydra.sweeper.n_trials=3 sweep.seeds=1

@@ -29,6 +29,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {5: true}
   sweeps:
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.1 algorithm.batch_size=1000 algorithm.epochs=40
   - algorithm=counting optimizer.lr=0.1 algorithm.batch_size=1000 algorithm.epochs=40

@@ -10,5 +10,7 @@ n: 8
 optimizer:
   lr: 0.01
 pipeline:
+  # the claims of reports/claims.md its studies decide (pipelines/claims/thesis.py)
+  claims: {6: true}
   contour:
     title: 'Figure 4.23: ADAPT (N=8) (lr=0.01)'

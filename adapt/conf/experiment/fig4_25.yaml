@@ -10,5 +10,7 @@ n: 10
 optimizer:
   lr: 0.0015
 pipeline:
+  # the claims of reports/claims.md its studies decide (pipelines/claims/thesis.py)
+  claims: {6: true}
   contour:
     title: 'Figure 4.25: ADAPT (N=10) (lr=0.0015)'

@@ -32,6 +32,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {7: true, 13: true, 14: true}
   sweeps:
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=3600 algorithm.epochs=62
   - algorithm=counting optimizer.lr=0.0015 algorithm.batch_size=3600 algorithm.epochs=62

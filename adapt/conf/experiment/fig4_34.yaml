@@ -24,6 +24,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {9: true}
   sweeps:
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45
   - algorithm=counting optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45

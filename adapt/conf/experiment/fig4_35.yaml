@@ -37,6 +37,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {10: rff variants}
   sweeps:
   - algorithm=adapt
   smoke: seed=0,1 algorithm.epochs=50 eval.every_epochs=5

@@ -26,6 +26,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its studies decide (pipelines/claims/thesis.py)
+  claims: {11: true}
   contour:
     title: 'Figure 4.39: Temperature Control Environment: Contour Plot'
   smoke: hydra.sweeper.n_trials=3 sweep.seeds=1 total_timesteps=5000

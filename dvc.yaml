@@ -189,9 +189,15 @@ stages:
     deps:
       - results   # every table (curves, trials, bsuite's) and the index
       - pipelines/py
-      - pipelines/claims.py
-      - pipelines/rules.py
+      - pipelines/claims/rules.py
+      - pipelines/claims/statistics.py
+      - pipelines/claims/tables.py
+      - pipelines/claims/thesis.py
+      - pipelines/claims/verdicts.py
       - pipelines/report.py
+      - pipelines/index.py      # the claims' groups, the run groups (and, imported, contour and run)
+      - pipelines/contour.py
+      - pipelines/run.py
       - pipelines/beyond.py
       - pipelines/bsuite.py
       - pipelines/episodes.py

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipelines import claims, export
+from pipelines import export
+from pipelines.claims.tables import Tables
 
 
 def record(
@@ -100,7 +101,7 @@ def contour_trials() -> pd.DataFrame:
 
 def river_swim_tables(
     tmp_path: Path, adapt_final: float = 1.0, finals: dict[str, float] | None = None
-) -> claims.Tables:
+) -> Tables:
     records, histories = [], {}
     finals = finals or {"adapt": adapt_final, "counting": 1.0, "ppo": 0.3, "reinforce": 0.05}
     for label, final in finals.items():
@@ -113,4 +114,4 @@ def river_swim_tables(
                 noise = 0.01 * seed
                 histories[rid] = history([0.0, final / 2, final - noise], optimum=1.0)
     export.write_tables(export.curves_table("fig4_34", records, histories), tmp_path / "fig4_34")
-    return claims.Tables(tmp_path)
+    return Tables(tmp_path)

@@ -1,5 +1,5 @@
-"""The claims (pipelines/claims.py, pipelines/rules.py): every rule and every claim can come out
-each way, on small synthetic tables."""
+"""The claims (pipelines/claims/): every rule and every claim can come out each way, on small
+synthetic tables; each claim reads the groups whose presets declare it."""
 
 from __future__ import annotations
 
@@ -10,11 +10,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from pipelines import claims, export, report, rules
-from pipelines.stats import (
-    Estimate,
-    binomial_ci,
-)
+from pipelines import export, report
+from pipelines.claims import rules, thesis
+from pipelines.claims.rules import INCONCLUSIVE, NOT_REPRODUCED, NOT_RUN, REPRODUCED, verdict
+from pipelines.claims.statistics import objective_differences
+from pipelines.claims.tables import Runs, Study, Tables, protocols
+from pipelines.claims.verdicts import Decided, Result
+from pipelines.index import load_index
+from pipelines.spec import load_group_files
+from pipelines.stats import Estimate, binomial_ci
 from tests.synthetic import (
     contour_trials,
     deep_sea_record,
@@ -24,7 +28,63 @@ from tests.synthetic import (
     trial,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+#: the groups the claims read, as their presets declare them (pipeline.claims, via the index)
+ENV_OF = {number: thesis.envs_of(number) for number in (2, 3, 5)}
+DEEP_SEA = {m.group: m.n for m in thesis.members(13)}  # the Deep Sea run groups: their N
+DEEP_SEA_CONTOURS = [m.group for m in thesis.members(6)]
+
+# --- which groups each claim reads ------------------------------------------------------------
+
+
+def _read(checks) -> set[tuple[str, ...]]:
+    """The groups (runs) and figures (trials) the checks read."""
+    sources = [s for check in checks for s in check.statistic.sources()]
+    return {(s.group,) for s in sources if isinstance(s, Runs)} | {
+        s.figures for s in sources if isinstance(s, Study)
+    }
+
+
+def _fig(*numbers: int) -> list[str]:
+    return [f"fig4_{n:02d}" for n in numbers]
+
+
+def test_each_claim_reads_the_groups_it_read_when_they_were_named_in_its_code() -> None:
+    """The presets' ``pipeline.claims`` and their env, N and algorithm give each claim the groups
+    (and the same roles) the claims code named before the presets declared them."""
+    read = {c.number: sorted({g for key in _read(c.checks) for g in key}) for c in thesis.CLAIMS}
+    deep_sea = _fig(27, 28, 31, 32)
+    assert read == {
+        1: _fig(1, 2), 2: _fig(3, 4, 5), 3: _fig(6, 7, 8), 4: _fig(9), 5: _fig(10, 11, 12),
+        6: _fig(*range(14, 26)), 7: _fig(27, 28), 8: _fig(31, 32), 9: _fig(34),
+        10: _fig(35, 37), 11: _fig(39), 12: _fig(40), 13: deep_sea, 14: deep_sea,
+    }  # fmt: skip
+    assert ENV_OF == {
+        2: dict(zip(_fig(3, 4, 5), thesis.ENVS, strict=True)),
+        3: dict(zip(_fig(6, 7, 8), thesis.ENVS, strict=True)),
+        5: dict(zip(_fig(10, 11, 12), thesis.ENVS, strict=True)),
+    }
+    assert DEEP_SEA == dict(zip(deep_sea, (9, 10, 11, 12), strict=True))
+    optimizers = {(s.group, s.label) for c in thesis.claim(1).checks for s in c.statistic.sources()}
+    assert optimizers == {("fig4_01", "adapt-printed"), ("fig4_01", "adapt-consistent")} | {
+        ("fig4_02", "counting")
+    }
+    at_10 = [c for c in thesis.claim(6).checks if c.question.startswith("N=10")]
+    assert _read(at_10) == {("fig4_21",), ("fig4_25",)}  # Counting's and ADAPT's N = 10 figure
+    rates = [c for c in thesis.claim(10).checks if c.question.startswith("lr ")]
+    assert _read(rates) == {("fig4_37",)}
+    assert _read(c for c in thesis.claim(10).checks if c not in rates) == {("fig4_35",)}
+
+
+def test_the_index_carries_what_the_presets_declare() -> None:
+    files = load_group_files(["fig4_14", "fig4_27", "fig4_35"])
+    declared = load_index()["claims"]
+    assert {name: declared[name] for name in files} == {
+        name: {"claims": f.claims, "env": f.env_id, "n": f.n, "algorithm": f.algorithm}
+        for name, f in files.items()
+    }
+    assert files["fig4_27"].claims == {7: True, 13: True, 14: True}
+    assert files["fig4_35"].claims == {10: "rff variants"}
+
 
 # --- claim rules: each can come out every way -------------------------------------------------
 
@@ -51,9 +111,9 @@ def test_near_optimal_rule() -> None:
     assert rules.NEAR_OPTIMUM.decide(_e(0.1, 0.5), 0.99) is False
     assert rules.NEAR_OPTIMUM.decide(_e(0.5, 0.95), 0.99) is None
     assert rules.NEAR_OPTIMUM.decide(_e(-14.0, -13.0), -13.0) is True  # negative optimum
-    assert rules.FAILS.decide(_e(0.0, 0.1), 1.0) is True
-    assert rules.FAILS.decide(_e(0.95, 1.0), 1.0) is False
-    assert rules.FAILS.decide(_e(0.4, 0.95), 1.0) is None
+    assert thesis.FAILS.decide(_e(0.0, 0.1), 1.0) is True
+    assert thesis.FAILS.decide(_e(0.95, 1.0), 1.0) is False
+    assert thesis.FAILS.decide(_e(0.4, 0.95), 1.0) is None
 
 
 @pytest.mark.parametrize(
@@ -72,29 +132,29 @@ def test_near_optimal_rule() -> None:
 )
 def test_success_count_rules(k, n, mostly, sometimes_60, rarely) -> None:
     rate = binomial_ci(k, n)
-    assert rules.MOSTLY.decide(rate) is mostly
-    assert rules.sometimes(0.6).decide(rate) is sometimes_60
-    assert rules.RARELY.decide(rate) is rarely
+    assert thesis.MOSTLY.decide(rate) is mostly
+    assert thesis.sometimes(0.6).decide(rate) is sometimes_60
+    assert thesis.RARELY.decide(rate) is rarely
 
 
 def test_share_rules_for_contour_trials() -> None:
     assert rules.ABOVE_OTHER.decide(binomial_ci(45, 50), binomial_ci(5, 50)) is True
     assert rules.ABOVE_OTHER.decide(binomial_ci(5, 50), binomial_ci(45, 50)) is False
     assert rules.ABOVE_OTHER.decide(binomial_ci(0, 3), binomial_ci(0, 3)) is None
-    assert rules.MAJORITY.decide(binomial_ci(40, 50)) is True
-    assert rules.MAJORITY.decide(binomial_ci(10, 50)) is False
-    assert rules.MAJORITY.decide(binomial_ci(2, 3)) is None
+    assert thesis.MAJORITY.decide(binomial_ci(40, 50)) is True
+    assert thesis.MAJORITY.decide(binomial_ci(10, 50)) is False
+    assert thesis.MAJORITY.decide(binomial_ci(2, 3)) is None
 
 
 def test_contour_claim_from_a_trials_table(tmp_path: Path) -> None:
     (tmp_path / "fig4_09").mkdir()
     contour_trials().to_csv(tmp_path / "fig4_09" / "trials.csv", index=False)
-    result = claims.claim(4).evaluate(claims.Tables(tmp_path))
+    result = thesis.claim(4).evaluate(Tables(tmp_path))
     assert result.verdicts() == {"printed J": "not reproduced", "consistent J": "reproduced"}
     assert result.trials == "20 complete trials × 3 seed(s) per study"
 
 
-def _temperature_trials(root: Path, small_batches_worse: bool) -> claims.Tables:
+def _temperature_trials(root: Path, small_batches_worse: bool) -> Tables:
     """Claim 11's studies: 40 trials per objective, batches 500 … 4,790 (23 under 3,000)."""
     rows = []
     for objective in ("consistent J", "printed J"):
@@ -107,28 +167,28 @@ def _temperature_trials(root: Path, small_batches_worse: bool) -> claims.Tables:
             rows.append(trial("fig4_39", panel, objective, study, number, batch, 50, value, -12.6))
     (root / "fig4_39").mkdir(parents=True)
     pd.DataFrame(rows).to_csv(root / "fig4_39" / "trials.csv", index=False)
-    return claims.Tables(root)
+    return Tables(root)
 
 
 @pytest.mark.parametrize("small_batches_worse", [True, False])
 def test_temperature_batch_claim_follows_the_sign(tmp_path: Path, small_batches_worse) -> None:
     """Claim 11: trials with batches under 3,000 doing worse than the rest support it."""
-    result = claims.claim(11).evaluate(_temperature_trials(tmp_path, small_batches_worse))
-    expected = claims.REPRODUCED if small_batches_worse else claims.NOT_REPRODUCED
+    result = thesis.claim(11).evaluate(_temperature_trials(tmp_path, small_batches_worse))
+    expected = REPRODUCED if small_batches_worse else NOT_REPRODUCED
     assert result.verdicts() == {"printed J": expected, "consistent J": expected}
 
 
 def test_verdicts_per_objective_and_protocol() -> None:
-    assert claims.verdict([True, True]) == claims.REPRODUCED
-    assert claims.verdict([True, False, None]) == claims.NOT_REPRODUCED
-    assert claims.verdict([True, None]) == claims.INCONCLUSIVE
-    assert claims.verdict([]) == claims.INCONCLUSIVE
-    result = claims.Result(
+    assert verdict([True, True]) == REPRODUCED
+    assert verdict([True, False, None]) == NOT_REPRODUCED
+    assert verdict([True, None]) == INCONCLUSIVE
+    assert verdict([]) == INCONCLUSIVE
+    result = Result(
         [
-            claims.Decided("shared", True),
-            claims.Decided("p", False, "printed", "thesis code"),
-            claims.Decided("p", True, "printed", "text"),
-            claims.Decided("c", True, "consistent"),
+            Decided("shared", True),
+            Decided("p", False, "printed", "thesis code"),
+            Decided("p", True, "printed", "text"),
+            Decided("c", True, "consistent"),
         ]
     )
     assert result.verdicts() == {"printed J": "not reproduced", "consistent J": "reproduced"}
@@ -145,16 +205,16 @@ def test_verdicts_per_objective_and_protocol() -> None:
 
 def test_a_protocol_without_checks_is_not_run_not_a_changed_verdict() -> None:
     """A protocol no check used has no verdict to change."""
-    result = claims.Result()
+    result = Result()
     result.add("a sweep check", False, "all", "text")
     verdicts = result.verdicts(by_protocol=True)
-    assert verdicts["text, consistent J"] == claims.NOT_REPRODUCED
-    assert verdicts["thesis code, consistent J"] == claims.NOT_RUN
+    assert verdicts["text, consistent J"] == NOT_REPRODUCED
+    assert verdicts["thesis code, consistent J"] == NOT_RUN
     assert result.verdicts() == {
-        "printed J": claims.NOT_REPRODUCED,
+        "printed J": NOT_REPRODUCED,
         "consistent J": "not reproduced",
     }
-    rows = report.protocol_section({c.number: result for c in claims.CLAIMS})
+    rows = report.protocol_section({c.number: result for c in thesis.CLAIMS})
     row = next(r for r in rows if r.startswith("| 6 | consistent J"))
     assert row.endswith("| not reproduced | not run | — (not run with both) |")
 
@@ -162,25 +222,25 @@ def test_a_protocol_without_checks_is_not_run_not_a_changed_verdict() -> None:
 def test_an_objective_one_protocol_has_no_check_of_is_not_run() -> None:
     """Claim 6: the thesis code has no consistent-J sweep; its Counting checks alone must not
     decide a 'thesis code, consistent J' verdict."""
-    result = claims.Result()
+    result = Result()
     result.add("text, Counting", True, "all", "text")
     result.add("text, ADAPT-consistent", True, "consistent", "text")
     result.add("text, ADAPT-printed", True, "printed", "text")
     result.add("thesis code, Counting", True, "all", "thesis code")
     result.add("thesis code, ADAPT-printed", False, "printed", "thesis code")
     verdicts = result.verdicts(by_protocol=True)
-    assert verdicts["thesis code, consistent J"] == claims.NOT_RUN
-    assert verdicts["thesis code, printed J"] == claims.NOT_REPRODUCED
-    assert verdicts["text, consistent J"] == verdicts["text, printed J"] == claims.REPRODUCED
+    assert verdicts["thesis code, consistent J"] == NOT_RUN
+    assert verdicts["thesis code, printed J"] == NOT_REPRODUCED
+    assert verdicts["text, consistent J"] == verdicts["text, printed J"] == REPRODUCED
 
 
 def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
-    good = claims.claim(9).evaluate(river_swim_tables(tmp_path / "good", adapt_final=1.0))
+    good = thesis.claim(9).evaluate(river_swim_tables(tmp_path / "good", adapt_final=1.0))
     assert good.verdicts() == {"printed J": "reproduced", "consistent J": "reproduced"}
-    bad = claims.claim(9).evaluate(river_swim_tables(tmp_path / "bad", adapt_final=0.2))
+    bad = thesis.claim(9).evaluate(river_swim_tables(tmp_path / "bad", adapt_final=0.2))
     assert bad.verdicts() == {"printed J": "not reproduced", "consistent J": "not reproduced"}
     assert good.seeds == {0, 1, 2, 3, 4}
-    missing = claims.claim(9).evaluate(claims.Tables(tmp_path / "none"))
+    missing = thesis.claim(9).evaluate(Tables(tmp_path / "none"))
     assert missing.verdicts() == {"printed J": "inconclusive", "consistent J": "inconclusive"}
 
 
@@ -190,8 +250,8 @@ def test_river_swim_claim_can_be_reproduced_or_not(tmp_path: Path) -> None:
 )
 def test_inconsistently_rule(k, n, expected) -> None:
     """ "Learns, albeit inconsistently": neither every run nor none; 0/n and n/n contradict it."""
-    assert rules.INCONSISTENTLY.decide(binomial_ci(k, n)) is expected
-    assert rules.INCONSISTENTLY.decide(binomial_ci(0, 0)) is None
+    assert thesis.INCONSISTENTLY.decide(binomial_ci(k, n)) is expected
+    assert thesis.INCONSISTENTLY.decide(binomial_ci(0, 0)) is None
 
 
 #: the thesis' Deep Sea success counts out of 10 (§4.2.1; unstated ones: 5)
@@ -205,12 +265,12 @@ THESIS_WINS = {
 DEEP_SEA_LABELS = ("adapt-printed", "adapt-consistent", "counting", "ppo", "a2c", "reinforce")
 
 
-def _deep_sea_tables(root: Path, wins) -> claims.Tables:
+def _deep_sea_tables(root: Path, wins) -> Tables:
     """Runs tables of the four Deep Sea groups, 10 seeds per label × protocol; ``wins(group,
     label, protocol)`` runs of each end at the optimum, the others at 0."""
-    for group, n in claims.DEEP_SEA_GROUPS.items():
+    for group, n in DEEP_SEA.items():
         records, histories = [], {}
-        for protocol in claims.protocols():
+        for protocol in protocols():
             optimum = 0.99 if protocol == "text" else 1 - (n - 1) * 0.01 / n
             for label in DEEP_SEA_LABELS:
                 k = wins(group, label, protocol)
@@ -221,7 +281,7 @@ def _deep_sea_tables(root: Path, wins) -> claims.Tables:
                     histories[run_id] = history([0.0, final / 2, final], optimum, False)
         curves = export.curves_table(group, records, histories)
         export.write_tables(curves, root / group)
-    return claims.Tables(root)
+    return Tables(root)
 
 
 def _thesis(group: str, label: str, protocol: str) -> int:
@@ -236,16 +296,16 @@ def test_deep_sea_claims_are_decided_per_protocol(tmp_path: Path) -> None:
     tables = _deep_sea_tables(tmp_path, _thesis)
     scopes = ("text, printed J", "text, consistent J", "thesis code, printed J")
     for number in (7, 8):
-        claim = next(c for c in claims.CLAIMS if c.number == number)
+        claim = next(c for c in thesis.CLAIMS if c.number == number)
         verdicts = claim.verdicts(claim.evaluate(tables))
-        assert verdicts == {s: claims.REPRODUCED for s in (*scopes, "thesis code, consistent J")}
-    objectives = claims.claim(13).evaluate(tables)
+        assert verdicts == {s: REPRODUCED for s in (*scopes, "thesis code, consistent J")}
+    objectives = thesis.claim(13).evaluate(tables)
     assert objectives.verdicts(by_protocol=True, by_objective=False) == {
-        "text": claims.NOT_REPRODUCED,
-        "thesis code": claims.NOT_REPRODUCED,
+        "text": NOT_REPRODUCED,
+        "thesis code": NOT_REPRODUCED,
     }
-    code = claims.claim(14).evaluate(tables)
-    assert code.verdicts(by_objective=False) == {"all": claims.REPRODUCED}
+    code = thesis.claim(14).evaluate(tables)
+    assert code.verdicts(by_objective=False) == {"all": REPRODUCED}
     assert [c.text.split(":")[0] for c in code.checks] == [
         f"N={n}, thesis code" for n in (9, 10, 11, 12)
     ]
@@ -267,25 +327,25 @@ def test_deep_sea_claims_fail_where_the_runs_do(tmp_path: Path) -> None:
         return _thesis(group, label, protocol)
 
     tables = _deep_sea_tables(tmp_path, wins)
-    claim7 = claims.claim(7).evaluate(tables).verdicts(by_protocol=True)
+    claim7 = thesis.claim(7).evaluate(tables).verdicts(by_protocol=True)
     assert claim7 == {
-        "text, printed J": claims.NOT_REPRODUCED,
-        "text, consistent J": claims.REPRODUCED,
-        "thesis code, printed J": claims.NOT_REPRODUCED,
-        "thesis code, consistent J": claims.NOT_REPRODUCED,
+        "text, printed J": NOT_REPRODUCED,
+        "text, consistent J": REPRODUCED,
+        "thesis code, printed J": NOT_REPRODUCED,
+        "thesis code, consistent J": NOT_REPRODUCED,
     }
-    claim8 = claims.claim(8).evaluate(tables).verdicts(by_protocol=True)
-    assert claim8["text, printed J"] == claims.NOT_REPRODUCED
-    assert claim8["thesis code, consistent J"] == claims.REPRODUCED
-    objectives = claims.claim(13).evaluate(tables)
+    claim8 = thesis.claim(8).evaluate(tables).verdicts(by_protocol=True)
+    assert claim8["text, printed J"] == NOT_REPRODUCED
+    assert claim8["thesis code, consistent J"] == REPRODUCED
+    objectives = thesis.claim(13).evaluate(tables)
     assert set(objectives.verdicts(by_protocol=True, by_objective=False).values()) == {
-        claims.REPRODUCED
+        REPRODUCED
     }
-    code = claims.claim(14).evaluate(tables)
-    assert code.verdicts(by_objective=False) == {"all": claims.NOT_REPRODUCED}
+    code = thesis.claim(14).evaluate(tables)
+    assert code.verdicts(by_objective=False) == {"all": NOT_REPRODUCED}
     assert all(c.outcome is False for c in code.checks)  # 0/10 contradicts every one of them
-    results = {c.number: claims.Result() for c in claims.CLAIMS}
-    results[7] = claims.claim(7).evaluate(tables)
+    results = {c.number: Result() for c in thesis.CLAIMS}
+    results[7] = thesis.claim(7).evaluate(tables)
     rows = report.protocol_section(results)
     assert "| 7 | consistent J | reproduced | not reproduced | yes |" in rows
     assert "| 7 | printed J | not reproduced | not reproduced | no |" in rows
@@ -294,7 +354,7 @@ def test_deep_sea_claims_fail_where_the_runs_do(tmp_path: Path) -> None:
 def test_objective_differences_name_the_protocol_not_what_follows_it(tmp_path: Path) -> None:
     """Deep Sea conditions are the protocols; their env id and budget add nothing."""
     tables = _deep_sea_tables(tmp_path, _thesis)
-    diffs = claims.objective_differences(tables, ["fig4_27", "fig4_31"])
+    diffs = objective_differences(tables, ["fig4_27", "fig4_31"])
     assert diffs["condition"].tolist() == ["protocol.name=text", "protocol.name=thesis_code"] * 2
     assert not diffs["differ"].any()  # both objectives' runs end alike here
 
@@ -302,8 +362,8 @@ def test_objective_differences_name_the_protocol_not_what_follows_it(tmp_path: P
 def test_thesis_code_claim_needs_all_four_groups(tmp_path: Path) -> None:
     tables = _deep_sea_tables(tmp_path, _thesis)
     shutil.rmtree(tmp_path / "fig4_31")
-    code = claims.claim(14).evaluate(claims.Tables(tmp_path))
-    assert code.verdicts(by_objective=False) == {"all": claims.INCONCLUSIVE}
+    code = thesis.claim(14).evaluate(Tables(tmp_path))
+    assert code.verdicts(by_objective=False) == {"all": INCONCLUSIVE}
     assert code.missing == ["no table results/fig4_31/"]
     assert tables.runs("fig4_27") is not None
 
@@ -311,13 +371,13 @@ def test_thesis_code_claim_needs_all_four_groups(tmp_path: Path) -> None:
 @pytest.mark.parametrize("holds", [True, False])
 def test_deep_sea_contour_claim_per_protocol(tmp_path: Path, holds: bool) -> None:
     """Claim 6 on text and thesis-code studies; the thesis code has no consistent-J study."""
-    result = claims.claim(6).evaluate(_contour_deep_sea_tables(tmp_path, holds))
-    expected = claims.REPRODUCED if holds else claims.NOT_REPRODUCED
+    result = thesis.claim(6).evaluate(_contour_deep_sea_tables(tmp_path, holds))
+    expected = REPRODUCED if holds else NOT_REPRODUCED
     assert result.verdicts(by_protocol=True) == {
         "text, printed J": expected,
         "text, consistent J": expected,
         "thesis code, printed J": expected,
-        "thesis code, consistent J": claims.NOT_RUN,
+        "thesis code, consistent J": NOT_RUN,
     }
     assert {c.protocol for c in result.checks} == {"text", "thesis code"}
     assert len(result.checks) == 3 * 2 + 1 + 2 + (2 * 2 + 1 + 1)
@@ -328,13 +388,13 @@ def test_deep_sea_contour_claim_reads_tables_without_a_protocol_column(tmp_path:
     """Trials tables written before the protocol column are the text protocol's."""
     trials = _deep_sea_trials(True)
     trials = trials[trials["protocol"] == "text"].drop(columns="protocol")
-    for figure in {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}:
+    for figure in DEEP_SEA_CONTOURS:
         (tmp_path / figure).mkdir()
         trials.to_csv(tmp_path / figure / "trials.csv", index=False)
-    result = claims.claim(6).evaluate(claims.Tables(tmp_path))
+    result = thesis.claim(6).evaluate(Tables(tmp_path))
     verdicts = result.verdicts(by_protocol=True)
-    assert verdicts["text, consistent J"] == verdicts["text, printed J"] == claims.REPRODUCED
-    assert verdicts["thesis code, printed J"] == claims.NOT_RUN  # no thesis-code studies
+    assert verdicts["text, consistent J"] == verdicts["text, printed J"] == REPRODUCED
+    assert verdicts["thesis code, printed J"] == NOT_RUN  # no thesis-code studies
     assert result.missing == ["no thesis code runs or studies in the tables"]
 
 
@@ -361,14 +421,14 @@ def _level_tables(tmp_path: Path, groups: dict[str, list[tuple[str, str, dict, L
                 histories[run_id] = history(values)
                 histories[run_id]["eval/return"] = histories[run_id]["eval/exact_return"]
         export.write_tables(export.curves_table(group, records, histories), tmp_path / group)
-    return claims.Tables(tmp_path)
+    return Tables(tmp_path)
 
 
-def _optimizer_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+def _optimizer_tables(tmp_path: Path, holds: bool) -> Tables:
     """Adam beats SGD, except for Counting on Cliff Walking (claim 1); mirrored if not ``holds``."""
     high, low = (0.9, 0.3) if holds else (0.3, 0.9)
     groups: dict[str, list] = {"fig4_01": [], "fig4_02": []}
-    for env in claims.ENVS:
+    for env in thesis.ENVS:
         for group, algorithms in (("fig4_01", ADAPT_LABELS), ("fig4_02", (("counting", "None"),))):
             exception = group == "fig4_02" and env == "CliffWalking-v1"
             for optimizer, level in (("Adam", high), ("SGD", low)):
@@ -378,10 +438,10 @@ def _optimizer_tables(tmp_path: Path, holds: bool) -> claims.Tables:
     return _level_tables(tmp_path, groups)
 
 
-def _learning_rate_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+def _learning_rate_tables(tmp_path: Path, holds: bool) -> Tables:
     """Rates ≥ 0.1 best on Frozen Lake and Cliff Walking, lr 1.0 hurts on Taxi (claim 3)."""
     groups: dict[str, list] = {}
-    for group, env in claims.LR_GROUPS.items():
+    for group, env in ENV_OF[3].items():
         groups[group] = []
         for lr in ("0.001", "0.01", "0.1", "1.0"):
             good = lr != "1.0" if env == "Taxi-v4" else float(lr) >= 0.1
@@ -397,7 +457,7 @@ FAST, SLOW = (0.0, 0.95, 0.95), (0.0, 0.2, 0.4)  # near-optimal early / never (o
 RISING, FALLING = (0.0, 0.5, 0.9), (0.9, 0.5, 0.1)
 
 
-def _sample_efficiency_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+def _sample_efficiency_tables(tmp_path: Path, holds: bool) -> Tables:
     """ADAPT improves faster than Counting at every size, near-optimal on Frozen Lake (claim 2)."""
     adapt, counting = (FAST, SLOW) if holds else (SLOW, FAST)
     groups = {
@@ -406,12 +466,12 @@ def _sample_efficiency_tables(tmp_path: Path, holds: bool) -> claims.Tables:
             for size in ("1000", "5000")
             for a, o in (*ADAPT_LABELS, ("counting", "None"))
         ]
-        for group, env in claims.SAMPLE_GROUPS.items()
+        for group, env in ENV_OF[2].items()
     }
     return _level_tables(tmp_path, groups)
 
 
-def _online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+def _online_tables(tmp_path: Path, holds: bool) -> Tables:
     """ADAPT most sample-efficient, A2C ends near-optimal, PPO does not (claim 5)."""
     late = (0.0, 0.2, 0.95)  # near-optimal at the end only
     levels = {"adapt": FAST, "a2c": late, "ppo": SLOW, "counting": SLOW, "reinforce": SLOW}
@@ -419,16 +479,16 @@ def _online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
         levels = {**levels, "adapt": SLOW, "a2c": SLOW, "ppo": FAST}
     conditions = [
         (a, o, {"offline": False}, levels[a])
-        for a, o in (*ADAPT_LABELS, *((b, "None") for b in claims.OTHERS))
+        for a, o in (*ADAPT_LABELS, *((b, "None") for b in thesis.OTHERS))
     ]
     groups = {
         group: [(a, o, {**p, "env.id": env}, v) for a, o, p, v in conditions]
-        for group, env in claims.ONLINE_GROUPS.items()
+        for group, env in ENV_OF[5].items()
     }
     return _level_tables(tmp_path, groups)
 
 
-def _temperature_offline_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+def _temperature_offline_tables(tmp_path: Path, holds: bool) -> Tables:
     """J and reward improve for every RFF variant; lr 0.001/0.01 stable, 0.1/1.0 worse."""
     up, down = (RISING, FALLING) if holds else (FALLING, RISING)
     variants = [
@@ -445,7 +505,7 @@ def _temperature_offline_tables(tmp_path: Path, holds: bool) -> claims.Tables:
     return _level_tables(tmp_path, {"fig4_35": variants, "fig4_37": rates})
 
 
-def _temperature_online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
+def _temperature_online_tables(tmp_path: Path, holds: bool) -> Tables:
     """ADAPT near the optimum within 10,000 steps, PPO and A2C not (claim 12)."""
     adapt, baselines = (FAST, SLOW) if holds else (SLOW, FAST)
     conditions = [(a, o, {"offline": False}, adapt) for a, o in ADAPT_LABELS]
@@ -453,7 +513,7 @@ def _temperature_online_tables(tmp_path: Path, holds: bool) -> claims.Tables:
     return _level_tables(tmp_path, {"fig4_40": conditions})
 
 
-def _frozenlake_trials(root: Path, holds: bool) -> claims.Tables:
+def _frozenlake_trials(root: Path, holds: bool) -> Tables:
     """Claim 4: ADAPT near-optimal in 18 of 20 trials and Counting in 2 (the mirror: swapped)."""
     adapt, counting = (18, 2) if holds else (2, 18)
     rows = []
@@ -468,7 +528,7 @@ def _frozenlake_trials(root: Path, holds: bool) -> claims.Tables:
             rows.append(trial("fig4_09", *row, 0.744))
     (root / "fig4_09").mkdir(parents=True)
     pd.DataFrame(rows).to_csv(root / "fig4_09" / "trials.csv", index=False)
-    return claims.Tables(root)
+    return Tables(root)
 
 
 def _deep_sea_trials(holds: bool) -> pd.DataFrame:
@@ -478,7 +538,7 @@ def _deep_sea_trials(holds: bool) -> pd.DataFrame:
     28/40 (either). Mirror: fewer epochs and other batches do better, Counting is near-optimal
     in every trial, ADAPT in none."""
     rows = []
-    for protocol, studies in claims.CONTOUR_STUDIES.items():
+    for protocol, studies in thesis.CONTOUR_STUDIES.items():
         optimum = 0.99 if protocol == "text" else 0.991
         for panel, objective in studies:
             for number in range(40):
@@ -498,19 +558,19 @@ def _deep_sea_trials(holds: bool) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _contour_deep_sea_tables(root: Path, holds: bool) -> claims.Tables:
+def _contour_deep_sea_tables(root: Path, holds: bool) -> Tables:
     """:func:`_deep_sea_trials` as the trials table of every Deep Sea contour figure."""
-    for figure in {f for pair in claims.DEEP_SEA_CONTOURS.values() for f in pair}:
+    for figure in DEEP_SEA_CONTOURS:
         (root / figure).mkdir(parents=True)
         _deep_sea_trials(holds).to_csv(root / figure / "trials.csv", index=False)
-    return claims.Tables(root)
+    return Tables(root)
 
 
 def _success_tables(thesis: dict[tuple[str, str], int], mirror: dict[tuple[str, str], int]):
     """The Deep Sea tables of a success-count claim: the thesis' counts where it holds, the
     ``mirror`` counts (each contradicting its rule) where it fails."""
 
-    def tables(root: Path, holds: bool) -> claims.Tables:
+    def tables(root: Path, holds: bool) -> Tables:
         counts = thesis if holds else mirror
         return _deep_sea_tables(root, lambda group, label, protocol: counts.get((group, label), 5))
 
@@ -525,14 +585,14 @@ FAILING = ("a2c", "reinforce", "counting")
 LARGE_HOLDS = {(g, b): 0 for g in ("fig4_31", "fig4_32") for b in FAILING}
 LARGE_HOLDS |= {("fig4_32", a): 6 for a in ADAPTS} | {("fig4_32", "ppo"): 4}
 LARGE_MIRROR = {k: 10 if k[1] in FAILING else 0 for k in LARGE_HOLDS}
-PRINTED_NEVER = {(g, "adapt-printed"): 0 for g in claims.DEEP_SEA_GROUPS}
+PRINTED_NEVER = {(g, "adapt-printed"): 0 for g in DEEP_SEA}
 PRINTED_ALWAYS = {k: 10 for k in PRINTED_NEVER}
 
 
-def _thesis_code_tables(root: Path, holds: bool) -> claims.Tables:
+def _thesis_code_tables(root: Path, holds: bool) -> Tables:
     """Claim 14: the thesis code's ADAPT-printed ends optimal 10, 10, 5, 6 of 10 times at
     N = 9–12; the mirror: never."""
-    counts = dict(zip(claims.DEEP_SEA_GROUPS, (10, 10, 5, 6) if holds else (0,) * 4, strict=True))
+    counts = dict(zip(DEEP_SEA, (10, 10, 5, 6) if holds else (0,) * 4, strict=True))
     return _deep_sea_tables(
         root,
         lambda group, label, protocol: (
@@ -541,7 +601,7 @@ def _thesis_code_tables(root: Path, holds: bool) -> claims.Tables:
     )
 
 
-def _river_swim_claim_tables(root: Path, holds: bool) -> claims.Tables:
+def _river_swim_claim_tables(root: Path, holds: bool) -> Tables:
     """Claim 9: ADAPT and Counting converge, PPO does not, REINFORCE fails; mirrored."""
     finals = {"adapt": 1.0, "counting": 1.0, "ppo": 0.3, "reinforce": 0.05}
     if not holds:
@@ -572,12 +632,12 @@ def _river_swim_claim_tables(root: Path, holds: bool) -> claims.Tables:
 def test_claim_holds_on_its_table_and_fails_on_the_mirror(number, tables, tmp_path: Path) -> None:
     """Every claim's every check: True on a table built for it, False on the same builder's
     mirror; so every check of every claim can be decided both ways."""
-    claim = claims.claim(number)
+    claim = thesis.claim(number)
     holds = claim.evaluate(tables(tmp_path / "holds", True))
     fails = claim.evaluate(tables(tmp_path / "fails", False))
     assert not holds.missing and not fails.missing
     assert holds.checks and all(c.outcome is True for c in holds.checks), holds.checks
     assert len(fails.checks) == len(holds.checks)
     assert all(c.outcome is False for c in fails.checks), fails.checks
-    assert set(claim.verdicts(holds).values()) - {claims.NOT_RUN} == {claims.REPRODUCED}
-    assert set(claim.verdicts(fails).values()) - {claims.NOT_RUN} == {claims.NOT_REPRODUCED}
+    assert set(claim.verdicts(holds).values()) - {NOT_RUN} == {REPRODUCED}
+    assert set(claim.verdicts(fails).values()) - {NOT_RUN} == {NOT_REPRODUCED}

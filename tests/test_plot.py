@@ -8,7 +8,7 @@ import pytest
 
 from adapt.run import names
 from adapt.run.config import CONF_DIR
-from pipelines import claims, export, plot, spec
+from pipelines import export, plot, spec
 from tests.synthetic import deep_sea_record, synthetic_curves
 
 # --- figures ---------------------------------------------------------------------------------
@@ -73,6 +73,6 @@ def test_deep_sea_presets_sweep_the_protocol_with_10000_episodes_each() -> None:
     assert by_protocol["text"]["total_timesteps"] == "90000"  # 10,000 episodes of N = 9 steps
     assert by_protocol["thesis_code"]["env.id"] == "adapt/DeepSeaThesisCode-v0"
     assert by_protocol["thesis_code"]["total_timesteps"] == "80000"  # of N − 1 steps
-    for group in claims.DEEP_SEA_GROUPS:
+    for group in ("fig4_27", "fig4_28", "fig4_31", "fig4_32"):
         preset = (CONF_DIR / "experiment" / f"{group}.yaml").read_text()
         assert "randomize_actions" not in preset and "protocol: text,thesis_code" in preset

@@ -7,30 +7,44 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from pipelines import claims, report, spec
+from pipelines import report
+from pipelines.claims import thesis
 from tests.synthetic import river_swim_tables
+
+#: two run groups and what the smoke profile adds to their sweeps
+SMOKE = {"fig4_27": ["seed=0,1", "eval.episodes=5"], "fig4_34": ["seed=0,1"]}
 
 
 def test_report_renders_every_claim_and_warns_on_smoke(tmp_path: Path) -> None:
     tables = river_swim_tables(tmp_path, adapt_final=1.0)
-    params = spec.load_params() | {"profile": "smoke"}
-    text = report.render(tables, params)
-    assert "not evidence" in text
+    text = report.render(tables, "smoke", SMOKE)
+    assert "not evidence" in text and "## Profile `smoke`" in text
+    assert "| fig4_27 | `seed=0,1 eval.episodes=5` |\n| fig4_34 | `seed=0,1` |" in text
     rows = [
         line for line in text.splitlines() if line.startswith("| ") and line[2:4].strip().isdigit()
     ]
     numbers = [int(line.split("|")[1]) for line in rows if "Thesis" not in line]
     assert sorted(set(numbers)) == list(range(1, 15))
     assert "Fig. 4.34" in text and "**reproduced**" in text
-    full = report.render(tables, params | {"profile": "full"})
+    full = report.render(tables, "full", dict.fromkeys(SMOKE, []))
     assert "not evidence" not in full
+    assert "| fig4_34 | `(none: the thesis' settings)` |" in full
+
+
+def test_the_profile_section_lists_the_overrides_each_preset_adds() -> None:
+    """Each run group of the index with its preset's overrides under the index's profile."""
+    smoke = report.profile_overrides({"run_groups": ["fig4_27"], "for_profile": "smoke"})
+    added = "seed=0,1 eval.episodes=5 total_timesteps=4500 eval.every=900"
+    assert smoke == {"fig4_27": added.split()}
+    full = report.profile_overrides({"run_groups": ["fig4_27"], "for_profile": "full"})
+    assert full == {"fig4_27": []}
 
 
 def test_the_verdicts_read_back_from_a_report_are_the_ones_it_rendered(tmp_path: Path) -> None:
     tables = river_swim_tables(tmp_path, adapt_final=1.0)
-    text = report.render(tables, spec.load_params() | {"profile": "full"})
+    text = report.render(tables, "full", {})
     results = report.evaluate(tables)
-    rendered = {c.number: c.verdicts(results[c.number]) for c in claims.CLAIMS}
+    rendered = {c.number: c.verdicts(results[c.number]) for c in thesis.CLAIMS}
     assert report.verdicts_of(text) == rendered
 
 
@@ -68,9 +82,8 @@ def test_moved_lists_each_changed_verdict_and_the_scopes_one_report_lacks() -> N
 
 def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Path) -> None:
     tables = river_swim_tables(tmp_path, adapt_final=1.0)
-    params = spec.load_params() | {"profile": "full"}
-    assert "Not run: no bsuite_deep_sea/solutions.csv" in report.render(tables, params)
-    folder = tmp_path / "bsuite_deep_sea"
+    assert "Not run: no bsuite/solutions.csv" in report.render(tables, "full", {})
+    folder = tmp_path / "bsuite"
     folder.mkdir()
     pd.DataFrame(
         {
@@ -91,7 +104,7 @@ def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Pa
             "sizes": [1] * 4,
         }
     ).to_csv(folder / "scores.csv", index=False)
-    assert "Not run: no bsuite_deep_sea/solutions_unscored.csv" in report.render(tables, params)
+    assert "Not run: no bsuite/solutions_unscored.csv" in report.render(tables, "full", {})
     pd.DataFrame(
         {
             "agent": ["counting-bonus-natural"] * 2,
@@ -103,7 +116,7 @@ def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Pa
             "wall_seconds": [30.0, 75.0],
         }
     ).to_csv(folder / "solutions_unscored.csv", index=False)
-    text = report.render(tables, params)
+    text = report.render(tables, "full", {})
     section = text[text.index("## Beyond the thesis") :]
     n100 = "| Counting + bonus, natural steps (ours) | 100 | 686, >10000 | 5343 | 1/2 | 52.5 |"
     assert n100 in section

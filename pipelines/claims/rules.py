@@ -4,6 +4,8 @@ A rule turns an estimate with its 95% interval (and, for some rules, a reference
 another estimate) into an outcome: supported (True), contradicted (False) or undecided (None).
 It states itself in words from the same numbers it decides with (:attr:`Rule.holds`,
 :attr:`Rule.fails`), so the report's rule column, the module docs and the decisions cannot drift.
+The classes take their thresholds as fields; the thesis' rules, with the thresholds its claims
+are decided by, are in :mod:`pipelines.claims.thesis`.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from pipelines.stats import NEAR_OPTIMAL, Estimate, near_optimal_threshold
 Outcome = bool | None
 Reference = float | Estimate | None
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
-NOT_RUN = "not run"  # a Deep Sea claim with no check under that protocol (or objective)
+NOT_RUN = "not run"  # a claim with no check under that protocol (or objective)
 
 
 def fmt(value: float) -> str:
@@ -132,7 +134,7 @@ class FailsToLearn(NearOptimal):
     """ "Fails to learn": the CI of the mean lies below ``fraction`` of the (positive) optimum;
     contradicted when it is near-optimal."""
 
-    fraction: float = 0.5
+    fraction: float
 
     def decide(self, estimate: Estimate, reference: Reference = None) -> Outcome:
         optimum = float(reference) if isinstance(reference, (int, float)) else np.nan
@@ -161,8 +163,8 @@ class Bound(Rule):
     lo > ``false_at`` → False. ``claim`` is what a check asks of the runs."""
 
     claim: str
-    true_at: float = 0.5
-    false_at: float = 0.5
+    true_at: float
+    false_at: float
     few: bool = False
 
     def _sides(self) -> tuple[tuple[str, str], tuple[str, str]]:
@@ -190,13 +192,13 @@ class Bound(Rule):
 
 @dataclass(frozen=True)
 class Between(Rule):
-    """Some runs, not all: True if ``floor`` < lo and hi < ``ceiling``; False if the thesis'
+    """Some runs, not all: True if ``floor`` < lo and hi < ``ceiling``; False if the claimed
     share ``p`` lies outside [lo, hi] or, with no ``p``, if no run or every run succeeds."""
 
     claim: str
+    floor: float
+    ceiling: float
     p: float | None = None
-    floor: float = 0.05
-    ceiling: float = 0.95
 
     def decide(self, estimate: Estimate, reference: Reference = None) -> Outcome:
         if estimate.n == 0:
@@ -252,22 +254,7 @@ def verdict(outcomes: list[Outcome]) -> str:
     return INCONCLUSIVE
 
 
+#: the rules without a threshold of their own (the near-optimal one: pipelines.stats.NEAR_OPTIMAL)
 ABOVE_ZERO, BELOW_ZERO = Sign(True), Sign(False)
 NEAR_OPTIMUM = NearOptimal()
-FAILS = FailsToLearn()
-#: the success-count rules of the Deep Sea claims (a run "ends optimal": near-optimal final)
-MOSTLY = Bound("ends optimal in (nearly) all runs (thesis 10/10)", 0.5, 0.9)
-RARELY = Bound("stays near zero (rarely ends optimal)", 0.5, 0.1, few=True)
-INCONSISTENTLY = Between("ends optimal, albeit inconsistently")
-#: the contour claims' "broad region": most of the searched space
-MAJORITY = Bound("near-optimal over a broad region (most trials)", 0.5, 0.5)
 ABOVE_OTHER = AboveOther()
-
-
-def sometimes(p: float) -> Between:
-    """``sometimes`` with the thesis' share ``p`` (6/10: 0.6)."""
-    return Between(f"ends optimal in some runs (thesis {p:.0%})", p)
-
-
-#: the thesis' "60% of the time" (ADAPT at N = 12) and PPO's 40%
-SIXTY, FORTY = sometimes(0.6), sometimes(0.4)

@@ -1,5 +1,5 @@
-"""bsuite's deep_sea scoring of the ``bsuite_deep_sea*`` run groups, with bsuite's own code
-(issue 14), from their committed episode tables only (no MLflow store needed).
+"""bsuite's deep_sea scoring of the bsuite run groups (their presets: ``episodes: true``), with
+bsuite's own code (issue 14), from their committed episode tables only (no MLflow store needed).
 
 Each group's training episodes are in ``results/episodes/<group>.csv.gz``
 (``pipelines.episodes``, written from the runs' MLflow artifacts by dvc.yaml's

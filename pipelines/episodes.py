@@ -1,19 +1,20 @@
 """``python -m pipelines.episodes <group>``: a bsuite run group's training episodes, as a table
 committed to the repository (issue 14; issue 15: redrawable from a fresh clone).
 
-Every run of a ``bsuite_deep_sea*`` group logs its training episodes' returns (MLflow artifact
+Every run of a bsuite group logs its training episodes' returns (MLflow artifact
 ``episodes.csv``, :data:`adapt.core.evaluation.EPISODES_ARTIFACT`). This stage of dvc.yaml
-(``episodes@<group>``, right after ``run@<group>``, while the runs are in the store) writes them
-to ``results/episodes/<group>.csv.gz``; ``pipelines/bsuite.py`` scores those tables only, so
-the scores, figures and report are redrawn on a clone that has no MLflow store.
+(``episodes@<group>`` for each preset with ``pipeline.episodes: true``, right after
+``run@<group>``, while the runs are in the store) writes them to
+``results/episodes/<group>.csv.gz``; ``pipelines/bsuite.py`` scores those tables only, so the
+scores, figures and report are redrawn on a clone that has no MLflow store.
 
 The table is the episode table (:data:`EPISODE_COLUMNS`) run-length encoded: one row per
 stretch of consecutive episodes of a run with the same return (``episode``: its first,
 ``episodes``: how many). An agent that has settled on a path repeats its return exactly, so
 10,000 episodes take a few dozen rows; :func:`expand` gives back every episode, bit for bit.
 
-    python -m pipelines.episodes bsuite_deep_sea_counting      # results/episodes/<group>.csv.gz
-    python -m pipelines.episodes bsuite_deep_sea --out t.csv.gz  # elsewhere
+    python -m pipelines.episodes <group>                  # results/episodes/<group>.csv.gz
+    python -m pipelines.episodes <group> --out t.csv.gz   # elsewhere
 """
 
 from __future__ import annotations
@@ -121,7 +122,7 @@ def write_episodes(experiment: str, out: Path) -> pd.DataFrame:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("group", help="the run group (MLflow experiment), e.g. bsuite_deep_sea")
+    parser.add_argument("group", help="the run group (MLflow experiment)")
     parser.add_argument("--out", type=Path, help="default: results/episodes/<group>.csv.gz")
     args = parser.parse_args(argv)
     out = args.out or RESULTS / "episodes" / f"{args.group}.csv.gz"

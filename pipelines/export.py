@@ -298,7 +298,7 @@ def main(argv: list[str] | None = None) -> int:
     import argparse
 
     parser = argparse.ArgumentParser(prog="python -m pipelines.export", description=main.__doc__)
-    parser.add_argument("group", help="run group, e.g. fig4_01")
+    parser.add_argument("group", help="run group: a preset with pipeline.sweeps")
     parser.add_argument("--results", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     paths = write_summaries(read_curves(args.group, args.results), args.results / args.group)

@@ -1,8 +1,9 @@
 """rlberry's tabular agents (UCBVI and PSRL of rlberry-research 0.7.3; its UCBVI is rlberry-scool's)
 on bsuite's deep_sea, with the same sizes, mapping (seed 42), seeds and 10,000-episode budget as
-``experiment=bsuite_deep_sea`` (issue 14). rlberry 0.7.3 pins gymnasium<0.30, so it runs in a
-venv of its own and this file imports nothing of ``adapt``; the env's table comes from our
-Deep Sea (identical to bsuite's, tests/test_envs.py), exported by the project's venv:
+our bsuite run groups (``adapt/conf/experiment/_bsuite.yaml``; issue 14). rlberry 0.7.3 pins
+gymnasium<0.30, so it runs in a venv of its own and this file imports nothing of ``adapt``; the
+env's table comes from our Deep Sea (identical to bsuite's, tests/test_envs.py), exported by the
+project's venv:
 
     .venv/bin/python -m pipelines.rlberry_peers tables --sizes 10 20 30   # results/.../tables/
     python3.11 -m venv /work/rlberry-venv

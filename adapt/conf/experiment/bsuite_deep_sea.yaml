@@ -11,6 +11,6 @@ experiment_name: bsuite_deep_sea
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
   sweeps:
-  - algorithm=counting exploration=bonus algorithm.natural_step=10
+  - algorithm=counting exploration=bonus algorithm.natural_step=10   # benchmarks/exploration.md, phase 5
   - algorithm=counting exploration=bonus
   smoke: seed=0 n=10,12

@@ -4,7 +4,7 @@
 # 75,000 steps: the env defaults) collected by the uniform policy, then 1,000 epochs of policy
 # optimisation at lr 0.01, γ 0.99; 10 runs; both ADAPT objectives (printed and consistent J).
 #   python -m adapt.train --multirun experiment=fig4_01          # the thesis' 120 runs
-# The DVC pipeline (dvc.yaml, params.yaml) adds the profile's overrides (smoke: 2 seeds, 200 epochs).
+# The DVC pipeline adds the profile's overrides (pipeline.smoke below: 2 seeds, fewer epochs).
 defaults:
   - override /algorithm: adapt
   - override /features: onehot
@@ -28,6 +28,8 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {1: true}
   sweeps:
   - algorithm=adapt
   smoke: seed=0,1 algorithm.epochs=100

@@ -4,13 +4,8 @@
 # to be challenging to learn optimally"); we use 10,000 env steps, where PPO and A2C at their
 # library defaults are not yet optimal. Greedy evaluation after every ADAPT/Counting batch and
 # every eval.every=500 steps for the others.
-# This preset holds what the five share; each algorithm's A.4 settings are one sweep of
-# params.yaml (sweeps.fig4_10), e.g. the thesis' ADAPT runs:
-#   python -m adapt.train --multirun experiment=fig4_10 algorithm=adapt 'algorithm.objective=printed,consistent' \
-#       optimizer.lr=0.1 algorithm.batch_size=200 algorithm.epochs=40
-#   python -m adapt.train --multirun experiment=fig4_10 algorithm=counting optimizer.lr=0.1 algorithm.batch_size=200 algorithm.epochs=40
-#   python -m adapt.train --multirun experiment=fig4_10 algorithm=reinforce optimizer.lr=0.01
-#   python -m adapt.train --multirun experiment=fig4_10 algorithm=ppo      # and algorithm=a2c
+# This preset holds what the algorithms share; each one's A.4 settings are one entry of its
+# pipeline.sweeps below: python -m adapt.train --multirun experiment=fig4_10 <entry>
 defaults:
   - override /env: frozenlake
   - override /features: onehot
@@ -29,7 +24,9 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
-  sweeps:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {5: true}
+  sweeps:   # Appendix A.4
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.1 algorithm.batch_size=200 algorithm.epochs=40
   - algorithm=counting optimizer.lr=0.1 algorithm.batch_size=200 algorithm.epochs=40
   - algorithm=reinforce optimizer.lr=0.01

@@ -6,13 +6,8 @@
 # steps, set by conf/protocol_env/thesis_code_deepsea.yaml; its ADAPT is the printed J only).
 # Greedy evaluation after every ADAPT/Counting batch and every 1,800 steps for the others (200
 # episodes under text, 225 under thesis_code).
-# This preset holds what the five share; each algorithm's settings are one sweep of params.yaml
-# (sweeps.fig4_27), e.g. the thesis' ADAPT runs:
-#   python -m adapt.train --multirun experiment=fig4_27 algorithm=adapt 'algorithm.objective=printed,consistent' \
-#       optimizer.lr=0.01 algorithm.batch_size=3600 algorithm.epochs=62
-#   python -m adapt.train --multirun experiment=fig4_27 algorithm=counting optimizer.lr=0.0015 algorithm.batch_size=3600 algorithm.epochs=62
-#   python -m adapt.train --multirun experiment=fig4_27 algorithm=reinforce optimizer.lr=0.01
-#   python -m adapt.train --multirun experiment=fig4_27 algorithm=ppo      # and algorithm=a2c
+# This preset holds what the algorithms share; each one's settings are one entry of its
+# pipeline.sweeps below: python -m adapt.train --multirun experiment=fig4_27 <entry>
 defaults:
   - override /env: deepsea
   - override /features: onehot
@@ -32,7 +27,10 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
-  sweeps:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {7: true, 13: true, 14: true}
+  sweeps:   # Appendix A.5 (Counting's printed batch size is a typo; we use ADAPT's). Under
+  # thesis_code the consistent-J ADAPT runs are ours (the code's ADAPT is the printed J)
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=3600 algorithm.epochs=62
   - algorithm=counting optimizer.lr=0.0015 algorithm.batch_size=3600 algorithm.epochs=62
   - algorithm=reinforce optimizer.lr=0.01

@@ -6,13 +6,8 @@
 # steps, set by conf/protocol_env/thesis_code_deepsea.yaml; its ADAPT is the printed J only).
 # Greedy evaluation after every ADAPT/Counting batch and every 2,200 steps for the others (200
 # episodes under text, 220 under thesis_code).
-# This preset holds what the five share; each algorithm's settings are one sweep of params.yaml
-# (sweeps.fig4_31), e.g. the thesis' ADAPT runs:
-#   python -m adapt.train --multirun experiment=fig4_31 algorithm=adapt 'algorithm.objective=printed,consistent' \
-#       optimizer.lr=0.0012 algorithm.batch_size=4000 algorithm.epochs=62
-#   python -m adapt.train --multirun experiment=fig4_31 algorithm=counting optimizer.lr=0.0012 algorithm.batch_size=4000 algorithm.epochs=62
-#   python -m adapt.train --multirun experiment=fig4_31 algorithm=reinforce optimizer.lr=0.0012
-#   python -m adapt.train --multirun experiment=fig4_31 algorithm=ppo      # and algorithm=a2c
+# This preset holds what the algorithms share; each one's settings are one entry of its
+# pipeline.sweeps below: python -m adapt.train --multirun experiment=fig4_31 <entry>
 defaults:
   - override /env: deepsea
   - override /features: onehot
@@ -32,7 +27,9 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
-  sweeps:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {8: true, 13: true, 14: true}
+  sweeps:   # Appendix A.6
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.0012 algorithm.batch_size=4000 algorithm.epochs=62
   - algorithm=counting optimizer.lr=0.0012 algorithm.batch_size=4000 algorithm.epochs=62
   - algorithm=reinforce optimizer.lr=0.0012

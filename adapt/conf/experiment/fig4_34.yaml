@@ -3,9 +3,8 @@
 # ADAPT (both objectives) and Counting (lr 0.001, batches of 1,019 steps, 45 epochs per batch),
 # REINFORCE-squaremax (lr 0.001), PPO and A2C (library defaults). Greedy evaluation after every
 # ADAPT/Counting batch and every 5,000 steps for the others.
-# Each algorithm's settings are one sweep of params.yaml (sweeps.fig4_34), e.g.
-#   python -m adapt.train --multirun experiment=fig4_34 algorithm=adapt 'algorithm.objective=printed,consistent' \
-#       optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45
+# This preset holds what the algorithms share; each one's settings are one entry of its
+# pipeline.sweeps below: python -m adapt.train --multirun experiment=fig4_34 <entry>
 defaults:
   - override /env: riverswim
   - override /features: onehot
@@ -24,7 +23,9 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
-  sweeps:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {9: true}
+  sweeps:   # Appendix A.7
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45
   - algorithm=counting optimizer.lr=0.001 algorithm.batch_size=1019 algorithm.epochs=45
   - algorithm=reinforce optimizer.lr=0.001

@@ -29,7 +29,9 @@ hydra:
 
 # How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
 pipeline:
-  sweeps:
+  # the claims of reports/claims.md its runs decide (pipelines/claims/thesis.py)
+  claims: {12: true}
+  sweeps:   # Appendix A.10
   - algorithm=adapt algorithm.objective=printed,consistent optimizer.lr=0.01 algorithm.batch_size=4000 algorithm.epochs=45
   - algorithm=ppo
   - algorithm=a2c

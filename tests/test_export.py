@@ -52,19 +52,20 @@ def test_runs_and_summary_tables() -> None:
 def test_write_and_read_tables_round_trip(tmp_path: Path) -> None:
     curves = synthetic_curves()
     paths = export.write_tables(curves, tmp_path / "g")
-    assert {p.name for p in paths.values()} == {
-        "curves.csv.gz",
-        "curves.csv",
-        "runs.csv",
-        "summary.csv",
-    }
-    assert gzip.decompress(paths["packed"].read_bytes()) == paths["curves"].read_bytes()
+    assert {p.name for p in paths.values()} == {"curves.csv.gz", "runs.csv", "summary.csv"}
+    assert not (tmp_path / "g" / "curves.csv").exists()  # only the packed table is written
+    text = gzip.decompress(paths["packed"].read_bytes()).decode()
+    assert text.splitlines()[0].split(",") == list(curves.columns)
+    assert len(text.splitlines()) == len(curves) + 1
     again = export.write_curves(curves, tmp_path / "again")
     assert again.read_bytes() == paths["packed"].read_bytes()  # no time stamp: the same bytes
     back = export.read_curves("g", tmp_path)
     assert len(back) == len(curves)
     assert back["optimizer.lr"].tolist() == curves["optimizer.lr"].tolist()
     assert back["eval/exact_return"].tolist() == pytest.approx(curves["eval/exact_return"].tolist())
+    assert export.write_summaries(back, tmp_path / "back")["runs"].read_bytes() == (
+        paths["runs"].read_bytes()
+    )  # the tables stage's summaries from the packed table are the run stage's
 
 
 def test_condition_columns_drop_keys_that_repeat_the_seed() -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -50,14 +49,19 @@ def test_sweep_overrides_equal_the_basic_sweepers_old_output() -> None:
     ]
 
 
-def test_group_spec_from_params() -> None:
-    params = {
-        "profile": "smoke",
-        "sweeps": {"fig4_03": ["algorithm=adapt algorithm.objective=printed,consistent"]},
-        "smoke": {"fig4_03": "seed=0,1 algorithm.epochs=5"},
-        "full": {"fig4_03": ""},
-    }
-    group = spec.GroupSpec.load("fig4_03", params=params)
+def test_group_spec_from_its_preset_file() -> None:
+    file = spec.GroupFile(
+        "fig4_03",
+        {
+            "sweeps": ["algorithm=adapt algorithm.objective=printed,consistent"],
+            "smoke": "seed=0,1 algorithm.epochs=5",
+            "full": "",
+        },
+        "FrozenLake-v1",
+        4,
+        "adapt",
+    )
+    group = spec.GroupSpec.load("fig4_03", "smoke", file)
     assert group.arguments(0) == [
         "experiment=fig4_03",
         "algorithm=adapt",
@@ -66,9 +70,36 @@ def test_group_spec_from_params() -> None:
         "algorithm.epochs=5",
         "progress=false",
     ]
-    assert spec.GroupSpec.load("fig4_03", "full", params).profile_overrides == []
+    assert spec.GroupSpec.load("fig4_03", "full", file).profile_overrides == []
     with pytest.raises(ValueError, match="profile"):
-        spec.GroupSpec.load("fig4_03", "huge", params)
+        spec.GroupSpec.load("fig4_03", "huge", file)
+    with pytest.raises(ValueError, match="not a run group"):
+        spec.GroupSpec.load("fig4_09", "smoke", spec.GroupFile("fig4_09", {}, "x", 5, "adapt"))
+
+
+def test_group_files_are_read_from_the_presets_pipeline_blocks() -> None:
+    """The preset's ``pipeline`` block, composed (a base's settings count), and nothing else:
+    the block is never part of a run's config."""
+    from adapt.run.config import run_config
+    from tests.helpers import compose_train
+
+    files = spec.load_group_files(["fig4_03", "fig4_14"])
+    fig4_03 = files["fig4_03"]
+    assert fig4_03.sweeps == [
+        ["algorithm=adapt", "algorithm.objective=printed,consistent"],
+        ["algorithm=counting"],
+    ]
+    assert fig4_03.profile_overrides("smoke")[:1] == ["seed=0,1"]
+    assert fig4_03.profile_overrides("full") == [] and "fig4_03" in fig4_03.figures
+    assert (fig4_03.env_id, fig4_03.n, fig4_03.algorithm) == ("FrozenLake-v1", 4, "adapt")
+    fig4_14 = files["fig4_14"]  # a contour preset: its smoke overrides come from its base
+    assert not fig4_14.is_run_group and fig4_14.contour["title"].startswith("Figure 4.14")
+    assert "hydra.sweeper.n_trials=3" in fig4_14.profile_overrides("smoke")
+    presets = spec.preset_names()
+    assert "fig4_09" in presets and not [name for name in presets if name.startswith("_")]
+    assert "pipeline" not in run_config(compose_train("experiment=fig4_03"))
+    job = spec.GroupSpec.load("fig4_03", "smoke", fig4_03).jobs[0]
+    assert not any(key.startswith("pipeline.") for key in job.params)
 
 
 def test_expand_jobs_of_a_real_preset() -> None:
@@ -85,33 +116,84 @@ def _job(sweep, seed, extra="x=1"):
     return spec.Job(sweep, (f"seed={seed}", extra), params, spec.job_key(params))
 
 
-def _run(job, status="FINISHED", code="abc", start=10, tags=None):
-    tags = {"pipeline.code": code} if tags is None else tags
+def _run(job, status="FINISHED", version="1", start=10, tags=None, params=None):
+    tags = {run.VERSION_TAG: version} if tags is None else tags
     return {
         "run_id": f"r{job.key}{status}{start}",
         "status": status,
         "start_time": start,
-        "params": job.params,
+        "params": job.params if params is None else params,
         "tags": tags,
     }
 
 
-def test_match_runs_uses_config_code_and_status() -> None:
-    jobs = [_job(0, s) for s in range(5)]
+def test_match_runs_uses_config_results_version_and_status(monkeypatch) -> None:
+    from adapt import version
+
+    jobs = [_job(0, s) for s in range(6)]
+    assert {version.job_version(job.params) for job in jobs} == {"1"}
     runs = [
         _run(jobs[0]),
-        _run(jobs[1], code="old"),  # other code: not this job's result
+        _run(jobs[1], version="0"),  # another results version: not this job's result
         _run(jobs[2], status="KILLED"),  # interrupted: to be re-run
-        _run(jobs[3], status="FAILED", tags={"pipeline.code": "abc", "error": "NumericalError: x"}),
-        _run(jobs[4], tags={}, start=50),  # untagged, started after an attempt with this code
+        _run(jobs[3], status="FAILED", tags={run.VERSION_TAG: "1", "error": "NumericalError: x"}),
+        _run(jobs[4], tags={}),  # no version tag: not a result of any version
+        _run(jobs[5], params={**jobs[5].params, "x": "2"}),  # another config
     ]
-    attempts = [{"code": "old", "started_ms": 0}, {"code": "abc", "started_ms": 40}]
-    chosen = run.match_runs(jobs, runs, "abc", attempts)
-    assert set(chosen) == {jobs[0].key, jobs[3].key, jobs[4].key}
-    failed_other = _run(jobs[2], status="FAILED", tags={"pipeline.code": "abc", "error": "OSError"})
-    assert jobs[2].key not in run.match_runs(jobs, [failed_other], "abc", attempts)
-    untagged_early = _run(jobs[4], tags={}, start=20)  # started during the "old" attempt
-    assert run.match_runs(jobs, [untagged_early], "abc", attempts) == {}
+    chosen = run.match_runs(jobs, runs)
+    assert set(chosen) == {jobs[0].key, jobs[3].key}
+    failed_other = _run(jobs[2], status="FAILED", tags={run.VERSION_TAG: "1", "error": "OSError"})
+    assert run.match_runs(jobs, [failed_other]) == {}
+    finished = _run(jobs[3], start=20)  # a later FINISHED run beats the failure, not vice versa
+    assert run.match_runs(jobs, [runs[3], finished])[jobs[3].key] is finished
+    assert run.match_runs(jobs, [finished, runs[3]])[jobs[3].key] is finished
+    later = _run(jobs[0], start=30)
+    assert run.match_runs(jobs, [runs[0], later])[jobs[0].key] is later
+
+    # a job naming a component: bumping that component's entry orphans its runs, only its own
+    counting = "adapt.core.algorithms.counting.Counting"
+    named = _job(0, 0, counting)
+    before = [_run(named), _run(jobs[0])]
+    assert set(run.match_runs([named, jobs[0]], before)) == {named.key, jobs[0].key}
+    monkeypatch.setitem(version.RESULTS_VERSION, counting, 2)
+    assert set(run.match_runs([named, jobs[0]], before)) == {jobs[0].key}
+    bumped = _run(named, version=f"1+{counting}=2", start=40)
+    assert run.match_runs([named], [*before, bumped]) == {named.key: bumped}
+    monkeypatch.setitem(version.RESULTS_VERSION, "*", 2)  # the core's: every job re-runs
+    assert run.match_runs([named, jobs[0]], [*before, bumped]) == {}
+
+
+def test_a_jobs_run_through_the_cli_config_is_matched_to_it(tracking_uri, monkeypatch) -> None:
+    """The run ``adapt.train`` makes of a job carries the job's resolved config as params and
+    its results version as a tag: ``match_runs`` finds it, until a component it uses is bumped."""
+    from adapt import version
+    from adapt.run import cli
+    from adapt.run.config import run_config
+    from adapt.run.tracking import experiment_runs
+    from tests.helpers import compose_train
+
+    jobs = spec.expand_jobs(
+        "fig4_03",
+        [
+            [
+                "experiment=fig4_03",
+                "algorithm=counting",
+                "seed=3",
+                "total_timesteps=800",
+                "algorithm.epochs=5",
+                "progress=false",
+            ]
+        ],
+    )
+    (job,) = jobs
+    _, _, run_id = cli.run_tracked(run_config(compose_train(*job.overrides)))
+    (tracked,) = [r for r in experiment_runs("fig4_03") if r["run_id"] == run_id]
+    assert tracked["tags"][run.VERSION_TAG] == version.job_version(job.params) == "1"
+    assert run.match_runs(jobs, [tracked]) == {job.key: tracked}
+    monkeypatch.setitem(version.RESULTS_VERSION, "adapt.core.features.rff.RandomFourierFeatures", 2)
+    assert run.match_runs(jobs, [tracked]) == {job.key: tracked}  # a component it does not use
+    monkeypatch.setitem(version.RESULTS_VERSION, "adapt.core.algorithms.counting.Counting", 2)
+    assert run.match_runs(jobs, [tracked]) == {}
 
 
 def test_plan_commands_split_whole_sweeps_and_pin_partial_ones() -> None:
@@ -191,64 +273,117 @@ def test_run_commands_restores_the_sigterm_handler(tmp_path: Path) -> None:
     assert signal.getsignal(signal.SIGTERM) is before
 
 
-def test_code_fingerprint_follows_the_code_that_decides_results(tmp_path: Path) -> None:
-    for folder in ("adapt", "hydra_plugins", "pipelines"):
-        shutil.copytree(ROOT / folder, tmp_path / folder, ignore=shutil.ignore_patterns("conf"))
-    shutil.copy2(ROOT / "pyproject.toml", tmp_path)
-    sweep = run.RESULT_CODE + run.SWEEP_CODE
-    before, sweep_before = run.code_fingerprint(tmp_path), run.code_fingerprint(tmp_path, sweep)
-    for name in (
-        "hydra_plugins/adapt_sweeper/_loop.py",
-        "adapt/sweeps/contour.py",
-        "adapt/run/tracking.py",
-        "adapt/run/config.py",
-        "pipelines/plot.py",
-        "pipelines/claims.py",
-    ):
-        with (tmp_path / name).open("a") as handle:
-            handle.write("# an orchestration edit\n")
-    assert run.code_fingerprint(tmp_path) == before  # the runs stay valid
-    with (tmp_path / "adapt" / "train.py").open("a") as handle:  # naming, trial loop, CLI
-        handle.write("# an orchestration edit\n")
-    assert run.code_fingerprint(tmp_path) == before
-    assert run.code_fingerprint(tmp_path, sweep) != sweep_before  # new studies
-    with (tmp_path / "adapt" / "algorithms" / "adapt.py").open("a") as handle:
-        handle.write("# an algorithm edit\n")
-    assert run.code_fingerprint(tmp_path) != before
-    files = {str(p.relative_to(tmp_path)) for p in run.fingerprint_files(tmp_path)}
-    assert "adapt/run/build.py" in files and "adapt/core/algorithms/adapt.py" in files
-    assert not {f for f in files if f.startswith(("hydra_plugins", "pipelines"))}
+# --- what a run stage depends on: its jobs' configs and results version, not the code ---------
 
 
-def test_the_fingerprint_covers_every_core_module_a_run_imports() -> None:
-    """Each adapt module that building and running every algorithm imports decides results,
-    unless it only validates, names or tracks (a module left out would let a stale run pass)."""
-    script = (
-        "import importlib, sys, adapt.run.build\n"
-        "for name in ('adapt', 'counting', 'reinforce', 'sb3'):\n"
-        "    importlib.import_module('adapt.core.algorithms.' + name)\n"
-        "print('\\n'.join(m.__file__ for n, m in sys.modules.items()\n"
-        "                if n.startswith('adapt') and m.__file__))"
-    )
-    out = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, check=True, cwd=ROOT
-    ).stdout
-    imported = {str(Path(f).resolve().relative_to(ROOT)) for f in out.split()}
-    not_results = {
-        "adapt/__init__.py",
-        "adapt/core/checks.py",
-        "adapt/run/config.py",
-        "adapt/run/tracking.py",
-    }
-    covered = {str(p.relative_to(ROOT)) for p in run.fingerprint_files(ROOT)}
-    assert "adapt/core/exploration.py" in imported
-    assert imported - not_results <= covered, imported - not_results - covered
-
-
-def test_run_stages_depend_on_the_fingerprinted_code_and_the_configs_only() -> None:
+def test_the_experiment_stages_depend_on_their_index_entries_only() -> None:
+    """run@ and sweep@ re-run when their entry of results/index.yaml changes, never because a
+    file of the code changed (a change of behaviour bumps the results version instead)."""
     import yaml
 
-    deps = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["run"]["do"]["deps"]
-    code = [d for d in deps if not d.startswith(("adapt/conf/", "pipelines/"))]
-    assert code == list(run.RESULT_CODE)
-    assert "adapt" not in deps and "hydra_plugins" not in deps
+    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+    for name, entry in (("run", "run.${item}"), ("sweep", "sweep.${key}")):
+        stage = stages[name]["do"]
+        assert "deps" not in stage, f"{name}@ depends on files: {stage.get('deps')}"
+        assert stage["params"] == [{"results/index.yaml": [entry]}]
+    index = yaml.safe_load((ROOT / "results" / "index.yaml").read_text())
+    assert set(index["run"]) == set(index["run_groups"])
+    assert set(index["sweep"]) == set(index["contours"])
+    for entry in [*index["run"].values(), *index["sweep"].values()]:
+        assert entry["count"] > 0 and entry["version"] and entry["components"]
+    deps = stages["index"]["deps"]  # what decides the entries: configs, versions, their reading
+    assert {"adapt/conf", "adapt/version.py", "pipelines/index.py", "pipelines/spec.py"} <= set(
+        deps
+    )
+    assert not [d for d in deps if d.startswith("adapt/core")]
+
+
+def test_a_groups_index_entry_follows_its_jobs_and_their_results_version(monkeypatch) -> None:
+    """The run stage's entry: a hash of its jobs' resolved configs, their results version and
+    the components they use; a bump of a component changes only the entries of groups using
+    it."""
+    from adapt import version
+    from pipelines import index
+
+    files = spec.load_group_files(["fig4_03"])
+    group = spec.GroupSpec.load("fig4_03", "smoke", files["fig4_03"])
+    entry = index._run_entry(group)
+    assert entry["count"] == len(group.jobs) == 2 * 2 * 3  # sizes x seeds x (2 ADAPT + Counting)
+    assert entry["version"] == "1"
+    assert entry["components"] == [
+        "adapt.core.algorithms.adapt.ADAPT",
+        "adapt.core.algorithms.counting.Counting",
+        "adapt.core.exploration.NoExploration",
+        "adapt.core.features.onehot.OneHotFeatures",
+        "torch.optim.Adam",
+    ]
+    fewer = spec.GroupFile(
+        "fig4_03", {**files["fig4_03"].pipeline, "smoke": "seed=0 total_timesteps=800"}, "", 4, ""
+    )
+    assert index._run_entry(spec.GroupSpec.load("fig4_03", "smoke", fewer))["jobs"] != (
+        entry["jobs"]
+    )
+    monkeypatch.setitem(version.RESULTS_VERSION, "adapt.core.features.rff.RandomFourierFeatures", 2)
+    assert index._run_entry(group) == entry  # the version is read anew, the jobs are the same
+    monkeypatch.setitem(version.RESULTS_VERSION, "adapt.core.algorithms.counting.Counting", 2)
+    bumped = index._run_entry(group)
+    assert bumped["version"] == "1 1+adapt.core.algorithms.counting.Counting=2"
+    assert {k: v for k, v in bumped.items() if k != "version"} == {
+        k: v for k, v in entry.items() if k != "version"
+    }
+
+
+#: a configured callable that is not a component: the env it makes is named by ``env.id``
+NOT_COMPONENTS = {"gymnasium.make"}
+
+
+def _configured_targets() -> dict[str, str]:
+    """Every ``_target_`` and ``*_class`` value of the config groups (file → value)."""
+    import yaml
+
+    found = {}
+
+    def walk(node, where):
+        if isinstance(node, dict):
+            for key, value in node.items():
+                if isinstance(value, str) and (key == "_target_" or key.endswith("_class")):
+                    found[f"{where}:{key}"] = value
+                walk(value, where)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value, where)
+
+    conf = ROOT / "adapt" / "conf"
+    for path in sorted(conf.rglob("*.yaml")):
+        walk(yaml.safe_load(path.read_text()), str(path.relative_to(ROOT)))
+    return found
+
+
+def test_every_configured_class_is_a_component_a_version_entry_can_name() -> None:
+    """What the old code fingerprint covered, a component entry covers: each class a config
+    builds (``_target_``, ``algorithm_class``) is a component of the jobs naming it (so that
+    ``RESULTS_VERSION`` can bump it alone) and exists under that name."""
+    from hydra.utils import get_class
+
+    from adapt.version import job_version
+    from pipelines.index import components
+
+    targets = _configured_targets()
+    named = set(targets.values())
+    assert {
+        "adapt.core.algorithms.adapt.ADAPT",
+        "adapt.core.algorithms.counting.Counting",
+        "adapt.core.algorithms.reinforce.Reinforce",
+        "adapt.core.algorithms.sb3.StableBaselinesAgent",
+        "stable_baselines3.PPO",
+        "stable_baselines3.A2C",
+        "adapt.core.features.rff.RandomFourierFeatures",
+    } <= named
+    for where, target in targets.items():
+        if target in NOT_COMPONENTS:
+            continue
+        assert components({"x": target}) == {target}, f"{where}: {target} is not a component"
+        assert isinstance(get_class(target), type), where
+        params = {"algorithm._target_": target, "seed": "0"}
+        assert job_version(params, {"*": 1, target: 2}) == f"1+{target}=2"
+        assert job_version(params, {"*": 1, "adapt.core.Other": 2}) == "1"

@@ -8,7 +8,8 @@ import pytest
 
 from adapt.run import names
 from adapt.run.config import CONF_DIR
-from pipelines import claims, export, plot, spec
+from pipelines import export, plot, spec
+from pipelines.index import load_index
 from tests.synthetic import deep_sea_record, synthetic_curves
 
 # --- figures ---------------------------------------------------------------------------------
@@ -28,8 +29,25 @@ def test_draw_a_figure_from_a_table(tmp_path: Path) -> None:
 
 
 def test_every_figure_spec_points_at_a_run_group() -> None:
-    groups = set(spec.load_params()["sweeps"])
-    assert {s.group for s in plot.FIGURE_SPECS.values()} <= groups
+    """Each figure of the index is drawn from a run group whose tables the pipeline writes, with
+    the spec its preset states (``pipeline.figures``)."""
+    from dataclasses import fields
+
+    index = load_index()
+    assert index["figures"]
+    known = {f.name for f in fields(plot.FigureSpec)} - {"group"}
+    for figure, group in index["figures"].items():
+        assert group in index["run_groups"] and group in index["table_groups"], figure
+        figure_spec = plot.figure_spec(figure, index)
+        assert figure_spec.group == group and figure_spec.title.startswith("Figure"), figure
+        assert set(index["specs"][figure]) <= known, figure
+    assert plot.figure_spec("fig4_36", index).group == "fig4_35"  # two figures of one group
+    files = spec.load_group_files(["fig4_35"])
+    assert {f: index["specs"][f] for f in ("fig4_35", "fig4_36")} == files["fig4_35"].figures
+    for figure in index["contours"]:  # drawn by the contour stage, not by plot
+        assert figure not in index["figures"] and index["specs"][figure]["contour"] is True
+        with pytest.raises(KeyError, match="no run group"):
+            plot.figure_spec(figure, index)
     assert plot.format_value("protocol.name", "text") == "text (bsuite Deep Sea, Algorithms 5/6)"
     assert plot.format_value("protocol.name", "thesis_code").startswith("thesis code")
     assert plot.natural_key("800") < plot.natural_key("10000")
@@ -52,7 +70,7 @@ def test_deep_sea_figures_draw_one_panel_per_protocol_in_episodes() -> None:
                 "eval/optimal_return": [(0, optimum)],
             }
     curves = export.curves_table("fig4_27", records, histories)
-    fig = plot.draw(plot.FIGURE_SPECS["fig4_27"], curves)
+    fig = plot.draw(plot.figure_spec("fig4_27"), curves)
     axes = [ax for ax in fig.axes if ax.get_visible()]
     assert [ax.get_title() for ax in axes] == [
         names.protocol_captions()["text"],
@@ -73,6 +91,9 @@ def test_deep_sea_presets_sweep_the_protocol_with_10000_episodes_each() -> None:
     assert by_protocol["text"]["total_timesteps"] == "90000"  # 10,000 episodes of N = 9 steps
     assert by_protocol["thesis_code"]["env.id"] == "adapt/DeepSeaThesisCode-v0"
     assert by_protocol["thesis_code"]["total_timesteps"] == "80000"  # of N − 1 steps
-    for group in claims.DEEP_SEA_GROUPS:
+    index = load_index()
+    deep_sea = {index["figures"][f] for f, s in index["specs"].items() if s.get("per_episode")}
+    assert deep_sea == {"fig4_27", "fig4_28", "fig4_31", "fig4_32"}
+    for group in deep_sea:
         preset = (CONF_DIR / "experiment" / f"{group}.yaml").read_text()
         assert "randomize_actions" not in preset and "protocol: text,thesis_code" in preset

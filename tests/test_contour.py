@@ -69,23 +69,33 @@ def test_contour_figure_draws_one_row_per_protocol_on_one_scale() -> None:
 
 
 def test_contour_variants_add_the_thesis_code_for_deep_sea_only() -> None:
-    from pipelines.contour import THESIS_CODE, variants
+    """Each contour preset's study sets: text; ADAPT also with the printed J; on Deep Sea also
+    the thesis code (whose ADAPT is the printed J only)."""
+    from pipelines.contour import figure_studies
+    from pipelines.index import PRINTED, THESIS_CODE, contour_variants
+    from pipelines.spec import load_group_files
 
-    base = ["experiment=fig4_14", "progress=false"]
-    deep_sea = variants("fig4_14", base)
-    assert [(p, o) for p, o, _ in deep_sea] == [
-        ("text", "consistent J"),
-        ("text", "printed J"),
-        ("thesis_code", "printed J"),
+    files = load_group_files(["fig4_09", "fig4_14", "fig4_15", "fig4_39"])
+    assert contour_variants(files["fig4_14"]) == [  # Counting, Deep Sea N = 5
+        ("text", "consistent J", []),
+        ("thesis_code", "printed J", [THESIS_CODE]),
     ]
-    assert deep_sea[2][2] == [
-        "experiment=fig4_15",
-        "progress=false",
-        "algorithm.objective=printed",
-        THESIS_CODE,
+    assert contour_variants(files["fig4_15"]) == [  # ADAPT, Deep Sea N = 5
+        ("text", "consistent J", []),
+        ("text", "printed J", [PRINTED]),
+        ("thesis_code", "printed J", [PRINTED, THESIS_CODE]),
     ]
-    for figure in ("fig4_09", "fig4_39"):
-        assert {p for p, _, _ in variants(figure, [f"experiment={figure}"])} == {"text"}
+    for figure in ("fig4_09", "fig4_39"):  # Frozen Lake, Temperature: the text only
+        assert {p for p, _, _ in contour_variants(files[figure])} == {"text"}
+    studies = figure_studies(["fig4_14", "fig4_15"], files, "smoke")
+    assert [(objective, protocol) for _, objective, protocol, _ in studies] == [
+        ("-", "text"),
+        ("-", "thesis_code"),
+        ("consistent J", "text"),
+        ("printed J", "text"),
+        ("printed J", "thesis_code"),
+    ]
+    assert len({panel.study_name for *_, panel in studies}) == 5
 
 
 @pytest.mark.parametrize(

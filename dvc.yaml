@@ -32,6 +32,7 @@ stages:
       - pipelines/index.py
       - pipelines/spec.py
       - pipelines/contour.py
+      - pipelines/run.py            # imported by contour.py
     params:
       - profile
     outs:
@@ -76,6 +77,8 @@ stages:
         - pipelines/plot.py
         - pipelines/export.py
         - pipelines/stats.py
+        - pipelines/index.py          # reads the figure's spec
+        - pipelines/spec.py
         - adapt/run/names.py          # legends and titles come from the configs' names
         - adapt/conf/algorithm
         - adapt/conf/env
@@ -111,6 +114,10 @@ stages:
         - pipelines/contour.py
         - pipelines/plot.py
         - pipelines/stats.py
+        - pipelines/export.py
+        - pipelines/index.py
+        - pipelines/run.py
+        - pipelines/spec.py
         - adapt/run/names.py
         - adapt/conf/protocol
       params:

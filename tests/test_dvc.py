@@ -18,10 +18,23 @@ from tests.synthetic import history, record
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _pipelines_imports(module: str) -> set[str]:
-    """The ``pipelines`` modules ``module`` imports, at any depth (function-level too)."""
+def _imports(name: str, module_level_only: bool) -> list[str]:
     import ast
 
+    tree = ast.parse((ROOT / f"{name.replace('.', '/')}.py").read_text())
+    out: list[str] = []
+    for node in tree.body if module_level_only else ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            out.append(node.module)
+        elif isinstance(node, ast.Import):
+            out += [alias.name for alias in node.names]
+    return [n for n in out if n.startswith("pipelines.")]
+
+
+def _pipelines_imports(module: str) -> set[str]:
+    """The ``pipelines`` modules a stage running ``module`` executes: what ``module`` imports
+    anywhere (function-level too), and what those import when they are imported (module
+    level), at any depth."""
     seen: set[str] = set()
     todo = [module]
     while todo:
@@ -29,45 +42,75 @@ def _pipelines_imports(module: str) -> set[str]:
         if name in seen:
             continue
         seen.add(name)
-        tree = ast.parse((ROOT / f"{name.replace('.', '/')}.py").read_text())
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.ImportFrom) and node.module:
-                names = [node.module]
-            elif isinstance(node, ast.Import):
-                names = [alias.name for alias in node.names]
-            todo += [n for n in names if n.startswith("pipelines.")]
+        todo += _imports(name, module_level_only=name != module)
     return seen
 
 
-def test_every_stage_depends_on_the_pipeline_code_it_runs() -> None:
+#: the experiment stages: keyed to their jobs' configs and results version, never to code
+EXPERIMENT_STAGES = ("run", "sweep", "episodes")
+CODE = ("adapt/", "pipelines/", "hydra_plugins")
+
+
+def _stages() -> dict:
     import yaml
 
-    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
-    assert stages
+    return yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+
+
+def test_every_stage_depends_on_the_pipeline_code_it_runs() -> None:
+    """Each stage but the experiment ones depends on every pipelines module it executes; the
+    experiment stages depend on no code at all (a change of behaviour bumps the results version,
+    which changes their index entries: CONTRIBUTING.md)."""
+    stages = _stages()
+    assert set(EXPERIMENT_STAGES) < set(stages) and "index" in stages
     for name, stage in stages.items():
         stage = stage.get("do", stage)
         module = stage["cmd"].split(" -m ")[1].split()[0]
+        deps = stage.get("deps", [])
+        if name in EXPERIMENT_STAGES:
+            assert not [d for d in deps if d.startswith(CODE)], f"{name} depends on code: {deps}"
+            continue
+        assert "pipelines/py" in deps, name
         needed = {f"{m.replace('.', '/')}.py" for m in _pipelines_imports(module)}
-        missing = needed - set(stage["deps"])
+        missing = needed - set(deps)
         assert not missing, f"stage {name} runs {module} but does not depend on {sorted(missing)}"
 
 
-def test_the_bsuite_stage_scores_every_episode_table_it_depends_on() -> None:
-    """Its cmd names the tables by shell globs: each table of its deps must match one, and no
-    file of the tree that a glob matches may be missing from deps (read, but not tracked)."""
-    from fnmatch import fnmatch
+def test_the_bsuite_stage_scores_every_episode_table_it_depends_on(monkeypatch) -> None:
+    """Its command reads the default tables of ``pipelines.bsuite``: every episode table of
+    results/episodes/ (the folder is a dep; each is an ``episodes@`` stage's output) and
+    rlberry's tables, each of them a dep."""
+    import pandas as pd
 
-    import yaml
+    from pipelines import bsuite
+    from pipelines.index import load_index
 
-    stage = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["bsuite"]
-    globs = [word for word in stage["cmd"].split() if word.endswith(".csv.gz")]
-    tables = [dep for dep in stage["deps"] if dep.endswith(".csv.gz")]
-    assert len(tables) >= 10 and len(globs) == 2
-    assert [t for t in tables if not any(fnmatch(t, g) for g in globs)] == []
-    assert [g for g in globs if not any(fnmatch(t, g) for t in tables)] == []
-    found = {str(path.relative_to(ROOT)) for g in globs for path in ROOT.glob(g)}
-    assert found - set(tables) == set(), "a table the cmd reads is not a dep"
+    stage = _stages()["bsuite"]
+    assert stage["cmd"].split()[-1] == "pipelines.bsuite"  # no table arguments: its defaults
+    read: list = []
+
+    def scored(tables, folder):
+        read.extend(tables)
+        return {"scores": pd.DataFrame({"agent": ["a"], "score": [1.0]})}
+
+    monkeypatch.setattr(bsuite, "export", scored)
+    assert bsuite.main([]) == 0
+    read = [str(path.relative_to(ROOT)) for path in read]
+    deps = set(stage["deps"])
+    folders = {d for d in deps if (ROOT / d).is_dir()}
+    assert folders == {"results/episodes"}
+    not_deps = [t for t in read if t not in deps and t.rsplit("/", 1)[0] not in folders]
+    assert not_deps == [], "tables the command reads but the stage does not track"
+    unread = [d for d in deps if d.endswith(".csv.gz") and d not in read]
+    assert unread == [], "tables the stage tracks but the command does not read"
+    episodes = _stages()["episodes"]["do"]["outs"]
+    (written,) = [next(iter(out)) if isinstance(out, dict) else out for out in episodes]
+    assert written == "results/episodes/${item}.csv.gz"
+    groups = load_index()["episode_groups"]
+    assert sorted(t for t in read if t.startswith("results/episodes/")) == sorted(
+        f"results/episodes/{group}.csv.gz" for group in groups
+    ), "the folder holds exactly the episode groups' tables"
+    assert len([t for t in read if "rlberry_" in t]) == 4
 
 
 # --- end to end: two figures through dvc repro ------------------------------------------------

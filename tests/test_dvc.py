@@ -113,10 +113,16 @@ def test_the_bsuite_stage_scores_every_episode_table_it_depends_on(monkeypatch) 
     assert len([t for t in read if "rlberry_" in t]) == 4
 
 
-# --- end to end: two figures through dvc repro ------------------------------------------------
+# --- end to end, in copies of the project: dvc repro, dvc status ------------------------------
+
+#: the checkout's outputs, left out of a copy (but results/index.yaml, which dvc.yaml reads)
+OUTPUTS = ("results/", "figures/", "reports/", "dvc.lock")
+INDEX = "results/index.yaml"
 
 
-def _copy_project(destination: Path) -> None:
+def _copy_project(destination: Path, outputs: bool = False) -> None:
+    """The checkout's files (tracked, and untracked but not ignored) into ``destination``;
+    without its outputs (:data:`OUTPUTS`) unless ``outputs``."""
     listed = subprocess.run(
         ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
         cwd=ROOT,
@@ -124,35 +130,79 @@ def _copy_project(destination: Path) -> None:
         text=True,
         check=True,
     ).stdout.split("\0")
-    skip = ("results/", "figures/", "reports/", "dvc.lock")
     for name in filter(None, listed):
         source = ROOT / name
-        if name.startswith(skip) or not source.is_file():
+        if (not outputs and name.startswith(OUTPUTS) and name != INDEX) or not source.is_file():
             continue
         target = destination / name
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(source, target)
+    subprocess.run(["git", "init", "-q"], cwd=destination, check=True)
 
 
-@pytest.mark.slow
-def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> None:
+def _environment(tmp_path: Path) -> dict[str, str]:
+    """A copy's commands: this Python, two jobs, a throw-away MLflow store and ADAPT_HOME."""
+    home = tmp_path / "home"
+    home.mkdir(exist_ok=True)
+    return {
+        **os.environ,
+        "ADAPT_PYTHON": sys.executable,
+        "ADAPT_PIPELINE_JOBS": "2",
+        "ADAPT_HOME": str(home),
+        "ADAPT_SWEEP_STORAGE": f"sqlite:///{home / 'optuna.db'}",
+        "DVC_NO_ANALYTICS": "1",
+        "MLFLOW_DISABLE_TELEMETRY": "true",
+        "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'mlflow.db'}",
+    }
+
+
+def _call(command: list[str], cwd: Path, env: dict, timeout: float = 300, fails: bool = False):
+    """Run ``command``; it must succeed (or fail, with ``fails``)."""
+    done = subprocess.run(
+        command, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout
+    )
+    assert (done.returncode != 0) == fails, done.stdout[-3000:] + done.stderr[-3000:]
+    return done
+
+
+DVC = [sys.executable, "-m", "dvc"]
+
+
+def _stages_run(output: str) -> set[str]:
+    return set(re.findall(r"Running stage '([^']+)'", output))
+
+
+@pytest.fixture(scope="module")
+def smoke_index(tmp_path_factory: pytest.TempPathFactory) -> str:
+    """results/index.yaml of the checkout for the smoke profile (built once: ~2 min)."""
+    out = tmp_path_factory.mktemp("index") / "index.yaml"
+    command = [sys.executable, "-m", "pipelines.index", "--profile", "smoke", "--output", str(out)]
+    subprocess.run(command, cwd=ROOT, check=True, timeout=900, capture_output=True)
+    return out.read_text()
+
+
+def _smoke_project(tmp_path: Path, index: str) -> tuple[Path, dict[str, str]]:
+    """A copy of the project without outputs on the smoke profile, its index stage done."""
     project = tmp_path / "project"
     _copy_project(project)
     params = project / "params.yaml"  # main may carry the full profile's outputs: run the smoke one
     text, count = re.subn(r"^profile: \w+$", "profile: smoke", params.read_text(), flags=re.M)
     assert count == 1
     params.write_text(text)
-    env = {
-        **os.environ,
-        "ADAPT_PYTHON": sys.executable,
-        "ADAPT_PIPELINE_JOBS": "2",
-        "DVC_NO_ANALYTICS": "1",
-        "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'mlflow.db'}",
-    }
-    subprocess.run(["git", "init", "-q"], cwd=project, check=True)
-    dvc = [sys.executable, "-m", "dvc", "repro", "plot@fig4_03", "plot@fig4_37"]
-    done = subprocess.run(dvc, cwd=project, env=env, capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    (project / INDEX).write_text(index)
+    env = _environment(tmp_path)
+    _call([*DVC, "commit", "-f", "-q", "index"], project, env)
+    return project, env
+
+
+@pytest.mark.slow
+def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch, smoke_index) -> None:
+    project, env = _smoke_project(tmp_path, smoke_index)
+    dvc = [*DVC, "repro", "plot@fig4_03", "plot@fig4_37"]
+    done = _call(dvc, project, env, timeout=900)
+    groups = ("fig4_03", "fig4_37")
+    stages = {f"{stage}@{group}" for stage in ("run", "tables", "plot") for group in groups}
+    assert _stages_run(done.stdout) == stages  # not the index: it is done
     for name in ("fig4_03", "fig4_37"):
         assert (project / "figures" / f"{name}.png").stat().st_size > 10_000
         assert (project / "figures" / f"{name}.pdf").exists()
@@ -160,8 +210,7 @@ def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> N
     curves = export.read_curves("fig4_03", project / "results")
     assert curves["run_id"].nunique() == 12  # 2 sizes x (2 ADAPT objectives + Counting) x 2 seeds
     started = time.monotonic()
-    again = subprocess.run(dvc, cwd=project, env=env, capture_output=True, text=True, timeout=120)
-    assert again.returncode == 0
+    again = _call(dvc, project, env, timeout=120)
     assert "Running stage" not in again.stdout, again.stdout
     assert time.monotonic() - started < 30
     from adapt.run.tracking import experiment_runs
@@ -172,23 +221,15 @@ def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch) -> N
     assert int(figures[0]["tags"]["source_run_count"]) > 0
 
 
-def _stages_run(output: str) -> set[str]:
-    return set(re.findall(r"Running stage '([^']+)'", output))
-
-
 @pytest.mark.slow
 def test_a_fresh_clone_redraws_from_the_committed_tables_running_no_experiment(
-    tmp_path: Path, monkeypatch
+    tmp_path: Path, monkeypatch, smoke_index
 ) -> None:
     """A project whose run stage is done (its committed curves.csv.gz recorded in dvc.lock),
-    cloned: the clone's ``dvc repro`` of the figure unpacks and summarises the table and draws,
-    runs no run stage and needs no MLflow store; ``dvc status`` is clean afterwards."""
-    project = tmp_path / "project"
-    _copy_project(project)
-    params = project / "params.yaml"
-    text, count = re.subn(r"^profile: \w+$", "profile: smoke", params.read_text(), flags=re.M)
-    assert count == 1
-    params.write_text(text)
+    cloned: the clone's ``dvc repro`` of the figure draws it from the committed tables, runs no
+    run stage (and no index, no tables stage) and needs no MLflow store; ``dvc status`` is clean
+    afterwards."""
+    project, env = _smoke_project(tmp_path, smoke_index)
     records, histories = [], {}
     for steps in ("800", "10000"):
         for label, objective in (
@@ -203,47 +244,166 @@ def test_a_fresh_clone_redraws_from_the_committed_tables_running_no_experiment(
     export.write_curves(
         export.curves_table("fig4_03", records, histories), project / "results" / "fig4_03"
     )
-    env = {
-        **os.environ,
-        "ADAPT_PYTHON": sys.executable,
-        "DVC_NO_ANALYTICS": "1",
-        "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'mlflow.db'}",
-    }
     git = ["git", "-c", "user.name=test", "-c", "user.email=test@example.org"]
-    dvc = [sys.executable, "-m", "dvc"]
-
-    def call(command: list[str], cwd: Path, environment: dict) -> str:
-        done = subprocess.run(
-            command, cwd=cwd, env=environment, capture_output=True, text=True, timeout=300
-        )
-        assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-        return done.stdout
-
-    subprocess.run(["git", "init", "-q"], cwd=project, check=True)
-    call([*dvc, "commit", "-f", "run@fig4_03"], project, env)  # the run stage is done
-    assert _stages_run(call([*dvc, "repro", "plot@fig4_03"], project, env)) == {
-        "tables@fig4_03",
-        "plot@fig4_03",
-    }
+    _call([*DVC, "commit", "-f", "run@fig4_03"], project, env)  # the run stage is done
+    done = _call([*DVC, "repro", "plot@fig4_03"], project, env)
+    assert _stages_run(done.stdout) == {"tables@fig4_03", "plot@fig4_03"}
     subprocess.run([*git, "add", "-A"], cwd=project, check=True)
     subprocess.run([*git, "commit", "-qm", "outputs"], cwd=project, check=True)
-    committed = call(["git", "ls-files"], project, env).split()
-    assert {"results/fig4_03/curves.csv.gz", "results/fig4_03/summary.csv"} <= set(committed)
+    committed = _call(["git", "ls-files"], project, env).stdout.split()
+    assert {"results/fig4_03/curves.csv.gz", "results/fig4_03/summary.csv", INDEX} <= set(committed)
     assert "results/fig4_03/curves.csv" not in committed and "dvc.lock" in committed
 
     clone = tmp_path / "clone"
     subprocess.run(["git", "clone", "-q", str(project), str(clone)], check=True)
     empty = {**env, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'empty.db'}"}
     (clone / "figures" / "fig4_03.png").unlink()
-    status = call([*dvc, "status", "--with-deps", "plot@fig4_03"], clone, empty)
-    assert "tables@fig4_03" in status and "plot@fig4_03" in status, status
-    assert "run@" not in status, status  # the run stage is up to date on the clone
-    expected = {"tables@fig4_03", "plot@fig4_03"}
-    assert _stages_run(call([*dvc, "repro", "plot@fig4_03"], clone, empty)) == expected
+    status = _call([*DVC, "status", "--with-deps", "plot@fig4_03"], clone, empty).stdout
+    assert "plot@fig4_03" in status, status
+    assert "run@" not in status and "tables@" not in status and "index" not in status, status
+    done = _call([*DVC, "repro", "plot@fig4_03"], clone, empty)
+    assert _stages_run(done.stdout) == {"plot@fig4_03"}
     assert (clone / "figures" / "fig4_03.png").stat().st_size > 10_000
-    assert "up to date" in call([*dvc, "status", "plot@fig4_03"], clone, empty)
+    assert "up to date" in _call([*DVC, "status", "plot@fig4_03"], clone, empty).stdout
     from adapt.run.tracking import experiment_runs
 
     monkeypatch.setenv("MLFLOW_TRACKING_URI", empty["MLFLOW_TRACKING_URI"])
     assert experiment_runs("fig4_03") == []  # no experiment ran
     assert [r["tags"]["figure"] for r in experiment_runs("figures")] == ["fig4_03"]
+
+
+#: a new run group, one file: Counting on Frozen Lake, 2 seeds of 400 steps (seconds)
+NEW_GROUP = """\
+# @package _global_
+# A run group of tests/test_dvc.py: Counting on Frozen Lake, exploitation-only, two seeds.
+defaults:
+  - override /env: frozenlake
+  - override /features: onehot
+  - override /optimizer: adam
+
+experiment_name: new_group
+total_timesteps: 400
+algorithm:
+  offline: true
+  epochs: 20
+eval:
+  every_epochs: 5
+  episodes: 5
+
+hydra:
+  sweeper:
+    params:
+      seed: range(2)
+
+pipeline:
+  sweeps:
+  - algorithm=counting
+  smoke: ''
+  full: ''
+  figures:
+    new_figure:
+      title: 'Figure T.1: a new run group'
+      xlabel: Epochs
+"""
+
+
+@pytest.mark.slow
+def test_a_new_run_group_is_one_file_that_dvc_repro_runs_and_draws(
+    tmp_path: Path, smoke_index
+) -> None:
+    """One new preset: the first ``dvc repro`` rewrites the index and asks for another (its
+    foreach lists were read before); the second runs the group, writes its tables and draws its
+    figure, and runs no other group's stage; a third runs nothing."""
+    project, env = _smoke_project(tmp_path, smoke_index)
+    (project / "adapt" / "conf" / "experiment" / "new_group.yaml").write_text(NEW_GROUP)
+    first = _call([*DVC, "repro", "index"], project, env, timeout=900, fails=True)
+    assert _stages_run(first.stdout) == {"index"}
+    output = first.stdout + first.stderr
+    assert "new groups: new_group" in output and "run `dvc repro` again" in output, output
+    index = (project / INDEX).read_text()
+    assert "- new_group\n" in index and "new_figure: new_group" in index
+    second = _call([*DVC, "repro", "plot@new_figure"], project, env, timeout=900)
+    assert _stages_run(second.stdout) == {
+        "index",
+        "run@new_group",
+        "tables@new_group",
+        "plot@new_figure",
+    }
+    folder = project / "results" / "new_group"
+    assert {p.name for p in folder.iterdir()} >= {"curves.csv.gz", "runs.csv", "summary.csv"}
+    curves = export.read_curves("new_group", project / "results")
+    assert curves["run_id"].nunique() == 2 and set(curves["label"]) == {"counting"}
+    assert (project / "figures" / "new_figure.png").stat().st_size > 10_000
+    assert (project / "figures" / "new_figure.pdf").exists()
+    third = _call([*DVC, "repro", "plot@new_figure"], project, env, timeout=300)
+    assert "Running stage" not in third.stdout, third.stdout
+
+
+_GROUP_STATE = """
+import json, sys
+import adapt
+from adapt.run.tracking import experiment_runs
+from pipelines.index import _run_entry
+from pipelines.run import match_runs
+from pipelines.spec import GroupSpec
+
+spec = GroupSpec.load(sys.argv[1], "smoke")
+done = match_runs(spec.jobs, experiment_runs(sys.argv[1]))
+print(json.dumps({
+    "package": adapt.__file__,
+    "jobs": {job.key: list(job.overrides) for job in spec.jobs},
+    "entry": _run_entry(spec),
+    "done": sorted(done),
+}))
+"""
+
+
+def _experiment_stages_stale(project: Path, env: dict) -> set[str]:
+    import json
+
+    status = json.loads(_call([*DVC, "status", "--json"], project, env).stdout or "{}")
+    return {stage for stage in status if stage.startswith(("run@", "sweep@", "episodes@"))}
+
+
+@pytest.mark.slow
+def test_a_comment_in_every_module_makes_no_experiment_stage_stale(tmp_path: Path) -> None:
+    """A change of the code that keeps behaviour (here a comment appended to every module of
+    the package) leaves every experiment stage up to date (``dvc status`` lists no more of them
+    than before; the index rebuilt from the edited code is the committed one) and every job's
+    run valid (the pipeline's matching finds the run made before the edit, re-running nothing).
+
+    The copy's stages are first recorded as done (``dvc commit``) so that ``dvc status`` starts
+    clean even where the checkout's dvc.lock lags behind dvc.yaml."""
+    import json
+
+    project = tmp_path / "project"
+    _copy_project(project, outputs=True)
+    env = _environment(tmp_path)
+
+    def state() -> dict:
+        script = [sys.executable, "-c", _GROUP_STATE, "fig4_03"]
+        return json.loads(_call(script, project, env).stdout.splitlines()[-1])
+
+    before = state()
+    assert Path(before["package"]).is_relative_to(project)  # the copy's code, not the checkout's
+    wanted = {"algorithm=counting", "total_timesteps=800", "seed=0"}  # the cheapest job
+    ((key, overrides),) = [(k, o) for k, o in before["jobs"].items() if wanted <= set(o)]
+    assert before["done"] == []
+    run = [sys.executable, "-m", "adapt.train", *overrides, f"hydra.run.dir={tmp_path / 'out'}"]
+    _call(run, project, env)  # one job of the group, run as its multirun would
+    assert state()["done"] == [key]
+
+    _call([*DVC, "commit", "-f", "-q"], project, env, timeout=600)
+    stale = _experiment_stages_stale(project, env)
+    modules = sorted((project / "adapt").rglob("*.py"))
+    assert len(modules) > 40
+    for module in modules:
+        with module.open("a") as handle:
+            handle.write("# a comment that changes no behaviour\n")
+    after = _experiment_stages_stale(project, env)
+    assert after <= stale == set(), after - stale
+    edited = state()
+    assert edited["jobs"] == before["jobs"] and edited["entry"] == before["entry"]
+    assert edited["done"] == [key], "the run made before the edit is no longer the job's result"
+    check = [sys.executable, "-m", "pipelines.index", "--check"]
+    _call(check, project, env, timeout=900)  # the edited code derives the committed index

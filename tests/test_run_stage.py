@@ -320,9 +320,8 @@ def test_a_groups_index_entry_follows_its_jobs_and_their_results_version(monkeyp
     fewer = spec.GroupFile(
         "fig4_03", {**files["fig4_03"].pipeline, "smoke": "seed=0 total_timesteps=800"}, "", 4, ""
     )
-    assert index._run_entry(spec.GroupSpec.load("fig4_03", "smoke", fewer))["jobs"] != (
-        entry["jobs"]
-    )
+    other = index._run_entry(spec.GroupSpec.load("fig4_03", "smoke", fewer))
+    assert other["jobs"] != entry["jobs"] and other["count"] == 3
     monkeypatch.setitem(version.RESULTS_VERSION, "adapt.core.features.rff.RandomFourierFeatures", 2)
     assert index._run_entry(group) == entry  # the version is read anew, the jobs are the same
     monkeypatch.setitem(version.RESULTS_VERSION, "adapt.core.algorithms.counting.Counting", 2)

@@ -15,8 +15,8 @@ what dvc.yaml needs and writes it to ``results/index.yaml``, which dvc.yaml read
   group uses, from which a results-version bump's stale stages follow (``--stale``).
 
 A contour figure's panels are derived, not written: the contour presets of the same env and N,
-Counting before ADAPT (Figures 4.14 and 4.15 are both drawn from fig4_14's and fig4_15's
-studies). ``python -m pipelines.index --check`` fails when the file is not what the presets say;
+Counting before ADAPT (a Counting and an ADAPT preset of one Deep Sea N are two figures drawn
+from the same studies). ``python -m pipelines.index --check`` fails when the file is not what the presets say;
 the ``index`` stage rewrites it and, when the set of groups changed, asks for another
 ``dvc repro`` (DVC reads ``foreach`` lists before any stage runs).
 """

@@ -113,6 +113,45 @@ def test_the_bsuite_stage_scores_every_episode_table_it_depends_on(monkeypatch) 
     assert len([t for t in read if "rlberry_" in t]) == 4
 
 
+#: what is not a source file: the pipeline's outputs, the lock, the README (its tables of
+#: results name groups as they report them) and the tests (which pick groups to test)
+NOT_SOURCES = ("results/", "figures/", "reports/", "tests/", "dvc.lock", "README.md")
+
+
+def test_a_run_groups_name_appears_in_exactly_one_source_file() -> None:
+    """A run group is one file: its preset. Its name (whole word) appears in no other source
+    file of the checkout (code, configs, the Makefile, CONTRIBUTING.md and every other document
+    but the README; git's files outside :data:`NOT_SOURCES`), so that adding, renaming or
+    removing a group is an edit of one file."""
+    from pipelines.index import load_index
+
+    index = load_index()
+    groups = sorted({*index["run_groups"], *index["contours"]})
+    listed = subprocess.run(
+        ["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split("\0")
+    texts = {}
+    for name in filter(None, listed):
+        path = ROOT / name
+        if name.startswith(NOT_SOURCES) or not path.is_file():
+            continue
+        data = path.read_bytes()
+        if b"\0" not in data:  # text files only
+            texts[name] = data.decode(errors="replace")
+    assert "CONTRIBUTING.md" in texts and "Makefile" in texts and "dvc.yaml" in texts
+    elsewhere = {}
+    for group in groups:
+        word = re.compile(rf"\b{re.escape(group)}\b")
+        files = sorted(name for name, text in texts.items() if word.search(text))
+        own = f"adapt/conf/experiment/{group}.yaml"
+        assert own in files, f"{group}: its preset does not name it"
+        if files != [own]:
+            elsewhere[group] = [f for f in files if f != own]
+    assert not elsewhere, "run groups named outside their preset:\n" + "\n".join(
+        f"  {group}: {', '.join(files)}" for group, files in elsewhere.items()
+    )
+
+
 # --- end to end, in copies of the project: dvc repro, dvc status ------------------------------
 
 #: the checkout's outputs, left out of a copy (but results/index.yaml, which dvc.yaml reads)

@@ -361,7 +361,8 @@ def test_a_new_run_group_is_one_file_that_dvc_repro_runs_and_draws(
     assert "new groups: new_group" in output and "run `dvc repro` again" in output, output
     index = (project / INDEX).read_text()
     assert "- new_group\n" in index and "new_figure: new_group" in index
-    second = _call([*DVC, "repro", "plot@new_figure"], project, env, timeout=900)
+    targets = ["tables@new_group", "plot@new_figure"]  # its stages only, not every group's
+    second = _call([*DVC, "repro", *targets], project, env, timeout=900)
     assert _stages_run(second.stdout) == {
         "index",
         "run@new_group",
@@ -374,7 +375,7 @@ def test_a_new_run_group_is_one_file_that_dvc_repro_runs_and_draws(
     assert curves["run_id"].nunique() == 2 and set(curves["label"]) == {"counting"}
     assert (project / "figures" / "new_figure.png").stat().st_size > 10_000
     assert (project / "figures" / "new_figure.pdf").exists()
-    third = _call([*DVC, "repro", "plot@new_figure"], project, env, timeout=300)
+    third = _call([*DVC, "repro", *targets], project, env, timeout=300)
     assert "Running stage" not in third.stdout, third.stdout
 
 

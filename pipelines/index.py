@@ -16,9 +16,9 @@ what dvc.yaml needs and writes it to ``results/index.yaml``, which dvc.yaml read
 
 A contour figure's panels are derived, not written: the contour presets of the same env and N,
 Counting before ADAPT (a Counting and an ADAPT preset of one Deep Sea N are two figures drawn
-from the same studies). ``python -m pipelines.index --check`` fails when the file is not what the presets say;
-the ``index`` stage rewrites it and, when the set of groups changed, asks for another
-``dvc repro`` (DVC reads ``foreach`` lists before any stage runs).
+from the same studies). ``python -m pipelines.index --check`` fails when the file is not what
+the presets say; the ``index`` stage rewrites it and, when the set of groups changed, asks for
+another ``dvc repro`` (DVC reads ``foreach`` lists before any stage runs).
 """
 
 from __future__ import annotations

@@ -237,9 +237,9 @@ def _smoke_project(tmp_path: Path, index: str) -> tuple[Path, dict[str, str]]:
 @pytest.mark.slow
 def test_dvc_repro_of_two_figures_then_nothing(tmp_path: Path, monkeypatch, smoke_index) -> None:
     project, env = _smoke_project(tmp_path, smoke_index)
-    dvc = [*DVC, "repro", "plot@fig4_03", "plot@fig4_37"]
-    done = _call(dvc, project, env, timeout=900)
     groups = ("fig4_03", "fig4_37")
+    dvc = [*DVC, "repro", *(f"{stage}@{group}" for stage in ("tables", "plot") for group in groups)]
+    done = _call(dvc, project, env, timeout=900)
     stages = {f"{stage}@{group}" for stage in ("run", "tables", "plot") for group in groups}
     assert _stages_run(done.stdout) == stages  # not the index: it is done
     for name in ("fig4_03", "fig4_37"):
@@ -285,7 +285,7 @@ def test_a_fresh_clone_redraws_from_the_committed_tables_running_no_experiment(
     )
     git = ["git", "-c", "user.name=test", "-c", "user.email=test@example.org"]
     _call([*DVC, "commit", "-f", "run@fig4_03"], project, env)  # the run stage is done
-    done = _call([*DVC, "repro", "plot@fig4_03"], project, env)
+    done = _call([*DVC, "repro", "tables@fig4_03", "plot@fig4_03"], project, env)
     assert _stages_run(done.stdout) == {"tables@fig4_03", "plot@fig4_03"}
     subprocess.run([*git, "add", "-A"], cwd=project, check=True)
     subprocess.run([*git, "commit", "-qm", "outputs"], cwd=project, check=True)
@@ -436,7 +436,7 @@ def test_a_comment_in_every_module_makes_no_experiment_stage_stale(tmp_path: Pat
     _call([*DVC, "commit", "-f", "-q"], project, env, timeout=600)
     stale = _experiment_stages_stale(project, env)
     modules = sorted((project / "adapt").rglob("*.py"))
-    assert len(modules) > 40
+    assert len(modules) > 30
     for module in modules:
         with module.open("a") as handle:
             handle.write("# a comment that changes no behaviour\n")

@@ -483,6 +483,7 @@ def _measured(results: str) -> dict[str, dict[str, float]]:
         )
         if match:
             kind, when, total, startup, first = match.groups()
+            kind = re.sub(r" \(\w+\)$", "", kind)  # rows measured before kinds named no group
             found.setdefault(kind, {})[when] = float(total)
             found[kind][f"startup_{when}"] = float(startup) + max(float(first), 0.0)
     return found

@@ -115,7 +115,16 @@ def test_the_bsuite_stage_scores_every_episode_table_it_depends_on(monkeypatch) 
 
 #: what is not a source file: the pipeline's outputs, the lock, the README (its tables of
 #: results name groups as they report them) and the tests (which pick groups to test)
-NOT_SOURCES = ("results/", "figures/", "reports/", "tests/", "dvc.lock", "README.md")
+#: outputs (what the pipeline and `python -m benchmarks` write), the tests and the README
+NOT_SOURCES = (
+    "results/",
+    "figures/",
+    "reports/",
+    "tests/",
+    "dvc.lock",
+    "README.md",
+    "benchmarks/results.md",
+)
 
 
 def test_a_run_groups_name_appears_in_exactly_one_source_file() -> None:

@@ -4,7 +4,7 @@
 # (bsuite.experiments.deep_sea.analysis.score / find_solution) in pipelines/bsuite.py from every
 # run's episodes.csv artifact (pipelines/episodes.py). The ADAPT-family explorers by default
 # (Counting, exploration=bonus). Shared by the run groups of the ADAPT family on bsuite's sweep
-# (the presets bsuite_deep_sea*.yaml that extend it: Counting-bonus with natural steps or Adam,
+# (the bsuite presets that extend it: Counting-bonus with natural steps or Adam,
 # ADAPT-bonus, Counting and ADAPT without exploration, N = 100); PPO's: _bsuite.yaml. Add
 # hydra/launcher=joblib hydra.launcher.n_jobs=2 for two workers. rlberry's UCBVI and PSRL:
 # pipelines/rlberry_peers.py, in a venv of their own (README there).

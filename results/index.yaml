@@ -758,6 +758,13 @@ specs:
     title: 'Figure 4.39: Temperature Control Environment: Contour Plot'
   fig4_40:
     title: 'Figure 4.40: Temperature Control: Performance Comparison'
+benchmark_kinds:
+  one-hot-offline-adapt: fig4_07
+  one-hot-offline-counting: fig4_08
+  deep-sea-comparison: fig4_28
+  river-swim: fig4_34
+  rff-offline: fig4_35
+  rff-online: fig4_40
 claims:
   fig4_01:
     claims:

@@ -71,8 +71,7 @@ def test_contour_figure_draws_one_row_per_protocol_on_one_scale() -> None:
 def test_contour_variants_add_the_thesis_code_for_deep_sea_only() -> None:
     """Each contour preset's study sets: text; ADAPT also with the printed J; on Deep Sea also
     the thesis code (whose ADAPT is the printed J only)."""
-    from pipelines.contour import figure_studies
-    from pipelines.index import PRINTED, THESIS_CODE, contour_variants
+    from pipelines.index import PRINTED, THESIS_CODE, contour_variants, figure_studies
     from pipelines.spec import load_group_files
 
     files = load_group_files(["fig4_09", "fig4_14", "fig4_15", "fig4_39"])
@@ -88,14 +87,14 @@ def test_contour_variants_add_the_thesis_code_for_deep_sea_only() -> None:
     for figure in ("fig4_09", "fig4_39"):  # Frozen Lake, Temperature: the text only
         assert {p for p, _, _ in contour_variants(files[figure])} == {"text"}
     studies = figure_studies(["fig4_14", "fig4_15"], files, "smoke")
-    assert [(objective, protocol) for _, objective, protocol, _ in studies] == [
+    assert [(panel.objective, panel.protocol) for panel in studies] == [
         ("-", "text"),
         ("-", "thesis_code"),
         ("consistent J", "text"),
         ("printed J", "text"),
         ("printed J", "thesis_code"),
     ]
-    assert len({panel.study_name for *_, panel in studies}) == 5
+    assert len({panel.study_name for panel in studies}) == 5
 
 
 @pytest.mark.parametrize(

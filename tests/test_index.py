@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from adapt import version
-from pipelines import contour, index, spec
+from pipelines import index, spec
 
 ROOT = Path(__file__).resolve().parents[1]
 RFF = "adapt.core.features.rff.RandomFourierFeatures"
@@ -119,8 +119,8 @@ def small_index(some_files, monkeypatch):
 
     monkeypatch.setattr(index, "load_group_files", lambda names=None: some_files)
     monkeypatch.setattr(index.GroupSpec, "load", load)
-    monkeypatch.setattr(contour, "_compose", _cached(contour._compose))
-    monkeypatch.setattr(contour, "_panels", _cached(contour._panels))
+    monkeypatch.setattr(index, "compose_sweep", _cached(index.compose_sweep))
+    monkeypatch.setattr(index, "_panels", _cached(index._panels))
     return lambda: index.build_index("smoke")
 
 

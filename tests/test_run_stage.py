@@ -345,7 +345,7 @@ def _configured_targets() -> dict[str, str]:
     def walk(node, where):
         if isinstance(node, dict):
             for key, value in node.items():
-                if isinstance(value, str) and (key == "_target_" or key.endswith("_class")):
+                if isinstance(value, str) and (key == "_target_" or str(key).endswith("_class")):
                     found[f"{where}:{key}"] = value
                 walk(value, where)
         elif isinstance(node, list):

@@ -13,7 +13,7 @@ from mlflow.tracking import MlflowClient
 from adapt.core.algorithms.base import NumericalError
 from adapt.core.algorithms.fits import TabularRidgeFit
 from adapt.run import cli as train
-from adapt.run.config import ConfigError
+from adapt.run.config import ConfigError, check_command
 from tests.helpers import compose_train
 
 BAD_INPUTS = [
@@ -87,6 +87,96 @@ def test_cli_reports_bad_input_in_one_line(tracking_uri, tmp_path) -> None:
         lines = [line for line in err.splitlines() if line.strip()]
         assert len(lines) == 1 and lines[0].startswith(cases[arg]), (arg, err)
     assert runs(tracking_uri, "bad-cli") == []
+
+
+#: wrong keys: each refused in one line naming the nearest key (and the group's keys)
+WRONG_KEYS = {
+    "sed=3": "error: sed: no such key; did you mean seed?",
+    "algorithm.bach_size=10": "error: algorithm.bach_size: no such key; did you mean "
+    "algorithm.batch_size? (algorithm's keys: exploration, batch_size, epochs, gamma,",
+    "+algorithm.bach_size=10": "error: algorithm.bach_size: no such key; did you mean "
+    "algorithm.batch_size? (algorithm's keys: exploration, batch_size, epochs, gamma,",
+    "experiment=fig4_99": "error: experiment=fig4_99: unknown experiment; choose one of "
+    "bsuite_deep_sea, ",
+}
+
+
+def test_cli_answers_a_wrong_key_in_one_line_with_the_nearest(tracking_uri, tmp_path) -> None:
+    env = {**os.environ, "MLFLOW_TRACKING_URI": tracking_uri}
+    procs = {
+        arg: subprocess.Popen(
+            [sys.executable, "-m", "adapt.train", arg, "experiment_name=wrong-key"],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for arg in WRONG_KEYS
+    }
+    for arg, proc in procs.items():
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 2, (arg, out, err)
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert len(lines) == 1 and lines[0].startswith(WRONG_KEYS[arg]), (arg, err)
+        assert "_sweep" not in err and "_bsuite" not in err  # no private preset offered
+    assert runs(tracking_uri, "wrong-key") == []
+
+
+def test_a_refused_command_imports_no_torch_mlflow_sb3_or_optuna(tmp_path) -> None:
+    """Refused before the heavy imports: its cost is Hydra's start-up, not torch's."""
+    probe = (
+        "import runpy, sys\n"
+        "sys.argv = ['adapt.train', 'sed=3']\n"
+        "try:\n    runpy.run_module('adapt.train', run_name='__main__')\n"
+        "except SystemExit as stop:\n    code = stop.code\n"
+        "heavy = ('torch', 'mlflow', 'stable_baselines3', 'optuna', 'pandas')\n"
+        "print(code, [m for m in heavy if m in sys.modules])\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
+    assert done.stdout.split("\n")[0] == "2 []", done.stdout + done.stderr
+    assert done.stderr.strip() == "error: sed: no such key; did you mean seed?"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["algorithm=ppo", "algorithm.n_steps=5"], "algorithm.n_steps: not in the config; add it "
+         "with +algorithm.n_steps=5"),
+        (["algorithm=ppo", "+algorithm.n_stepz=5"], "algorithm.n_stepz: no such key; did you "
+         "mean algorithm.n_steps? (algorithm's keys: algorithm_class, eval_every, policy,"),
+        (["algo.batch_size=3"], "algo.batch_size: no such key; did you mean algorithm.batch_size?"),
+        (["+seed=3"], "+seed=3: seed is already in the config; set it with seed=3"),
+        (["~algorithm.ridg"], "algorithm.ridg: no such key; did you mean algorithm.ridge?"),
+        (["features.dens=true"], "features.dens: no such key; did you mean features.dense? "
+         "(features' keys: dense)"),
+        (["eval.every.x=1"], "eval.every.x: no such key; eval.every is a value, not a group"),
+        (["seed=0,1"], "seed=0,1: several values need --multirun"),
+        (["--multirun", "algorithm=adapt,ppo", "algorithm.batch_size=10"],
+         "algorithm.batch_size: not in the config; add it with +algorithm.batch_size=10"),
+        (["--multirun", "seed=0,1", "sed=3"], "sed: no such key; did you mean seed?"),
+        (["--multirun", "experiment=fig4_27,fig4_99"], "experiment=fig4_99: unknown experiment"),
+        (["--cfg", "job", "sed=3"], "sed: no such key; did you mean seed?"),
+        (["n=0"], "n=0: must be an integer >= 1"),
+    ],
+)
+def test_a_command_is_checked_before_hydra_composes_it(argv, message) -> None:
+    with pytest.raises(ConfigError) as error:
+        check_command(argv)
+    assert str(error.value).startswith(message) and "\n" not in str(error.value)
+
+
+def test_valid_commands_pass_the_check_unchanged() -> None:
+    cfg = check_command(["env=deepsea", "n=5", "total_timesteps=100"])
+    assert cfg.n == 5 and cfg.total_timesteps == 100 and "pipeline" not in cfg
+    assert check_command(["algorithm=ppo", "+algorithm.n_steps=256"]).algorithm.n_steps == 256
+    assert check_command(["--multirun", "seed=0,1", "algorithm=adapt,counting"]) is None
+    sweep = ["--multirun", "experiment=fig4_20", "algorithm.batch_size=int(interval(10,20))"]
+    assert check_command([*sweep, "hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]) is None
+    assert check_command(["--help"]) is None  # Hydra's own
+    assert check_command(["--cfg", "job", "env=taxi"]).env.id == "Taxi-v4"
 
 
 SMALL_DEEPSEA = [
@@ -295,3 +385,67 @@ def test_the_seeds_of_a_multirun_equal_their_runs_in_processes_of_their_own(
         assert series[0] == metric_histories(together[1]["run_id"], keys)
         if algorithm == "counting":  # another seed, other data: another objective curve
             assert run_series(together[0], keys)["train/objective"] != series[0]["train/objective"]
+
+
+def test_a_run_ends_with_a_summary_a_person_reads(
+    tracking_uri, tmp_path, monkeypatch, capsys
+) -> None:
+    """Through the CLI (in this process): the metrics line, then the run's name, its verdict
+    against the optimum (the evaluation's near-optimal criterion, the budget in episodes on Deep
+    Sea), its MLflow run id and store, and the one command that opens it in the UI."""
+    argv = [*SMALL_DEEPSEA, "progress=false", "experiment_name=summary"]
+    monkeypatch.setattr(sys, "argv", ["adapt.train", *argv, f"hydra.run.dir={tmp_path}"])
+    train.cli()
+    done = capsys.readouterr()
+    (run,) = runs(tracking_uri, "summary")
+    metrics, experiment = run.data.metrics, run.info.experiment_id
+    first, *lines = done.out.strip().splitlines()
+    logged = dict(item.split("=") for item in first.split())
+    assert float(logged["eval/exact_return"]) == pytest.approx(
+        metrics["eval/exact_return"], abs=5e-5
+    )
+    assert lines[0] == "run      adapt-consistent/deepsea-n4/seed0"
+    value = f"{metrics['eval/exact_return']:.2f}"
+    solved = metrics["eval/exact_return"] >= 0.99 - 0.099
+    assert lines[1] == (
+        f"result   eval/exact_return {value} of optimum 0.99 — "
+        + ("near-optimal in 500 episodes" if solved else
+           "not solved in 500 episodes (near-optimal: >= 0.89)")
+    )
+    assert lines[2] == f"tracked  MLflow run {run.info.run_id}, store {tracking_uri}"
+    assert lines[3] == (
+        f"UI       mlflow ui --backend-store-uri {tracking_uri}  # then open "
+        f"http://127.0.0.1:5000/#/experiments/{experiment}/runs/{run.info.run_id}"
+    )
+    assert len(lines) == 4
+
+
+def test_the_summary_verdict_and_budget_read_plainly() -> None:
+    from adapt.run import summary
+    from adapt.run.tracking import ui_command
+
+    assert summary.verdict({"eval/exact_return": 0.0}, 0.99, "10,000 episodes") == (
+        "eval/exact_return 0.00 of optimum 0.99 — not solved in 10,000 episodes "
+        "(near-optimal: >= 0.89)"
+    )
+    assert summary.verdict({"eval/return": 0.9, "eval/exact_return": 0.95}, 0.99, "9 episodes") == (
+        "eval/exact_return 0.95 of optimum 0.99 — near-optimal in 9 episodes"
+    )
+    assert summary.verdict({"eval/return": -13.5}, -12.6, "20,000 env steps") == (
+        "eval/return -13.50 of optimum -12.60 — near-optimal in 20,000 env steps"
+    )
+    assert summary.verdict({"eval/return": 3.0}, None, "100 env steps") == (
+        "eval/return 3.00 after 100 env steps (no optimum known for this env)"
+    )
+    deepsea = compose_train("env=deepsea", "n=10")
+    assert summary.budget(deepsea, []) == "10,000 episodes"
+    assert summary.budget(deepsea, [{"step": 0}, {"step": 4000}]) == "400 episodes"  # stopped
+    code = compose_train("env=deepsea", "n=10", "protocol=thesis_code", "algorithm=counting")
+    assert summary.budget(code, []) == "10,000 episodes"  # of N - 1 = 9 steps
+    assert summary.budget(compose_train("env=frozenlake"), []) == "5,000 env steps"
+    offline = compose_train("env=taxi", "algorithm.offline=true", "algorithm.epochs=1000")
+    assert summary.budget(offline, [{"step": 1000}]) == (
+        "1,000 epochs on 75,000 env steps of data"
+    )
+    server = ui_command("#/experiments/1/runs/r", "http://me:secret@host:5000/")
+    assert server == "open http://me:***@host:5000/#/experiments/1/runs/r"

@@ -144,6 +144,23 @@ def _hint(annotation: Any, namespace: dict[str, Any]) -> Any:
         return None
 
 
+def parameters_of(cls: type) -> tuple[list[str], bool]:
+    """The keyword parameters ``cls(...)`` takes, in order, over ``cls.__init__`` and the bases'
+    it passes ``**kwargs`` on to; and whether it takes any other keyword too (a ``**kwargs``
+    that no base's ``__init__`` takes up)."""
+    names: list[str] = []
+    named = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    for klass in cls.__mro__:
+        init = klass.__dict__.get("__init__")
+        if init is None or not inspect.isfunction(init):
+            continue
+        parameters = list(inspect.signature(init).parameters.values())[1:]  # after self
+        names += [p.name for p in parameters if p.kind in named and p.name not in names]
+        if not any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters):
+            return names, False
+    return names, True
+
+
 def rules_of(cls: type) -> dict[str, Rule]:
     """Parameter (or field) name → rule, over ``cls.__init__`` and those of its bases (for
     constructors that pass ``**kwargs`` on); a dataclass field's ``metadata["rule"]`` first."""

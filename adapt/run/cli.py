@@ -1,5 +1,11 @@
 """The command line ``python -m adapt.train env=<env> n=<size> algorithm=<alg> ...``: one run (or
-one Optuna trial of a sweep), validated, built, trained and tracked in MLflow."""
+one Optuna trial of a sweep), validated, built, trained and tracked in MLflow.
+
+A command is checked before Hydra composes it and before torch, MLflow, SB3 or Optuna are
+imported (:func:`adapt.run.config.check_command`): a refused one costs Hydra's start-up only.
+The heavy modules are imported where a run needs them (SB3 by the PPO and A2C agents only,
+Optuna by the sweeper only).
+"""
 
 from __future__ import annotations
 
@@ -11,17 +17,12 @@ import sys
 from typing import Any
 
 import hydra
-import numpy as np
-import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
-from adapt.core.algorithms.base import NumericalError
-from adapt.run.build import execute
-from adapt.run.config import ConfigError, check_group_choices, run_config, validate
+from adapt.run.config import ConfigError, check_command, run_config, validate
 from adapt.run.names import run_names
-from adapt.run.tracking import TrackedRun, flatten, redact, run_exists, tracking_uri
 from adapt.version import job_version
 
 
@@ -41,6 +42,8 @@ def describe(
     ``choices`` are the config-group choices (default: those of the running Hydra job); only
     ``experiment`` is read from them.
     """
+    from adapt.run.tracking import flatten
+
     choices = _choices() if choices is None else choices
     names = run_names(cfg)
     objective = names.label.objective
@@ -80,6 +83,8 @@ def run_tracked(
     Returns the final evaluation metrics, the evaluation history (one row per checkpoint,
     with its ``step``) and the MLflow run id (:func:`adapt.run.build.execute`).
     """
+    from adapt.run.build import execute
+
     validate(cfg)
     run_name, run_tags = describe(cfg)
     run_tags.update(tags or {})
@@ -91,6 +96,12 @@ def run_trial(cfg: DictConfig) -> float:
     ``sweep.seeds`` single runs, tracked as children of the trial's run, itself a child of the
     sweep's parent run; returns the mean final ``eval/exact_return`` (tabular envs) or
     ``eval/return``."""
+    import numpy as np
+    import torch
+
+    from adapt.core.algorithms.base import NumericalError
+    from adapt.run.tracking import TrackedRun, flatten, redact, run_exists, tracking_uri
+
     validate(cfg)
     meta = cfg.sweep
     seeds = int(OmegaConf.select(cfg, "sweep.seeds", default=3))
@@ -152,25 +163,33 @@ def run_trial(cfg: DictConfig) -> float:
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 def main(cfg: DictConfig) -> float | None:
+    from adapt.core.algorithms.base import NumericalError
+    from adapt.run.summary import summary
+
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     cfg = run_config(cfg)
     if OmegaConf.select(cfg, "sweep.trial") is not None:
         return run_trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
     try:
-        final = run(cfg)
+        final, history, run_id = run_tracked(cfg)
     except (ConfigError, NumericalError) as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2 if isinstance(error, ConfigError) else 1)
     print(" ".join(f"{k}={v:.4f}" for k, v in final.items()))
+    print(summary(cfg, describe(cfg)[0], final, history, run_id), flush=True)
     return final.get("eval/exact_return", final.get("eval/return"))
 
 
-def cli() -> None:
+def cli(argv: list[str] | None = None) -> None:
+    """``python -m adapt.train``: the command checked (:func:`check_command`; a refusal is one
+    line on stderr, exit 2), then Hydra's main."""
     try:
-        check_group_choices(sys.argv[1:])
+        check_command(sys.argv[1:] if argv is None else argv)
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
+    except Exception:  # noqa: BLE001  (anything else is Hydra's to report, as before)
+        pass
     main()
 
 

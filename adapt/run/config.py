@@ -9,17 +9,28 @@ Also registers the OmegaConf resolvers the configs use.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from difflib import get_close_matches
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 from hydra.utils import get_class
-from omegaconf import DictConfig, OmegaConf, open_dict
+from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict
 
 import adapt.core.envs  # noqa: F401  (registers the adapt/ ids checked by env.id)
-from adapt.core.checks import BOOLEAN, Rule, integer, joint_rules_of, number, rule, rules_of
+from adapt.core.checks import (
+    BOOLEAN,
+    Rule,
+    integer,
+    joint_rules_of,
+    number,
+    parameters_of,
+    rule,
+    rules_of,
+)
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"  # shipped with the package
 
@@ -143,6 +154,7 @@ def validate(cfg: DictConfig) -> None:
         node = OmegaConf.select(cfg, path) if path else cfg
         if isinstance(node, DictConfig):
             check_node(node, rules_of(keys), f"{path}." if path else "")
+    check_constructor_keys(cfg)
     for path in ("algorithm", "features"):
         node = cfg.get(path)
         if isinstance(node, DictConfig):
@@ -174,20 +186,21 @@ def validate_spaces(cfg: DictConfig, env: gym.Env) -> None:
 def check_group_choices(argv: Sequence[str]) -> None:
     """Reject ``group=option`` overrides naming no file in ``adapt/conf/<group>/``, in one line.
 
-    Hydra itself reports a missing option over several lines; sweep syntax and Hydra's own
-    groups (``hydra/launcher=joblib``, from its plugins) are left to Hydra.
+    Hydra itself reports a missing option over several lines. A list of options
+    (``algorithm=adapt,ppo``) has each checked; other sweep syntax and Hydra's own groups
+    (``hydra/launcher=joblib``, from its plugins) are left to Hydra.
     """
     for arg in argv:
-        key, sep, value = arg.partition("=")
+        key, sep, values = arg.partition("=")
         key = key.lstrip("+~")
         group_dir = CONF_DIR / key
         if key.startswith("hydra/"):
             continue
-        if not sep or not group_dir.is_dir() or any(c in value for c in ",()[]*"):
+        if not sep or not group_dir.is_dir() or any(c in values for c in "()[]*"):
             continue
-        if value in ("", "null"):
-            continue
-        if not (group_dir / f"{value}.yaml").is_file():
+        for value in values.split(","):  # a choice sweep: each of its options
+            if value in ("", "null") or (group_dir / f"{value}.yaml").is_file():
+                continue
             options = ", ".join(group_options(key))
             raise ConfigError(f"{key}={value}: unknown {key}; choose one of {options}")
 
@@ -195,6 +208,239 @@ def check_group_choices(argv: Sequence[str]) -> None:
 def group_options(group: str) -> list[str]:
     """The choices of a config group (``adapt/conf/<group>/*.yaml``) but its bases (``_*``)."""
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml") if not p.stem.startswith("_"))
+
+
+#: what :func:`adapt.run.build.build` passes the constructors itself: never config keys
+BUILD_ARGUMENTS = {
+    "algorithm": ("env", "features", "optimizer", "seed"),
+    "features": ("observation_space", "action_space"),
+}
+#: a constructor that takes any keyword and hands it to the class a config names here
+#: (``algorithm_class: stable_baselines3.PPO``) takes that class's keywords, but those it sets
+FORWARDED_TO = "algorithm_class"
+SET_BY_FORWARDER = ("policy", "env", "seed", "device", "verbose")
+
+
+def constructor_keys(path: str, node: DictConfig) -> list[str] | None:
+    """The keys node ``path`` (``algorithm``, ``features``) may hold: its constructor's keyword
+    parameters but those the build passes; None if it takes any keyword (or has no class)."""
+    klass = _constructor_class(node)
+    if klass is None:
+        return None
+    names, open_ = parameters_of(klass)
+    names = [n for n in names if n not in BUILD_ARGUMENTS.get(path, ())]
+    forwarded = node.get(FORWARDED_TO) if FORWARDED_TO in names else None
+    if open_ and isinstance(forwarded, str):
+        try:
+            more, open_ = parameters_of(get_class(forwarded))
+        except (ImportError, AttributeError, ValueError, TypeError):
+            return None
+        names += [n for n in more if n not in names and n not in SET_BY_FORWARDER]
+    return None if open_ else names
+
+
+def check_constructor_keys(cfg: DictConfig) -> None:
+    """Refuse a key of ``algorithm`` or ``features`` (``+algorithm.bach_size=10``) that its
+    constructor does not take, in one line naming the nearest it does take."""
+    for path in BUILD_ARGUMENTS:
+        node = cfg.get(path)
+        if not isinstance(node, DictConfig):
+            continue
+        accepted = constructor_keys(path, node)
+        if accepted is None:
+            continue
+        keys = [str(k) for k in node.keys()]
+        for key in keys:
+            if not key.startswith("_") and key not in accepted:
+                ordered = [k for k in keys if k in accepted]
+                ordered += [k for k in accepted if k not in ordered]
+                raise ConfigError(no_such_key(f"{path}.{key}", ordered, listed=True))
+
+
+def no_such_key(key: str, candidates: Sequence[str], listed: bool, hint: str = "") -> str:
+    """``algorithm.bach_size: no such key; did you mean algorithm.batch_size? (algorithm's keys:
+    batch_size, epochs, ...)``: the nearest of ``candidates`` (the keys beside the last part of
+    ``key``, :func:`difflib.get_close_matches`) and, with ``listed``, all of them. ``hint``
+    (``+``) goes before the suggestion: a key to add."""
+    parent, _, leaf = key.rpartition(".")
+    shown = [str(c) for c in candidates if not str(c).startswith("_")]
+    match = get_close_matches(leaf, shown, n=1)
+    text = f"{key}: no such key"
+    if match:
+        text += f"; did you mean {hint}{parent + '.' if parent else ''}{match[0]}?"
+    if listed and shown:
+        owner = "root" if not parent else f"{parent}'" if parent.endswith("s") else f"{parent}'s"
+        text += f" ({owner} keys: {', '.join(shown)})"
+    return text
+
+
+def missing_key(cfg: DictConfig, key: str, value: str | None = None) -> str | None:
+    """Why ``key`` (``algorithm.bach_size``) is not a key of ``cfg``, in one line naming the
+    nearest one (:func:`no_such_key`); None if it is one. ``value``: the override's (None: a
+    deletion), for the hint to add (``+key=value``) a keyword the constructor takes that the
+    config leaves out."""
+    node: Any = cfg
+    parts = key.split(".")
+    for i, part in enumerate(parts):
+        if isinstance(node, ListConfig):
+            return None  # an index: Hydra checks it
+        if not isinstance(node, DictConfig):
+            return f"{key}: no such key; {'.'.join(parts[:i])} is a value, not a group"
+        if part in node.keys():
+            node = node._get_node(part)  # unresolved: an interpolation is a value
+            continue
+        keys = [str(k) for k in node.keys()]
+        if i < len(parts) - 1:  # a group that is not there: the nearest, with the rest of the key
+            match = get_close_matches(part, keys, n=1)
+            head = ".".join(parts[:i] + [match[0]] + parts[i + 1 :]) if match else None
+            return f"{key}: no such key" + (f"; did you mean {head}?" if head else "")
+        path = ".".join(parts[:i])
+        if path in BUILD_ARGUMENTS and value is not None and not get_close_matches(part, keys, n=1):
+            accepted = constructor_keys(path, node)  # imports the class: only on this error
+            if accepted is not None and part in accepted:
+                return f"{key}: not in the config; add it with +{key}={value}"
+            if accepted is not None and get_close_matches(part, accepted, n=1):
+                return no_such_key(key, accepted, listed=False, hint="+")
+        return no_such_key(key, keys, listed=bool(path) or not get_close_matches(part, keys, n=1))
+    return None
+
+
+#: Hydra's flags after which there is nothing to check here (help, another config, completion)
+_HYDRA_OWN = {
+    "--help", "-h", "--hydra-help", "--version", "--info", "-i", "--shell-completion", "-sc",
+    "--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd", "--experimental-rerun",
+}
+#: at most this many combinations of the options of a multirun's config groups are checked
+MAX_COMBINATIONS = 16
+
+
+@dataclass(frozen=True)
+class Command:
+    """A ``python -m adapt.train`` command line: its overrides, and whether it is a multirun
+    and whether it runs (``--cfg job`` prints the config only)."""
+
+    overrides: tuple[str, ...]
+    multirun: bool = False
+    runs: bool = True
+
+    @classmethod
+    def parse(cls, argv: Sequence[str]) -> Command | None:
+        """The command of ``argv``; None where Hydra's own flags leave nothing to check."""
+        overrides, multirun, runs = [], False, True
+        args = iter(argv)
+        for arg in args:
+            flag = arg.split("=", 1)[0]
+            if flag in _HYDRA_OWN:
+                return None
+            if flag in ("--multirun", "-m"):
+                multirun = True
+            elif flag in ("--cfg", "-c", "--package", "-p"):
+                runs = runs and flag not in ("--cfg", "-c")
+                if "=" not in arg:
+                    next(args, None)  # the flag's argument
+            elif flag in ("--run", "-r", "--resolve"):
+                continue
+            elif arg.startswith("-"):
+                return None  # a flag of a newer Hydra: its own
+            else:
+                overrides.append(arg)
+        return cls(tuple(overrides), multirun, runs)
+
+
+def _compose(overrides: Sequence[str]) -> DictConfig:
+    """``conf/train.yaml`` with ``overrides`` (Hydra's compose API: what ``@hydra.main``
+    composes, without Hydra's own node); a composition error as a :class:`ConfigError`."""
+    from hydra import compose, initialize_config_dir
+    from hydra.errors import ConfigCompositionException
+
+    try:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            return compose("train", overrides=list(overrides))
+    except ConfigCompositionException as error:
+        lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+        raise ConfigError(" ".join(lines)) from None
+
+
+def _bad_key(base: DictConfig, overrides: Sequence[Any]) -> str | None:
+    """The first of ``overrides`` (Hydra's parsed ones) whose key ``base`` does not have (or
+    has, for ``+key=value``), in one line; None if there is none."""
+    added: set[str] = set()
+    for override in overrides:
+        key = override.key_or_group
+        there = key in added or missing_key(base, key) is None
+        if override.is_add() and there:
+            line = override.input_line
+            return f"{line}: {key} is already in the config; set it with {line[1:]}"
+        if override.is_add() or override.is_force_add():
+            added.add(key)
+        elif not there:
+            value = None if override.is_delete() else override.input_line.split("=", 1)[1]
+            return missing_key(base, key, value)
+    return None
+
+
+def check_command(argv: Sequence[str]) -> DictConfig | None:
+    """Check a command line before Hydra composes it and before any heavy import: the group
+    options (:func:`check_group_choices`), every overridden key (:func:`missing_key`: one line
+    naming the nearest key, where Hydra prints six), the keys the constructors take
+    (:func:`check_constructor_keys`) and, for a single run, every value (:func:`validate`).
+
+    Returns the composed config of a single run; None for a multirun, or where the command is
+    Hydra's to check (its flags, sweep syntax it alone reads). Raises :class:`ConfigError`.
+    """
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    check_group_choices(argv)
+    command = Command.parse(argv)
+    if command is None:
+        return None
+    try:
+        parsed = OverridesParser.create().parse_overrides(list(command.overrides))
+    except Exception:  # Hydra's syntax errors are Hydra's to report
+        return None
+    ours = [o for o in parsed if o.key_or_group.split(".")[0].split("/")[0] != "hydra"]
+    if any(o.package is not None for o in ours):
+        return None
+    groups, values = [], []
+    for override in ours:
+        (groups if (CONF_DIR / override.key_or_group).is_dir() else values).append(override)
+    options = []
+    for override in groups:
+        head = override.input_line.split("=", 1)[0]
+        if not override.is_sweep_override():
+            options.append([override.input_line])
+        elif override.value_type is not None and override.value_type.name in (
+            "CHOICE_SWEEP",
+            "SIMPLE_CHOICE_SWEEP",
+        ):
+            options.append([f"{head}={v}" for v in override.sweep_string_iterator()])
+        else:
+            return None  # glob(...) over a group: Hydra's
+    lines = []  # a value sweep composes as its first value (its key is what is checked)
+    for override in values:
+        if override.is_sweep_override() and not command.multirun:
+            key = override.key_or_group
+            raise ConfigError(
+                f"{override.input_line}: several values need --multirun "
+                f"(a list is {key}=[...], a string {key}='...')"
+            )
+        if not override.is_sweep_override():
+            lines.append(override.input_line)
+        elif "INTERVAL" not in override.value_type.name:
+            first = next(iter(override.sweep_string_iterator()), None)
+            prefix = override.input_line.split("=", 1)[0]
+            lines += [f"{prefix}={first}"] if first is not None else []
+    composed = None
+    for chosen in itertools.islice(itertools.product(*options), MAX_COMBINATIONS):
+        try:
+            composed = run_config(_compose([*chosen, *lines]))
+        except ConfigError as error:  # which key: against the config of the groups alone
+            raise ConfigError(_bad_key(_compose(chosen), values) or str(error)) from None
+        if not command.multirun and command.runs:
+            validate(composed)  # the run's own keys first: no constructor imported for them
+        else:
+            check_constructor_keys(composed)
+    return None if command.multirun else composed
 
 
 def _frozenlake_map(n: int) -> list[str]:

@@ -110,6 +110,30 @@ EXPERIMENT_TAGS = {
 }
 
 
+#: where ``mlflow ui`` serves by default
+UI_ADDRESS = "http://127.0.0.1:5000"
+
+
+def run_page(run_id: str) -> tuple[str, dict[str, float]]:
+    """The MLflow UI's path of run ``run_id`` (``#/experiments/<id>/runs/<run_id>``) and the
+    run's metrics (their latest values)."""
+    run = client().get_run(run_id)
+    return f"#/experiments/{run.info.experiment_id}/runs/{run_id}", dict(run.data.metrics)
+
+
+def ui_command(page: str, uri: str | None = None) -> str:
+    """The one command that shows ``page`` (:func:`run_page`) of store ``uri`` (default: this
+    process's) in the MLflow UI, passwords masked (:func:`redact`): a tracking server is its own
+    UI; any other store is served by ``mlflow ui``."""
+    import shlex
+
+    uri = uri or tracking_uri()
+    if uri.startswith(("http://", "https://")):
+        return f"open {redact(uri).rstrip('/')}/{page}"
+    store = shlex.quote(redact(uri))
+    return f"mlflow ui --backend-store-uri {store}  # then open {UI_ADDRESS}/{page}"
+
+
 class TrackingError(RuntimeError):
     """The MLflow store cannot be reached or refuses the credentials (one line)."""
 

@@ -61,6 +61,11 @@ class _DeepSeaBase(TabularEnv):
         self.action_space = spaces.Discrete(2)
         self.s = 0
 
+    @property
+    def episode_steps(self) -> int:
+        """Every episode's length (all last the same: a run's budget reads in episodes)."""
+        raise NotImplementedError
+
     def _move(self, row: int, col: int, right: bool) -> tuple[int, float, bool]:
         """``(next_state, reward, terminated)`` of moving right (or left) from ``(row, col)``."""
         raise NotImplementedError
@@ -136,6 +141,10 @@ class DeepSeaEnv(_DeepSeaBase):
 
     min_size = 1
     randomize_by_default = True
+
+    @property
+    def episode_steps(self) -> int:
+        return self.size
 
     def _move(self, row: int, col: int, right: bool) -> tuple[int, float, bool]:
         n = self.size
@@ -221,6 +230,10 @@ class DeepSeaThesisCodeEnv(_DeepSeaBase):
 
     min_size = 2
     randomize_by_default = False
+
+    @property
+    def episode_steps(self) -> int:
+        return self.size - 1
 
     def _move(self, row: int, col: int, right: bool) -> tuple[int, float, bool]:
         n = self.size

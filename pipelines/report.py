@@ -55,32 +55,122 @@ def verdict_text(claim: Claim, result: Result) -> str:
     return "<br>".join(f"{scope}: **{v}**" for scope, v in verdicts.items())
 
 
-def claims_table(results: dict[int, Result]) -> list[str]:
+#: what a statistic says of its interval, dropped from the summary's one line
+_INTERVAL = re.compile(
+    r"\s*\((?:bootstrap CI|bootstrap CI of the mean)\)$|, exact binomial CI \[lo, hi\].*$"
+)
+
+
+def measured_line(claim: Claim, result: Result) -> str:
+    """What was measured, in one line: the statistics of the claim's checks (their intervals
+    left to the claim's section, ADAPT's objectives as one) and how many checks came out how."""
+    whats: dict[str, None] = {}
+    for check in claim.checks:
+        what = _INTERVAL.sub("", check.statistic.what)
+        whats.setdefault(re.sub(r"ADAPT-(?:printed|consistent)", "ADAPT", what))
+    outcomes = [c.outcome for c in result.checks]
+    counts = ", ".join(
+        f"{outcomes.count(outcome)} {MARK[outcome]}"
+        for outcome in (True, False, None)
+        if outcome in outcomes
+    )
+    plural = "s" if len(outcomes) != 1 else ""
+    tally = f"{len(outcomes)} check{plural}: {counts}" if outcomes else ""
+    if result.missing:
+        tally = "; ".join([*([tally] if tally else []), f"no data ({len(result.missing)})"])
+    return f"{'; '.join(whats)} — {tally}"
+
+
+def _figures(claim: Claim) -> str:
+    """``Fig. 4.1, 4.2``; a claim of ours: ``ours`` (``ours; Fig. 4.27, 4.28``)."""
+    parts = [part.strip() for part in claim.figures.split(";")]
+    return "; ".join(part if part == "ours" else f"Fig. {part}" for part in parts)
+
+
+def summary_table(results: dict[int, Result]) -> list[str]:
+    """The report's first table: each claim, what the thesis says, what was measured (one
+    line) and its verdict per scope (the cell :func:`verdicts_of` reads back)."""
     lines = [
-        "| # | Thesis (figure) | Measured (✓ supported, ✗ contradicted, ? undecided) | Seeds | "
-        "Rule | Verdict |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| # | The thesis says (figure) | Measured (✓ supported, ✗ contradicted, ? undecided) | "
+        "Verdict |",
+        "| --- | --- | --- | --- |",
     ]
     for claim in CLAIMS:
         result = results[claim.number]
-        measured = [f"{MARK[c.outcome]} {c.text}" for c in result.checks]
-        measured += [f"no data: {m}" for m in result.missing]
-        thesis = f"{claim.words} *“{claim.quote}”* (Fig. {claim.figures})"
-        lines.append(
-            "| "
-            + " | ".join(
-                [
-                    str(claim.number),
-                    _cell(thesis),
-                    "<br>".join(_cell(m) for m in measured) or "—",
-                    result.trials or _seeds(result.seeds),
-                    _cell(claim.rule),
-                    verdict_text(claim, result),
-                ]
-            )
-            + " |"
-        )
+        cells = [
+            str(claim.number),
+            _cell(f"{claim.words} ({_figures(claim)})"),
+            _cell(measured_line(claim, result)),
+            verdict_text(claim, result),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
+
+
+def claim_sections(results: dict[int, Result]) -> list[str]:
+    """One section per claim: its words and the thesis' quote, its verdict, rule and runs, and
+    every check with its outcome."""
+    lines = [
+        "## The claims, check by check",
+        "",
+        "Each claim with the thesis' words, its verdict, the rule its checks are decided by, the "
+        "runs they read, and every check: ✓ supported, ✗ contradicted, ? undecided.",
+    ]
+    for claim in CLAIMS:
+        result = results[claim.number]
+        verdicts = claim.verdicts(result)
+        verdict = (
+            f"**{verdicts['all']}**"
+            if list(verdicts) == ["all"]
+            else "; ".join(f"{scope}: **{v}**" for scope, v in verdicts.items())
+        )
+        lines += [
+            "",
+            f"### Claim {claim.number} ({_figures(claim)})",
+            "",
+            claim.words,
+            "",
+            f"> *“{claim.quote}”*",
+            "",
+            f"- Verdict: {verdict}",
+            f"- Rule: {claim.rule}",
+            f"- Runs: {result.trials or 'seeds ' + _seeds(result.seeds)}",
+            "",
+            "| | Check |",
+            "| --- | --- |",
+            *[f"| {MARK[c.outcome]} | {_cell(c.text)} |" for c in result.checks],
+            *[f"| no data | {_cell(m)} |" for m in result.missing],
+        ]
+    return lines
+
+
+def rules_markdown(doc: str) -> list[str]:
+    """A module docstring but its title line, as Markdown: Sphinx roles
+    (``:class:`~.tables.Runs```) and double backticks as plain code, paragraphs and list items
+    each on one line."""
+    text = re.sub(
+        r":(?:class|func|mod|meth|attr|data|obj|exc):`~?\.?([^`]+)`",
+        lambda m: f"`{m[1].rsplit('.', 1)[-1] if m[0].count('~') else m[1]}`",
+        doc,
+    )
+    text = re.sub(r"``([^`]+)``", r"`\1`", text)
+    blocks: list[list[str]] = []
+    for line in text.strip().split("\n\n", 1)[-1].splitlines():  # after the module's title
+        line = line.strip()
+        if not line:
+            blocks.append([])
+        elif line.startswith("* ") or not blocks or not blocks[-1]:
+            blocks.append([line])
+        else:
+            blocks[-1].append(line)
+    out: list[str] = []
+    for block in blocks:
+        if not block:
+            if out and out[-1] != "":
+                out.append("")
+            continue
+        out.append(" ".join(block))
+    return out
 
 
 def protocol_section(results: dict[int, Result]) -> list[str]:
@@ -215,16 +305,15 @@ def render(tables: Tables, profile: str, overrides: Mapping[str, list[str]]) -> 
         "Verdict counts (one per claim and scope: objective, × protocol for Deep Sea): "
         + ", ".join(f"{k}: {v}" for k, v in counts.items()),
         "",
+        "## Summary",
+        "",
+        *summary_table(results),
+        "",
         "## How verdicts are decided",
         "",
-        *[
-            line.strip() if not line.startswith("* ") else line
-            for line in RULES.strip().splitlines()
-        ],
+        *rules_markdown(RULES),
         "",
-        "## Verdicts",
-        "",
-        *claims_table(results),
+        *claim_sections(results),
         "",
         *protocol_section(results),
         "",
@@ -264,9 +353,11 @@ _SCOPED = re.compile(r"(?:(.+?): )?\*\*(.+?)\*\*")
 
 
 def verdicts_of(markdown: str) -> dict[int, dict[str, str]]:
-    """Claim number → {scope: verdict} from a rendered report's "Verdicts" table (this module's
-    :func:`claims_table`, in this or an earlier version; a cell with one verdict is scope "all")."""
-    lines = markdown.split("## Verdicts", 1)[-1].split("\n## ", 1)[0].splitlines()
+    """Claim number → {scope: verdict} from a rendered report's first table: "Summary"
+    (:func:`summary_table`), or "Verdicts" in reports before it; its last cell holds the
+    verdicts (one verdict alone is scope "all")."""
+    heading = "## Summary" if "\n## Summary\n" in markdown else "## Verdicts"
+    lines = markdown.split(heading, 1)[-1].split("\n## ", 1)[0].splitlines()
     table: dict[int, dict[str, str]] = {}
     for line in lines:
         if match := _VERDICT_ROW.match(line.strip()):

@@ -124,3 +124,40 @@ def test_report_ends_with_the_beyond_section_from_the_bsuite_tables(tmp_path: Pa
     assert adam in section
     assert "| Counting (thesis) | 0.000 [0.00, 0.00]; 1 | 0/2 | 0/1 | – (0/2) |" in section
     assert "| 20 | 400 | >10000 (0/2) |" in section
+
+
+def test_the_report_starts_with_a_summary_table_and_a_section_per_claim(tmp_path: Path) -> None:
+    """At a glance: the first table is one row per claim (what the thesis says, what was
+    measured in one line, the verdict per scope); then each claim's checks in its own section;
+    the rules in Markdown, no Sphinx markup."""
+    tables = river_swim_tables(tmp_path, adapt_final=1.0)
+    text = report.render(tables, "full", {})
+    results = report.evaluate(tables)
+    first = text.index("\n## ")
+    assert text[first:].startswith("\n## Summary\n\n| # | The thesis says (figure) | Measured")
+    summary = text[first:].split("\n## ", 2)[1].splitlines()
+    rows = [line for line in summary if line.startswith("| ") and line[2].isdigit()]
+    assert [int(row.split(" | ")[0][2:]) for row in rows] == [c.number for c in thesis.CLAIMS]
+    for claim, row in zip(thesis.CLAIMS, rows, strict=True):
+        cells = row.strip("| ").split(" | ")
+        assert len(cells) == 4, row
+        assert cells[1] == report._cell(f"{claim.words} ({report._figures(claim)})")
+        assert cells[2] == report._cell(report.measured_line(claim, results[claim.number]))
+        assert cells[3] == report.verdict_text(claim, results[claim.number])
+    river = rows[8].split(" | ")
+    assert river[1].endswith("(Fig. 4.34)") and "final reward — " in river[2]
+    decided = results[9].checks
+    counts = [sum(c.outcome is o for c in decided) for o in (True, False, None)]
+    shown = ", ".join(f"{n} {m}" for n, m in zip(counts, "✓✗?", strict=True) if n)
+    assert river[2].endswith(f"{len(decided)} checks: {shown}")
+    assert "ours; Fig. 4.27" in rows[13] and "(ours)" in rows[12]
+    assert "no data (" in rows[0].split(" | ")[2]  # claim 1's tables are not in the fixture
+    rules = text.split("## How verdicts are decided", 1)[1].split("\n## ", 1)[0]
+    assert not any(mark in rules for mark in (":class:", ":mod:", ":func:", "``"))
+    assert "(`Runs`: a run group, a label, config values; `Study`: Optuna trials)" in rules
+    claim9 = text.split("### Claim 9 (Fig. 4.34)", 1)[1].split("\n### ", 1)[0]
+    assert "- Verdict: printed J: **" in claim9 and "- Runs: seeds " in claim9
+    assert sum(line.startswith(("| ✓ |", "| ✗ |", "| ? |")) for line in claim9.splitlines()) == (
+        len(decided)
+    )
+    assert report.moved(text, text) == [f"claim {c.number}: unchanged" for c in thesis.CLAIMS]

@@ -1,7 +1,13 @@
 # Quick start: `make run` and `make test` (set up .venv on first use).
+# `make run` installs what running needs (the package and its dependencies); `make test` adds the
+# extras of the whole suite (.[dev,cluster]: pytest, ruff, bsuite, the cluster launchers). Each
+# install is stamped (.venv/bin/activate, .venv/.extras): after `make run`, `make test` installs
+# only the extras; a changed pyproject.toml installs again. pip shows its progress (the first
+# install takes minutes: torch, MLflow, DVC); torch stays at the version pyproject.toml pins.
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
+EXTRAS := $(VENV)/.extras
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := 1
 
@@ -9,34 +15,39 @@ export DVC_NO_ANALYTICS := 1
 
 $(BIN)/activate: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[dev,cluster]'
+	$(BIN)/pip install --upgrade pip
+	$(BIN)/pip install -e .
 	touch $(BIN)/activate
+
+$(EXTRAS): $(BIN)/activate
+	$(BIN)/pip install -e '.[dev,cluster]'
+	touch $(EXTRAS)
 
 run: $(BIN)/activate
 	$(BIN)/python -m adapt.train env=deepsea n=10
 
-test: $(BIN)/activate
+test: $(EXTRAS)
 	$(BIN)/python -m pytest -q
 
-test-fast: $(BIN)/activate
+test-fast: $(EXTRAS)
 	$(BIN)/python -m pytest -q -m "not slow"
 
-bench: $(BIN)/activate
+bench: $(EXTRAS)
 	$(BIN)/python -m benchmarks
 
-lint: $(BIN)/activate
+lint: $(EXTRAS)
 	$(BIN)/ruff check adapt tests hydra_plugins pipelines benchmarks
 
+# the MLflow UI on the default store (README, "Tracking"): http://127.0.0.1:$(MLFLOW_PORT)
+MLFLOW_PORT ?= 5000
 mlflow-ui: $(BIN)/activate
-	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(or $(ADAPT_HOME),$(CURDIR))/mlflow.db --host 127.0.0.1 --port 5000
+	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(or $(ADAPT_HOME),$(CURDIR))/mlflow.db --host 127.0.0.1 --port $(MLFLOW_PORT)
 
 # a real tracking server (SQLite backend, or MLFLOW_BACKEND=postgresql://... from `make postgres`,
 # + artifact folder under mlflow-server/); then
 #   export MLFLOW_TRACKING_URI=http://127.0.0.1:$(MLFLOW_PORT)
-MLFLOW_PORT ?= 5000
 MLFLOW_BACKEND ?= sqlite:///$(CURDIR)/mlflow-server/mlflow.db
-mlflow-server: $(BIN)/activate
+mlflow-server: $(EXTRAS)
 	mkdir -p $(CURDIR)/mlflow-server/artifacts
 	$(BIN)/mlflow server --host 127.0.0.1 --port $(MLFLOW_PORT) \
 		--backend-store-uri '$(MLFLOW_BACKEND)' \
@@ -45,7 +56,7 @@ mlflow-server: $(BIN)/activate
 # a local PostgreSQL (studies, MLflow backend) in postgres/, in the foreground: its socket
 # trusts this OS user only, TCP on 127.0.0.1 asks for a password (README, "Several machines")
 PG_PORT ?= 5432
-postgres: $(BIN)/activate
+postgres: $(EXTRAS)
 	$(BIN)/python -m adapt.local_servers postgres --dir $(or $(ADAPT_HOME),$(CURDIR))/postgres --port $(PG_PORT)
 
 clean-venv:

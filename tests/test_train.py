@@ -123,6 +123,20 @@ def test_cli_answers_a_wrong_key_in_one_line_with_the_nearest(tracking_uri, tmp_
     assert runs(tracking_uri, "wrong-key") == []
 
 
+def test_help_lists_the_groups_without_their_bases(tmp_path) -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "adapt.train", "--help"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    assert done.stdout.startswith("python -m adapt.train is powered by Hydra.")
+    assert "\nalgorithm: a2c, adapt, counting, ppo, reinforce\n" in done.stdout
+    assert "\nexperiment: bsuite_deep_sea, " in done.stdout and "_sweep" not in done.stdout
+
+
 def test_a_refused_command_imports_no_torch_mlflow_sb3_or_optuna(tmp_path) -> None:
     """Refused before the heavy imports: its cost is Hydra's start-up, not torch's."""
     probe = (
@@ -413,8 +427,8 @@ def test_a_run_ends_with_a_summary_a_person_reads(
            "not solved in 500 episodes (near-optimal: >= 0.89)")
     )
     assert lines[2] == f"tracked  MLflow run {run.info.run_id}, store {tracking_uri}"
-    assert lines[3] == (
-        f"UI       mlflow ui --backend-store-uri {tracking_uri}  # then open "
+    assert lines[3].startswith("UI       ") and lines[3].endswith(
+        f"mlflow ui --backend-store-uri {tracking_uri}  # then open "
         f"http://127.0.0.1:5000/#/experiments/{experiment}/runs/{run.info.run_id}"
     )
     assert len(lines) == 4

@@ -35,3 +35,18 @@ eval:
 hydra:
   job:
     chdir: false
+  help:  # Hydra's --help, its list of groups without the bases (files starting with _)
+    app_name: python -m adapt.train
+    template: |
+      ${hydra.help.header}
+      == Configuration groups ==
+      Compose your configuration from those groups (group=option)
+
+      ${adapt.config_groups:}
+
+      == Config ==
+      Override anything in the config (foo.bar=value)
+
+      $CONFIG
+
+      ${hydra.help.footer}

@@ -449,6 +449,14 @@ def _frozenlake_map(n: int) -> list[str]:
     return frozenlake_map(int(n))
 
 
+def _config_groups() -> str:
+    """The config groups and their options, as ``--help`` lists them (``${adapt.config_groups:}``
+    in ``conf/train.yaml``), without the bases (:func:`group_options`)."""
+    groups = sorted(p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name[0] not in "_.")
+    return "\n".join(f"{g}: {', '.join(group_options(g))}" for g in groups if g != "hydra")
+
+
+OmegaConf.register_new_resolver("adapt.config_groups", _config_groups, replace=True)
 OmegaConf.register_new_resolver("adapt.mul", lambda a, b: int(a) * int(b), replace=True)
 OmegaConf.register_new_resolver("adapt.sub", lambda a, b: int(a) - int(b), replace=True)
 OmegaConf.register_new_resolver("adapt.frozenlake_map", _frozenlake_map, replace=True)

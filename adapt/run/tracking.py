@@ -131,7 +131,23 @@ def ui_command(page: str, uri: str | None = None) -> str:
     if uri.startswith(("http://", "https://")):
         return f"open {redact(uri).rstrip('/')}/{page}"
     store = shlex.quote(redact(uri))
-    return f"mlflow ui --backend-store-uri {store}  # then open {UI_ADDRESS}/{page}"
+    return f"{_mlflow_program()} ui --backend-store-uri {store}  # then open {UI_ADDRESS}/{page}"
+
+
+def _mlflow_program() -> str:
+    """``mlflow`` where it is this interpreter's (an active virtualenv), else the path of this
+    interpreter's (``.venv/bin/mlflow`` after ``make run``, the venv not activated)."""
+    import shutil
+    import sys
+
+    own = Path(sys.executable).with_name("mlflow")
+    found = shutil.which("mlflow")
+    if not own.is_file() or (found and Path(found).resolve() == own.resolve()):
+        return "mlflow"
+    try:
+        return str(own.relative_to(Path.cwd()))
+    except ValueError:
+        return str(own)
 
 
 class TrackingError(RuntimeError):

@@ -82,3 +82,44 @@ def test_installed_package_runs_from_any_folder(tmp_path: Path) -> None:
     assert "eval/return=" in done.stdout
     assert (cwd / "mlflow.db").is_file() and (cwd / "mlartifacts").is_dir()
     assert (cwd / "outputs").is_dir()
+
+
+def _make(folder: Path, *targets: str) -> list[str]:
+    """The commands ``make -n <targets>`` would run in ``folder`` (a copy of the Makefile)."""
+    done = subprocess.run(
+        ["make", "-n", *targets], cwd=folder, capture_output=True, text=True, check=True
+    )
+    return done.stdout.splitlines()
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="no make")
+def test_make_run_installs_what_running_needs_and_make_test_adds_the_extras(tmp_path) -> None:
+    """``make run``: the package alone, pip's progress shown; ``make test`` after it: only the
+    extras the suite needs; a changed pyproject.toml installs both again."""
+    shutil.copy2(ROOT / "Makefile", tmp_path)
+    (tmp_path / "pyproject.toml").write_text("")
+    fresh = _make(tmp_path, "run")
+    assert ".venv/bin/pip install -e ." in fresh and not any("--quiet" in c for c in fresh)
+    assert not any("[dev" in c for c in fresh)
+    assert fresh[-1] == ".venv/bin/python -m adapt.train env=deepsea n=10"
+    activate, extras = tmp_path / ".venv" / "bin" / "activate", tmp_path / ".venv" / ".extras"
+    activate.parent.mkdir(parents=True)
+    activate.touch()
+    os.utime(activate, (2e9, 2e9))  # make run ran
+    assert _make(tmp_path, "test") == [
+        ".venv/bin/pip install -e '.[dev,cluster]'",
+        "touch .venv/.extras",
+        ".venv/bin/python -m pytest -q",
+    ]
+    extras.touch()
+    os.utime(extras, (2.1e9, 2.1e9))  # make test ran
+    assert _make(tmp_path, "test", "run") == [
+        ".venv/bin/python -m pytest -q",
+        ".venv/bin/python -m adapt.train env=deepsea n=10",
+    ]
+    os.utime(tmp_path / "pyproject.toml", (2.2e9, 2.2e9))  # changed: everything again
+    again = _make(tmp_path, "test")
+    assert again.index(".venv/bin/pip install -e .") < again.index(
+        ".venv/bin/pip install -e '.[dev,cluster]'"
+    )
+    assert "--port 5001" in _make(tmp_path, "mlflow-ui", "MLFLOW_PORT=5001")[-1]

@@ -287,7 +287,8 @@ def missing_key(cfg: DictConfig, key: str, value: str | None = None) -> str | No
         if not isinstance(node, DictConfig):
             return f"{key}: no such key; {'.'.join(parts[:i])} is a value, not a group"
         if part in node.keys():
-            node = node._get_node(part)  # unresolved: an interpolation is a value
+            unresolved = OmegaConf.is_interpolation(node, part) or OmegaConf.is_missing(node, part)
+            node = None if unresolved else node[part]  # an interpolation counts as a value
             continue
         keys = [str(k) for k in node.keys()]
         if i < len(parts) - 1:  # a group that is not there: the nearest, with the rest of the key

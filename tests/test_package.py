@@ -86,8 +86,12 @@ def test_installed_package_runs_from_any_folder(tmp_path: Path) -> None:
 
 def _make(folder: Path, *targets: str) -> list[str]:
     """The commands ``make -n <targets>`` would run in ``folder`` (a copy of the Makefile)."""
-    done = subprocess.run(
-        ["make", "-n", *targets], cwd=folder, capture_output=True, text=True, check=True
+    done = subprocess.run(  # no "Entering directory" lines when the suite runs under make
+        ["make", "-n", "--no-print-directory", *targets],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     return done.stdout.splitlines()
 

@@ -357,7 +357,8 @@ def test_contour_command_redraws_from_storage_only(monkeypatch, tmp_path, tracki
     from matplotlib.image import imread
 
     height, width = imread(png).shape[:2]
-    assert width > 1.8 * height  # Counting (not run: a note) beside ADAPT
+    # the preset's own study, one panel (a figure's Counting beside it is pipelines/contour.py's)
+    assert width < 1.5 * height
     bad = subprocess.run(
         [sys.executable, "-m", "adapt.sweeps.contour", "experiment=nosuch"],
         cwd=tmp_path,

@@ -348,6 +348,18 @@ class Command:
         return cls(tuple(overrides), multirun, runs)
 
 
+def compose_train(overrides: Sequence[str]) -> DictConfig:
+    """``conf/train.yaml`` composed with ``overrides``: inside a Hydra app or compose context (a
+    sweeper drawing its contour, the CLI) in that one, else on the packaged configs."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    if GlobalHydra.instance().is_initialized():
+        return compose("train", overrides=list(overrides))
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose("train", overrides=list(overrides))
+
+
 def _compose(overrides: Sequence[str]) -> DictConfig:
     """``conf/train.yaml`` with ``overrides`` (Hydra's compose API: what ``@hydra.main``
     composes, without Hydra's own node); a composition error as a :class:`ConfigError`."""

@@ -18,7 +18,7 @@ from functools import cache
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
-from adapt.run.config import CONF_DIR, group_options
+from adapt.run.config import compose_train, group_options
 
 
 @dataclass(frozen=True)
@@ -150,14 +150,8 @@ def _options(group: str) -> list[str]:
 
 @cache
 def _compose(*overrides: str) -> DictConfig:
-    """``train`` composed with ``overrides``; inside a Hydra app or compose context, in that."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
-
-    if GlobalHydra.instance().is_initialized():
-        return compose("train", overrides=list(overrides))
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose("train", overrides=list(overrides))
+    """``train`` composed with ``overrides`` (:func:`adapt.run.config.compose_train`), once."""
+    return compose_train(overrides)
 
 
 def _objectives(target: str) -> tuple[str | None, ...]:

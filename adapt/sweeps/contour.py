@@ -27,7 +27,7 @@ from omegaconf import DictConfig, OmegaConf
 from adapt.core.evaluation import near_optimal_threshold
 from adapt.run import names
 from adapt.run.build import make_evaluator
-from adapt.run.config import CONF_DIR, ConfigError, check_group_choices
+from adapt.run.config import CONF_DIR, ConfigError, check_group_choices, compose_train
 from adapt.run.names import run_names
 from adapt.run.tracking import home
 from adapt.sweeps.studies import parent_attr, resolve_storage, study_name_for
@@ -114,10 +114,7 @@ def panels_for(compose: Compose, overrides: Sequence[str]) -> tuple[list[Panel],
 
 def optimal_return(overrides: list[str]) -> float:
     """The env's optimal return within the evaluation horizon (as the runs log it)."""
-    from hydra import compose, initialize_config_dir
-
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("train", overrides=[o for o in overrides if not o.startswith("hydra.")])
+    cfg = compose_train([o for o in overrides if not o.startswith("hydra.")])
     value = make_evaluator(cfg).optimal_return
     return float("nan") if value is None else float(value)
 

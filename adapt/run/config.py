@@ -9,6 +9,7 @@ Also registers the OmegaConf resolvers the configs use.
 
 from __future__ import annotations
 
+import importlib
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -55,7 +56,24 @@ def run_config(cfg: DictConfig) -> DictConfig:
 
 
 def _registered(value: Any) -> bool:
-    return isinstance(value, str) and value in gym.registry
+    """A registered id, or gymnasium's ``module:EnvId`` whose module (imported first, as
+    ``gymnasium.make`` does: :func:`import_env_module`) registers ``EnvId``."""
+    return isinstance(value, str) and value.rpartition(":")[2] in gym.registry
+
+
+def import_env_module(env_id: Any) -> None:
+    """Import the module of a ``module:EnvId`` id (what ``gymnasium.make`` does before it looks
+    the id up), so that the ids it registers are checked; one line if it cannot be imported."""
+    if not isinstance(env_id, str) or ":" not in env_id:
+        return
+    module = env_id.split(":", 1)[0]
+    try:
+        importlib.import_module(module)
+    except ImportError as error:
+        raise ConfigError(
+            f"env.id={env_id}: cannot import module {module} ({error}); put the folder that "
+            "holds it on PYTHONPATH"
+        ) from None
 
 
 def _text(value: Any) -> bool:
@@ -96,7 +114,11 @@ class EnvKeys:
     id: str = field(
         default="",
         metadata=rule(
-            Rule(_registered, "a registered gymnasium env id (see gymnasium.pprint_registry())")
+            Rule(
+                _registered,
+                "a registered gymnasium env id, or module:EnvId with a module that registers it "
+                "(see gymnasium.pprint_registry())",
+            )
         ),
     )
 
@@ -150,6 +172,9 @@ def _constructor_class(node: DictConfig) -> type | None:
 def validate(cfg: DictConfig) -> None:
     """Check the composed config: the run's keys (:data:`RUN_KEYS`), the algorithm's and the
     features' against their constructors' own rules, and the cross-key rules."""
+    env = cfg.get("env")
+    if isinstance(env, DictConfig) and "id" in env.keys() and not OmegaConf.is_missing(env, "id"):
+        import_env_module(env.id)
     for path, keys in RUN_KEYS.items():
         node = OmegaConf.select(cfg, path) if path else cfg
         if isinstance(node, DictConfig):
@@ -164,8 +189,47 @@ def validate(cfg: DictConfig) -> None:
                 complaint = joint.breach(node, f"{path}.")
                 if complaint:
                     raise ConfigError(complaint)
-    if cfg.get("n") is not None and not cfg.get("env_sized", False):  # the env file says
-        raise ConfigError(f"n={cfg.n}: env {cfg.env.get('id', '?')} has no size parameter; drop n")
+    check_size(cfg)
+
+
+#: how an env file sizes its env by ``n`` (README, "Your own env"), in the errors' words
+SIZED_BY = "env_sized: true and the constructor argument n sets as <argument>: ${n} under env:"
+
+
+def size_arguments(cfg: DictConfig) -> list[str]:
+    """The env's constructor arguments that ``n`` sets: the keys of ``env`` whose value refers
+    to ``${n}`` (``size: ${n}``, FrozenLake's ``desc: ${adapt.frozenlake_map:${n}}``)."""
+    env = cfg.get("env")
+    if not isinstance(env, DictConfig):
+        return []
+    raw = OmegaConf.to_container(env, resolve=False)
+    return [str(k) for k, v in raw.items() if isinstance(v, str) and "${n}" in v.replace(" ", "")]
+
+
+def env_name(cfg: DictConfig) -> str:
+    """The env as errors and tags name it: its ``env.id``, else its constructor (``_target_``)."""
+    env = cfg.get("env")
+    if not isinstance(env, DictConfig):
+        return "?"
+    if "id" in env.keys() and not OmegaConf.is_missing(env, "id"):
+        return str(env.id)
+    return str(env.get("_target_", "?"))
+
+
+def check_size(cfg: DictConfig) -> None:
+    """``n`` sizes an env whose file says so (:data:`SIZED_BY`): ``env_sized: true`` and the
+    constructor argument it sets, ``<argument>: ${n}`` under ``env:``."""
+    sized, arguments = bool(cfg.get("env_sized", False)), size_arguments(cfg)
+    if cfg.get("n") is not None and not sized:
+        raise ConfigError(
+            f"n={cfg.n}: env {env_name(cfg)} has no size parameter; drop n, or size the env in "
+            f"its env file: {SIZED_BY}"
+        )
+    if sized and not arguments:
+        raise ConfigError(
+            f"env_sized=true: no key of env refers to n (env {env_name(cfg)}); write the "
+            "constructor argument n sets as <argument>: ${n} under env:"
+        )
 
 
 def validate_spaces(cfg: DictConfig, env: gym.Env) -> None:
@@ -183,31 +247,103 @@ def validate_spaces(cfg: DictConfig, env: gym.Env) -> None:
         )
 
 
-def check_group_choices(argv: Sequence[str]) -> None:
-    """Reject ``group=option`` overrides naming no file in ``adapt/conf/<group>/``, in one line.
+SEARCHPATH = "hydra.searchpath"
+
+
+def searchpath_overrides(argv: Sequence[str]) -> list[str]:
+    """The ``hydra.searchpath=[file://<dir>, ...]`` items of a command line: the user's config
+    folders that Hydra searches after the packaged ``adapt/conf`` (Hydra's own override)."""
+    return [a for a in argv if a.split("=", 1)[0].lstrip("+~") == SEARCHPATH]
+
+
+def _check_searchpath(search: Sequence[str]) -> None:
+    """A ``file://`` entry of ``hydra.searchpath`` must be a folder (Hydra only warns)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    for override in OverridesParser.create().parse_overrides(list(search)):
+        value = override.value()
+        for entry in value if isinstance(value, list) else [value]:
+            text = str(entry)
+            if text.startswith("file://") and not Path(text[len("file://") :]).is_dir():
+                raise ConfigError(
+                    f"{SEARCHPATH}: {text} is not a folder; give an existing config folder as "
+                    f"{SEARCHPATH}=[file:///absolute/path]"
+                )
+
+
+class ConfigGroups:
+    """The config groups and options that Hydra sees: the packaged ``adapt/conf`` and the
+    folders of ``hydra.searchpath`` (``search``: its overrides), through Hydra's config loader
+    (``ConfigLoader.get_group_options``, what Hydra's ``--help`` and tab completion list)."""
+
+    def __init__(self, search: Sequence[str] = ()) -> None:
+        self.search = list(search)
+        self._options: dict[str, list[str]] = {}
+        if self.search:
+            _check_searchpath(self.search)
+
+    def options(self, group: str) -> list[str]:
+        """Every option of ``group`` (bases ``_*`` included); [] where it is no group."""
+        if group not in self._options:
+            if not self.search:
+                folder = CONF_DIR / group
+                found = sorted(p.stem for p in folder.glob("*.yaml")) if folder.is_dir() else []
+            else:
+                found = self._search(group)
+            self._options[group] = found
+        return self._options[group]
+
+    def _search(self, group: str) -> list[str]:
+        from hydra import initialize_config_dir
+        from hydra.core.global_hydra import GlobalHydra
+
+        def listed() -> list[str]:
+            loader = GlobalHydra.instance().config_loader()
+            return sorted(
+                loader.get_group_options(group, config_name="train", overrides=self.search)
+            )
+
+        if GlobalHydra.instance().is_initialized():
+            return listed()
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            return listed()
+
+    def is_group(self, key: str) -> bool:
+        return bool(key) and "." not in key and bool(self.options(key))
+
+    def choices(self, group: str) -> list[str]:
+        """The choices of ``group`` but its bases (``_*``)."""
+        return [o for o in self.options(group) if not o.rsplit("/", 1)[-1].startswith("_")]
+
+
+def check_group_choices(argv: Sequence[str], groups: ConfigGroups | None = None) -> None:
+    """Reject ``group=option`` overrides naming no config of ``<group>/`` in the packaged
+    ``adapt/conf`` or a folder of ``hydra.searchpath``, in one line.
 
     Hydra itself reports a missing option over several lines. A list of options
     (``algorithm=adapt,ppo``) has each checked; other sweep syntax and Hydra's own groups
     (``hydra/launcher=joblib``, from its plugins) are left to Hydra.
     """
+    groups = groups or ConfigGroups(searchpath_overrides(argv))
     for arg in argv:
         key, sep, values = arg.partition("=")
         key = key.lstrip("+~")
-        group_dir = CONF_DIR / key
-        if key.startswith("hydra/"):
+        if key.startswith("hydra") or not sep or any(c in values for c in "()[]*"):
             continue
-        if not sep or not group_dir.is_dir() or any(c in values for c in "()[]*"):
+        if not groups.is_group(key):
             continue
         for value in values.split(","):  # a choice sweep: each of its options
-            if value in ("", "null") or (group_dir / f"{value}.yaml").is_file():
+            if value in ("", "null") or value in groups.options(key):
                 continue
-            options = ", ".join(group_options(key))
-            raise ConfigError(f"{key}={value}: unknown {key}; choose one of {options}")
+            options = ", ".join(groups.choices(key))
+            where = " (adapt/conf and hydra.searchpath)" if groups.search else ""
+            raise ConfigError(f"{key}={value}: unknown {key}{where}; choose one of {options}")
 
 
-def group_options(group: str) -> list[str]:
-    """The choices of a config group (``adapt/conf/<group>/*.yaml``) but its bases (``_*``)."""
-    return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml") if not p.stem.startswith("_"))
+def group_options(group: str, search: Sequence[str] = ()) -> list[str]:
+    """The choices of a config group (``adapt/conf/<group>/*.yaml``, and with ``search``, the
+    ``hydra.searchpath`` overrides, its folders' too) but its bases (``_*``)."""
+    return ConfigGroups(search).choices(group)
 
 
 #: what :func:`adapt.run.build.build` passes the constructors itself: never config keys
@@ -360,15 +496,16 @@ def compose_train(overrides: Sequence[str]) -> DictConfig:
         return compose("train", overrides=list(overrides))
 
 
-def _compose(overrides: Sequence[str]) -> DictConfig:
-    """``conf/train.yaml`` with ``overrides`` (Hydra's compose API: what ``@hydra.main``
-    composes, without Hydra's own node); a composition error as a :class:`ConfigError`."""
+def _compose(overrides: Sequence[str], search: Sequence[str] = ()) -> DictConfig:
+    """``conf/train.yaml`` with ``overrides`` and the ``hydra.searchpath`` overrides ``search``
+    (Hydra's compose API: what ``@hydra.main`` composes, without Hydra's own node); a
+    composition error as a :class:`ConfigError`."""
     from hydra import compose, initialize_config_dir
     from hydra.errors import ConfigCompositionException
 
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-            return compose("train", overrides=list(overrides))
+            return compose("train", overrides=[*search, *overrides])
     except ConfigCompositionException as error:
         lines = [line.strip() for line in str(error).splitlines() if line.strip()]
         raise ConfigError(" ".join(lines)) from None
@@ -403,7 +540,8 @@ def check_command(argv: Sequence[str]) -> DictConfig | None:
     """
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    check_group_choices(argv)
+    groups = ConfigGroups(searchpath_overrides(argv))
+    check_group_choices(argv, groups)
     command = Command.parse(argv)
     if command is None:
         return None
@@ -414,11 +552,12 @@ def check_command(argv: Sequence[str]) -> DictConfig | None:
     ours = [o for o in parsed if o.key_or_group.split(".")[0].split("/")[0] != "hydra"]
     if any(o.package is not None for o in ours):
         return None
-    groups, values = [], []
+    group_overrides, values = [], []
     for override in ours:
-        (groups if (CONF_DIR / override.key_or_group).is_dir() else values).append(override)
+        is_group = groups.is_group(override.key_or_group)
+        (group_overrides if is_group else values).append(override)
     options = []
-    for override in groups:
+    for override in group_overrides:
         head = override.input_line.split("=", 1)[0]
         if not override.is_sweep_override():
             options.append([override.input_line])
@@ -446,9 +585,10 @@ def check_command(argv: Sequence[str]) -> DictConfig | None:
     composed = None
     for chosen in itertools.islice(itertools.product(*options), MAX_COMBINATIONS):
         try:
-            composed = run_config(_compose([*chosen, *lines]))
+            composed = run_config(_compose([*chosen, *lines], groups.search))
         except ConfigError as error:  # which key: against the config of the groups alone
-            raise ConfigError(_bad_key(_compose(chosen), values) or str(error)) from None
+            base = _compose(chosen, groups.search)
+            raise ConfigError(_bad_key(base, values) or str(error)) from None
         if not command.multirun and command.runs:
             validate(composed)  # the run's own keys first: no constructor imported for them
         else:

@@ -143,10 +143,26 @@ def test_titles_come_from_the_group_files() -> None:
     assert names.run_names(compose_train("env=frozenlake")).env_text == "Frozen Lake n=4"
 
 
-def test_a_config_without_names_is_refused_by_name() -> None:
-    cfg = compose_train()
+def test_a_config_without_names_is_named_by_its_classes() -> None:
+    """A user's group files need not declare ``names``: the algorithm is named by its class, the
+    env by its id (``module:EnvId`` → ``EnvId``) or its constructor; with neither, a KeyError."""
+    cfg = compose_train("env=gym", "env.id=gymnasium.envs.toy_text:Taxi-v4")
     OmegaConf.set_struct(cfg, False)
-    del cfg.names["algorithm"]
+    for key in ("algorithm", "algorithm_title", "env", "env_title", "objective"):
+        del cfg.names[key]
+    cfg.algorithm._target_ = "mypkg.agents.MyAgent"
+    got = names.run_names(cfg)
+    assert (got.label.key, got.label.title, got.env, got.env_title) == (
+        "myagent",
+        "MyAgent",
+        "Taxi-v4",
+        "Taxi-v4",
+    )
+    assert got.run_name == "myagent/Taxi-v4/seed0"
+    del cfg.env["id"]
+    cfg.env._target_ = "mypkg.envs.make_env"
+    assert names.run_names(cfg).env == "make_env"
+    del cfg.algorithm["_target_"]
     with pytest.raises(KeyError, match="names.algorithm"):
         names.run_names(cfg)
 

@@ -8,6 +8,7 @@ whose ``log`` is any callable ``(key, value, step)``. Tracking is not part of it
 
 from __future__ import annotations
 
+import inspect
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,7 +23,8 @@ from omegaconf import DictConfig, OmegaConf
 import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.core.algorithms.base import Agent
 from adapt.core.evaluation import EPISODES_ARTIFACT, Evaluator, RunMonitor, write_episodes
-from adapt.run.config import validate_spaces
+from adapt.core.checks import parameters_of
+from adapt.run.config import constructor_class, validate_spaces
 from adapt.run.tracking import TrackedRun, flatten, write_learning_curve
 
 Log = Callable[[str, float, int], None]
@@ -43,7 +45,7 @@ class Run:
         return RunMonitor(
             self.evaluator,
             log,
-            per_epoch=self.agent.per_epoch,
+            per_epoch=getattr(self.agent, "per_epoch", False),
             every_epochs=self.cfg.eval.every_epochs,
             progress=self.cfg.progress,
             description=description,
@@ -56,8 +58,31 @@ class Run:
         if self.evaluator.optimal_return is not None:
             monitor.log("eval/optimal_return", self.evaluator.optimal_return, 0)
         monitor.on_checkpoint(0)
-        self.agent.learn(self.cfg.total_timesteps, callback=monitor)
+        checkpoints = len(monitor.history)
+        total = int(self.cfg.total_timesteps)
+        if _takes(self.agent.learn, "callback"):
+            self.agent.learn(total, callback=monitor)
+        else:  # a user's agent with SB3's bare learn(total_timesteps)
+            self.agent.learn(total)
+        if len(monitor.history) == checkpoints:  # an agent that reported no checkpoint
+            monitor.on_checkpoint(int(getattr(self.agent, "num_timesteps", total)), final=True)
         return monitor
+
+
+def _takes(function: Callable, name: str) -> bool:
+    """Whether ``function`` takes keyword ``name`` (or any keyword)."""
+    parameters = inspect.signature(function).parameters.values()
+    return any(p.name == name or p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters)
+
+
+def build_arguments(node: DictConfig, offered: dict[str, object]) -> dict[str, object]:
+    """Of what the build ``offered`` a constructor (``env``, ``features``, ...), those that the
+    class of ``node`` takes; all of them where it takes any keyword or is not a class."""
+    klass = constructor_class(node)
+    if klass is None:
+        return offered
+    names, open_ = parameters_of(klass)
+    return offered if open_ else {k: v for k, v in offered.items() if k in names}
 
 
 def build(cfg: DictConfig) -> Run:
@@ -73,9 +98,8 @@ def build(cfg: DictConfig) -> Run:
         cfg.features, observation_space=env.observation_space, action_space=env.action_space
     )
     optimizer = instantiate(cfg.optimizer)
-    agent = instantiate(
-        cfg.algorithm, env=env, features=features, optimizer=optimizer, seed=cfg.seed
-    )
+    offered = {"env": env, "features": features, "optimizer": optimizer, "seed": cfg.seed}
+    agent = instantiate(cfg.algorithm, **build_arguments(cfg.algorithm, offered))
     evaluator = make_evaluator(cfg, eval_env)
     stop_when = instantiate(cfg.eval.stop_when) if cfg.eval.get("stop_when") else None
     return Run(cfg, env, agent, evaluator, stop_when)
@@ -90,6 +114,12 @@ def make_evaluator(cfg: DictConfig, env: gym.Env | None = None) -> Evaluator:
         cfg.eval.max_steps,
         seed=cfg.eval.seed + cfg.seed * cfg.eval.episodes,
     )
+
+
+def evaluation_kind(evaluator: Evaluator) -> str:
+    """``exact``: the env exposes its table ``P`` (``eval/exact_return`` on the true model, and
+    ``eval/optimal_return``); ``sampled``: greedy episodes only (``eval/return``)."""
+    return "exact" if evaluator.model is not None else "sampled"
 
 
 def execute(
@@ -114,7 +144,7 @@ def execute(
             _log_artifacts(tracked, cfg, run, monitor, run_name)
         last = monitor.history[-1] if monitor.history else {}
         final = {k: v for k, v in last.items() if k.startswith("eval/")}
-        tracked.set_tags({"run_id": tracked.run_id})
+        tracked.set_tags({"run_id": tracked.run_id, "evaluation": evaluation_kind(run.evaluator)})
     return final, monitor.history, tracked.run_id
 
 

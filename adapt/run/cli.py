@@ -21,7 +21,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
-from adapt.run.config import ConfigError, check_command, run_config, validate
+from adapt.run.config import ConfigError, check_command, env_name, run_config, validate
 from adapt.run.names import run_names
 from adapt.version import job_version
 
@@ -49,7 +49,7 @@ def describe(
     objective = names.label.objective
     tags = {
         "env": names.env_label,
-        "env_id": str(cfg.env.id),
+        "env_id": env_name(cfg),
         "algorithm": names.label.algorithm,
         "label": names.label.key,
         "features": str(OmegaConf.select(cfg, "names.features", default="-")),

@@ -159,7 +159,8 @@ def check_node(node: DictConfig, rules: dict[str, Rule], prefix: str) -> None:
             raise ConfigError(f"{prefix}{key}={value}: must be {checked.allowed}")
 
 
-def _constructor_class(node: DictConfig) -> type | None:
+def constructor_class(node: DictConfig) -> type | None:
+    """The class a config node's ``_target_`` names; None for a function or what won't import."""
     target = node.get("_target_")
     if not isinstance(target, str):
         return None
@@ -169,9 +170,34 @@ def _constructor_class(node: DictConfig) -> type | None:
         return None  # e.g. gymnasium.make, a function: its kwargs are the env's
 
 
+#: the nodes whose ``_target_`` a run instantiates, and a user's file may name (its own class)
+TARGETS = ("env", "algorithm", "features")
+
+
+def check_targets(cfg: DictConfig) -> None:
+    """Every ``_target_`` of :data:`TARGETS` imports (a user's ``mypkg.MyAgent`` on
+    PYTHONPATH); one line naming the fix where it does not."""
+    from hydra.utils import get_object
+
+    for path in TARGETS:
+        target = OmegaConf.select(cfg, f"{path}._target_", default=None)
+        if not isinstance(target, str):
+            continue
+        try:
+            get_object(target)
+        except Exception as error:  # noqa: BLE001  (Hydra wraps the import's own error)
+            cause = error.__cause__ or error
+            reason = str(cause).splitlines()[0] if str(cause) else type(cause).__name__
+            raise ConfigError(
+                f"{path}._target_={target}: cannot import it ({reason}); put the folder of its "
+                "package on PYTHONPATH"
+            ) from None
+
+
 def validate(cfg: DictConfig) -> None:
     """Check the composed config: the run's keys (:data:`RUN_KEYS`), the algorithm's and the
     features' against their constructors' own rules, and the cross-key rules."""
+    check_targets(cfg)
     env = cfg.get("env")
     if isinstance(env, DictConfig) and "id" in env.keys() and not OmegaConf.is_missing(env, "id"):
         import_env_module(env.id)
@@ -183,7 +209,7 @@ def validate(cfg: DictConfig) -> None:
     for path in ("algorithm", "features"):
         node = cfg.get(path)
         if isinstance(node, DictConfig):
-            klass = _constructor_class(node)
+            klass = constructor_class(node)
             check_node(node, rules_of(klass) if klass else {}, f"{path}.")
             for joint in joint_rules_of(klass) if klass else ():
                 complaint = joint.breach(node, f"{path}.")
@@ -360,7 +386,7 @@ SET_BY_FORWARDER = ("policy", "env", "seed", "device", "verbose")
 def constructor_keys(path: str, node: DictConfig) -> list[str] | None:
     """The keys node ``path`` (``algorithm``, ``features``) may hold: its constructor's keyword
     parameters but those the build passes; None if it takes any keyword (or has no class)."""
-    klass = _constructor_class(node)
+    klass = constructor_class(node)
     if klass is None:
         return None
     names, open_ = parameters_of(klass)

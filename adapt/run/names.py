@@ -108,19 +108,41 @@ class RunNames:
         return f"{self.condition}/seed{self.seed}"
 
 
-def _get(cfg: DictConfig, key: str) -> typing.Any:
+def _get(cfg: DictConfig, key: str, default: str | None = None) -> typing.Any:
+    """``names.<key>`` of the config; ``default`` where a group file declares none (a user's
+    own), else a KeyError naming it."""
     value = OmegaConf.select(cfg, key, throw_on_missing=True)
     if value is None:
-        raise KeyError(f"{key}: the config declares no such name")
+        if default is None:
+            raise KeyError(f"{key}: the config declares no such name")
+        return default
     return value
 
 
+def _class_name(cfg: DictConfig, node: str) -> str | None:
+    """The class (or function) a node's ``_target_`` names, ``mypkg.agents.MyAgent`` →
+    ``MyAgent``: a user's group file that declares no ``names`` is named by it."""
+    target = OmegaConf.select(cfg, f"{node}._target_")
+    return str(target).rsplit(".", 1)[-1] if target else None
+
+
+def _env_default(cfg: DictConfig) -> str | None:
+    """A user's env without ``names.env``: its id (``mymodule:EnvId`` → ``EnvId``), else its
+    constructor's name."""
+    env = cfg.get("env")
+    if isinstance(env, DictConfig) and "id" in env.keys() and not OmegaConf.is_missing(env, "id"):
+        return str(env.id).rsplit(":", 1)[-1]
+    return _class_name(cfg, "env")
+
+
 def label_of(cfg: DictConfig) -> Label:
-    """The algorithm variant the composed config runs."""
+    """The algorithm variant the composed config runs; an algorithm file without ``names``
+    (a user's agent) is named by its class: ``algorithm`` its name in lower case, ``title`` it."""
     objective = OmegaConf.select(cfg, "names.objective")
+    klass = _class_name(cfg, "algorithm")
     return Label(
-        algorithm=str(_get(cfg, "names.algorithm")),
-        title=str(_get(cfg, "names.algorithm_title")),
+        algorithm=str(_get(cfg, "names.algorithm", klass.lower() if klass else None)),
+        title=str(_get(cfg, "names.algorithm_title", klass)),
         objective=str(objective) if objective else None,
         truemodel=bool(OmegaConf.select(cfg, "algorithm.perfect_model", default=False)),
         exploration=OmegaConf.select(cfg, "names.exploration"),
@@ -131,10 +153,11 @@ def label_of(cfg: DictConfig) -> Label:
 def run_names(cfg: DictConfig) -> RunNames:
     """The names of a composed config (its ``names:`` node, ``protocol``, ``n`` and ``seed``)."""
     n = cfg.get("n")
+    env = str(_get(cfg, "names.env", _env_default(cfg)))
     return RunNames(
         label=label_of(cfg),
-        env=str(_get(cfg, "names.env")),
-        env_title=str(_get(cfg, "names.env_title")),
+        env=env,
+        env_title=str(_get(cfg, "names.env_title", env)),
         size=str(OmegaConf.select(cfg, "names.size", default="n")),
         n=None if n is None else int(n),
         protocol=str(OmegaConf.select(cfg, "protocol.name", default="text")),

@@ -46,8 +46,19 @@ class TrainingCallback:
 
 
 class Agent(ABC):
-    """``learn(total_timesteps)`` and ``predict(obs, deterministic)`` as in stable-baselines3,
-    so SB3 tools such as ``evaluate_policy`` accept our agents too."""
+    """What every agent is, packaged or a user's own (``_target_: mypkg.MyAgent``): SB3's
+    ``learn(total_timesteps)`` and ``predict(observation, deterministic=...)``, so SB3 tools
+    such as ``evaluate_policy`` accept our agents too.
+
+    A subclass implements :meth:`learn` and either :meth:`predict` or
+    :meth:`action_probabilities` (π(·|x), from which :meth:`predict` acts). Its constructor
+    takes its config's keys and, of what the run builds, those it names: ``env`` (the training
+    env), ``features``, ``optimizer`` (a partial ``torch.optim`` class) and ``seed``.
+    ``learn`` calls the :class:`TrainingCallback` it is given, if it takes one:
+    ``on_episodes`` with the returns of finished training episodes, ``on_checkpoint(step)``
+    where the run evaluates the greedy policy (without any, the run evaluates once, after
+    ``learn``), ``should_stop()`` between batches.
+    """
 
     #: curves are per epoch (exploitation-only) instead of per env step
     per_epoch: bool = False
@@ -55,9 +66,12 @@ class Agent(ABC):
     @abstractmethod
     def learn(self, total_timesteps: int, callback: TrainingCallback | None = None) -> Agent: ...
 
-    @abstractmethod
     def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
         """π(·|x) for a batch of observations, as a numpy array (m, |A|)."""
+        raise NotImplementedError(
+            f"{type(self).__name__} implements neither predict nor action_probabilities "
+            "(adapt.core.algorithms.base.Agent)"
+        )
 
     def predict(
         self,
@@ -66,6 +80,8 @@ class Agent(ABC):
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
     ) -> tuple[np.ndarray, None]:
+        """Actions for a batch of observations (the greedy ones if ``deterministic``), SB3's
+        signature; from :meth:`action_probabilities`."""
         probs = self.action_probabilities(np.asarray(observation))
         if deterministic:
             return probs.argmax(axis=1), None

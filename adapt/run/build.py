@@ -22,8 +22,8 @@ from omegaconf import DictConfig, OmegaConf
 
 import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.core.algorithms.base import Agent
-from adapt.core.evaluation import EPISODES_ARTIFACT, Evaluator, RunMonitor, write_episodes
 from adapt.core.checks import parameters_of
+from adapt.core.evaluation import EPISODES_ARTIFACT, Evaluator, RunMonitor, write_episodes
 from adapt.run.config import constructor_class, validate_spaces
 from adapt.run.tracking import TrackedRun, flatten, write_learning_curve
 

@@ -70,6 +70,16 @@ def test_installed_package_runs_from_any_folder(tmp_path: Path) -> None:
         timeout=120,
     )
     assert where.stdout.strip() == str(target / "adapt" / "conf")
+    script = subprocess.run(  # the console script of [project.scripts]: python -m adapt.train
+        [str(target / "bin" / "adapt-train"), "env=deepsea", "n=5", "--cfg", "job"],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert script.returncode == 0, script.stderr[-3000:]
+    assert "size: ${n}" in script.stdout and "'n': 5" in script.stdout
     done = subprocess.run(
         [sys.executable, "-m", "adapt.train", *SMALL_RUN, "experiment_name=installed"],
         cwd=cwd,

@@ -14,6 +14,7 @@ import math
 import os
 import signal
 import sys
+from collections.abc import Sequence
 from typing import Any
 
 import hydra
@@ -180,17 +181,25 @@ def main(cfg: DictConfig) -> float | None:
     return final.get("eval/exact_return", final.get("eval/return"))
 
 
-def cli(argv: list[str] | None = None) -> None:
-    """``python -m adapt.train``: the command checked (:func:`check_command`; a refusal is one
-    line on stderr, exit 2), then Hydra's main."""
+def cli(argv: Sequence[str] | None = None) -> None:
+    """``python -m adapt.train`` (and the ``adapt-train`` console script): the command checked
+    (:func:`check_command`; a refusal is one line on stderr, exit 2), then Hydra's main.
+    ``argv``: the arguments (default: the process's), so a user's launcher script in any
+    folder can call ``cli()`` or ``cli(["env=deepsea", "n=5"])``."""
+    args = sys.argv[1:] if argv is None else [str(a) for a in argv]
     try:
-        check_command(sys.argv[1:] if argv is None else argv)
+        check_command(args)
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
     except Exception:  # noqa: BLE001  (anything else is Hydra's to report, as before)
         pass
-    main()
+    saved = sys.argv
+    sys.argv = [saved[0] if saved else "adapt-train", *args]  # what Hydra's main parses
+    try:
+        main()
+    finally:
+        sys.argv = saved
 
 
 if __name__ == "__main__":

@@ -515,23 +515,33 @@ def compose_train(overrides: Sequence[str]) -> DictConfig:
     sweeper drawing its contour, the CLI) in that one, else on the packaged configs."""
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
+    from hydra.core.hydra_config import HydraConfig
 
+    overrides = list(overrides)
     if GlobalHydra.instance().is_initialized():
-        return compose("train", overrides=list(overrides))
+        if HydraConfig.initialized() and not searchpath_overrides(overrides):
+            folders = list(HydraConfig.get().searchpath or [])  # the app's user config folders
+            if folders:
+                overrides.insert(0, f"{SEARCHPATH}=[{','.join(folders)}]")
+        return compose("train", overrides=overrides)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose("train", overrides=list(overrides))
+        return compose("train", overrides=overrides)
 
 
-def _compose(overrides: Sequence[str], search: Sequence[str] = ()) -> DictConfig:
+def compose_overrides(
+    overrides: Sequence[str], search: Sequence[str] = (), hydra: bool = False
+) -> DictConfig:
     """``conf/train.yaml`` with ``overrides`` and the ``hydra.searchpath`` overrides ``search``
-    (Hydra's compose API: what ``@hydra.main`` composes, without Hydra's own node); a
-    composition error as a :class:`ConfigError`."""
+    (Hydra's compose API: what ``@hydra.main`` composes, without Hydra's own node unless
+    ``hydra``); a composition error as a :class:`ConfigError`."""
     from hydra import compose, initialize_config_dir
     from hydra.errors import ConfigCompositionException
 
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-            return compose("train", overrides=[*search, *overrides])
+            return compose(
+                "train", overrides=[*search, *overrides], return_hydra_config=hydra
+            )
     except ConfigCompositionException as error:
         lines = [line.strip() for line in str(error).splitlines() if line.strip()]
         raise ConfigError(" ".join(lines)) from None
@@ -611,9 +621,9 @@ def check_command(argv: Sequence[str]) -> DictConfig | None:
     composed = None
     for chosen in itertools.islice(itertools.product(*options), MAX_COMBINATIONS):
         try:
-            composed = run_config(_compose([*chosen, *lines], groups.search))
+            composed = run_config(compose_overrides([*chosen, *lines], groups.search))
         except ConfigError as error:  # which key: against the config of the groups alone
-            base = _compose(chosen, groups.search)
+            base = compose_overrides(chosen, groups.search)
             raise ConfigError(_bad_key(base, values) or str(error)) from None
         if not command.multirun and command.runs:
             validate(composed)  # the run's own keys first: no constructor imported for them

@@ -27,7 +27,14 @@ from omegaconf import DictConfig, OmegaConf
 from adapt.core.evaluation import near_optimal_threshold
 from adapt.run import names
 from adapt.run.build import make_evaluator
-from adapt.run.config import CONF_DIR, ConfigError, check_group_choices, compose_train
+from adapt.run.config import (
+    CONF_DIR,
+    SEARCHPATH,
+    ConfigError,
+    check_group_choices,
+    compose_train,
+    searchpath_overrides,
+)
 from adapt.run.names import run_names
 from adapt.run.tracking import home
 from adapt.sweeps.studies import parent_attr, resolve_storage, study_name_for
@@ -64,6 +71,9 @@ def _panel(label: str, cfg: DictConfig, overrides: Sequence[str]) -> Panel:
     what = f"{label}, {objective} J" if objective else label
     lr = OmegaConf.select(cfg, "optimizer.lr")
     name = OmegaConf.select(cfg, "hydra.sweeper.study_name") or study_name_for(cfg)
+    folders = OmegaConf.select(cfg, "hydra.searchpath", default=None)  # a user's config folders
+    if folders and not searchpath_overrides(overrides):
+        overrides = [f"{SEARCHPATH}=[{','.join(str(f) for f in folders)}]", *overrides]
     return Panel(
         title=f"{what} ({env}, lr={lr:g}, {cfg.total_timesteps:,} steps)",
         study_name=str(name),
@@ -114,7 +124,8 @@ def panels_for(compose: Compose, overrides: Sequence[str]) -> tuple[list[Panel],
 
 def optimal_return(overrides: list[str]) -> float:
     """The env's optimal return within the evaluation horizon (as the runs log it)."""
-    cfg = compose_train([o for o in overrides if not o.startswith("hydra.")])
+    search = searchpath_overrides(overrides)
+    cfg = compose_train([o for o in overrides if not o.startswith("hydra.") or o in search])
     value = make_evaluator(cfg).optimal_return
     return float("nan") if value is None else float(value)
 

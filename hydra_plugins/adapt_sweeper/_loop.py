@@ -313,10 +313,11 @@ class Sweep:
     def _summarise(self, study: optuna.Study, plan: Plan, status: str) -> None:
         png = None
         try:
-            from adapt.sweeps.contour import draw_for_sweep
+            from adapt.sweeps.contour import PARAMS, draw_for_sweep
 
-            png = draw_for_sweep(self.compose, plan.fixed_overrides, self.sweep_dir)
-            log.info("Contour plot: %s", png)
+            if set(PARAMS) <= set(plan.space):  # the contour is of batch size x epochs
+                png = draw_for_sweep(self.compose, plan.fixed_overrides, self.sweep_dir)
+                log.info("Contour plot: %s", png)
         except Exception as error:  # the study is safe; the plot can be redrawn later
             log.warning(
                 "contour plot failed: %s (python -m adapt.sweeps.contour redraws it)", error

@@ -98,7 +98,9 @@ def summarise(
             "best_value": best.value,
             "complete": len(complete),
             "failed": len(failed),
+            "parent_run_id": run_id,  # the sweep's MLflow run (adapt.sweeps.api reads it)
         }
+        sweep_dir.mkdir(parents=True, exist_ok=True)  # a re-run of a complete study ran no job
         OmegaConf.save(OmegaConf.create(results), sweep_dir / "optimization_results.yaml")
         log.info("Best parameters: %s  value: %.4f", best.params, best.value)
     log_run_metrics(run_id, metrics, step=len(complete))

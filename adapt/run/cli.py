@@ -22,7 +22,14 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
-from adapt.run.config import ConfigError, check_command, env_name, run_config, validate
+from adapt.run.config import (
+    ConfigError,
+    check_command,
+    env_name,
+    origins_header,
+    run_config,
+    validate,
+)
 from adapt.run.names import run_names
 from adapt.version import job_version
 
@@ -181,6 +188,16 @@ def main(cfg: DictConfig) -> float | None:
     return final.get("eval/exact_return", final.get("eval/return"))
 
 
+def _shows_job_config(args: Sequence[str]) -> bool:
+    """``--cfg job`` (or ``all``, ``-c job``): Hydra prints the composed config."""
+    for i, arg in enumerate(args):
+        flag, _, value = arg.partition("=")
+        if flag in ("--cfg", "-c"):
+            value = value or (args[i + 1] if i + 1 < len(args) else "")
+            return value in ("job", "all")
+    return False
+
+
 def cli(argv: Sequence[str] | None = None) -> None:
     """``python -m adapt.train`` (and the ``adapt-train`` console script): the command checked
     (:func:`check_command`; a refusal is one line on stderr, exit 2), then Hydra's main.
@@ -189,6 +206,8 @@ def cli(argv: Sequence[str] | None = None) -> None:
     args = sys.argv[1:] if argv is None else [str(a) for a in argv]
     try:
         check_command(args)
+        if _shows_job_config(args):
+            print(origins_header(args), flush=True)
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)

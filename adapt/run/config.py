@@ -632,6 +632,63 @@ def check_command(argv: Sequence[str]) -> DictConfig | None:
     return None if command.multirun else composed
 
 
+def _source_file(source: Any, group: str, option: str) -> str | None:
+    """``<source>/<group>/<option>.yaml`` if the config source (``file://`` or ``pkg://``, as
+    ``hydra.runtime.config_sources`` lists them) holds it, else None."""
+    from importlib.resources import files
+
+    relative = f"{group}/{option}.yaml"
+    if source.schema == "file":
+        found = Path(str(source.path)) / relative
+        return f"file://{found}" if found.is_file() else None
+    if source.schema == "pkg":
+        try:
+            found = files(str(source.path).replace("/", ".")).joinpath(relative)
+        except (ModuleNotFoundError, TypeError):
+            return None
+        return f"pkg://{source.path}/{relative}" if found.is_file() else None
+    return None
+
+
+def config_origins(argv: Sequence[str]) -> list[tuple[str, str, str]]:
+    """``(group, option, file)`` of every config group a single run's command composes: the
+    first of Hydra's config sources that holds the option (the packaged ``pkg://adapt.conf``
+    before the folders of ``hydra.searchpath``, as Hydra searches them)."""
+    command = Command.parse(argv)
+    if command is None or command.multirun:
+        return []
+    search = searchpath_overrides(command.overrides)
+    rest = [o for o in command.overrides if o not in search]
+    full = compose_overrides(rest, search, hydra=True)
+    sources = list(full.hydra.runtime.config_sources)
+    origins = []
+    for key, value in full.hydra.runtime.choices.items():
+        group, option = str(key), str(value)
+        if value is None or group.startswith("hydra"):
+            continue
+        where = next((w for w in (_source_file(s, group, option) for s in sources) if w), None)
+        if where is None:
+            continue  # an optional default with no file (protocol_env=text_deepsea)
+        packaged = f"file://{CONF_DIR}/"
+        if where.startswith(packaged):
+            where = f"packaged  adapt/conf/{where[len(packaged) :]}"
+        else:
+            where = f"{SEARCHPATH}  {where}"
+        origins.append((str(group), str(option), where))
+    return sorted(origins)
+
+
+def origins_header(argv: Sequence[str]) -> str:
+    """The lines ``--cfg job`` starts with (YAML comments): where each group's file came from."""
+    rows = config_origins(argv)
+    if not rows:
+        return ""
+    width = max(len(f"{g}={o}") for g, o, _ in rows)
+    lines = [f"#   {f'{g}={o}':<{width}}  {where}" for g, o, where in rows]
+    head = "# config groups and their files (the defaults tree: --info defaults-tree)"
+    return "\n".join([head, *lines])
+
+
 def _frozenlake_map(n: int) -> list[str]:
     from adapt.core.envs import frozenlake_map
 

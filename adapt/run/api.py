@@ -20,8 +20,8 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from adapt.run.config import (
     Command,
     ConfigError,
-    compose_overrides,
     check_command,
+    compose_overrides,
     run_config,
     searchpath_overrides,
 )

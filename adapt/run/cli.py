@@ -40,9 +40,7 @@ def _choices() -> dict[str, str]:
     return {k: v for k, v in HydraConfig.get().runtime.choices.items() if v is not None}
 
 
-def describe(
-    cfg: DictConfig, choices: dict[str, str] | None = None
-) -> tuple[str, dict[str, str]]:
+def describe(cfg: DictConfig, choices: dict[str, str] | None = None) -> tuple[str, dict[str, str]]:
     """Run name (``adapt-consistent/deepsea-n10/seed0``; other protocols than ``text`` add
     theirs: ``counting/deepsea-n9/thesis_code/seed0``) and tags, from the config's names
     (:mod:`adapt.run.names`), the same from the CLI, ``hydra.compose`` and Python.

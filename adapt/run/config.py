@@ -470,8 +470,21 @@ def missing_key(cfg: DictConfig, key: str, value: str | None = None) -> str | No
 
 #: Hydra's flags after which there is nothing to check here (help, another config, completion)
 _HYDRA_OWN = {
-    "--help", "-h", "--hydra-help", "--version", "--info", "-i", "--shell-completion", "-sc",
-    "--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd", "--experimental-rerun",
+    "--help",
+    "-h",
+    "--hydra-help",
+    "--version",
+    "--info",
+    "-i",
+    "--shell-completion",
+    "-sc",
+    "--config-path",
+    "-cp",
+    "--config-name",
+    "-cn",
+    "--config-dir",
+    "-cd",
+    "--experimental-rerun",
 }
 #: at most this many combinations of the options of a multirun's config groups are checked
 MAX_COMBINATIONS = 16
@@ -539,9 +552,7 @@ def compose_overrides(
 
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-            return compose(
-                "train", overrides=[*search, *overrides], return_hydra_config=hydra
-            )
+            return compose("train", overrides=[*search, *overrides], return_hydra_config=hydra)
     except ConfigCompositionException as error:
         lines = [line.strip() for line in str(error).splitlines() if line.strip()]
         raise ConfigError(" ".join(lines)) from None

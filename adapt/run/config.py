@@ -470,21 +470,8 @@ def missing_key(cfg: DictConfig, key: str, value: str | None = None) -> str | No
 
 #: Hydra's flags after which there is nothing to check here (help, another config, completion)
 _HYDRA_OWN = {
-    "--help",
-    "-h",
-    "--hydra-help",
-    "--version",
-    "--info",
-    "-i",
-    "--shell-completion",
-    "-sc",
-    "--config-path",
-    "-cp",
-    "--config-name",
-    "-cn",
-    "--config-dir",
-    "-cd",
-    "--experimental-rerun",
+    "--help", "-h", "--hydra-help", "--version", "--info", "-i", "--shell-completion", "-sc",
+    "--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd", "--experimental-rerun",
 }
 #: at most this many combinations of the options of a multirun's config groups are checked
 MAX_COMBINATIONS = 16

@@ -329,10 +329,10 @@ def test_a_user_package_runs_and_sweeps_from_another_folder(tmp_path: Path) -> N
         "ADAPT_HOME": str(tmp_path / "home"),
         "ADAPT_SWEEP_STORAGE": f"sqlite:///{tmp_path / 'optuna.db'}",
     }
-    cli = [sys.executable, "-m", "adapt.train", search]
+    cli = [sys.executable, "-m", "adapt.train"]
     commands = [
-        [*cli, "experiment=my_deepsea", "n=8", "seed=0"],
-        [*cli, "--multirun", "experiment=my_sweep", "hydra.sweeper.study_name=cli"],
+        [*cli, search, "experiment=my_deepsea", "n=8", "seed=0"],
+        [*cli, "--multirun", search, "experiment=my_sweep", "hydra.sweeper.study_name=cli"],
     ]
     for command in commands:
         done = subprocess.run(

@@ -1,7 +1,10 @@
 """ADAPT: reference implementation of the thesis' algorithms, envs and experiments.
 
 The configs ship inside the package (``adapt/conf/``, :data:`adapt.run.config.CONF_DIR`); the
-command line is ``python -m adapt.train`` (README, "Quick start" and "Architecture").
+command line is ``python -m adapt.train`` (or the ``adapt-train`` console script; README, "Quick
+start" and "Architecture"), the Python API :mod:`adapt.api` (``train``, ``sweep``). A user's own
+envs, agents and presets live in their own package and config folder (Hydra's
+``hydra.searchpath=[file://<dir>]``).
 """
 
 __version__ = "0.1.0"

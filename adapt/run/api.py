@@ -93,6 +93,11 @@ def train(
 
     if isinstance(overrides, DictConfig):
         cfg, choices = run_config(overrides), {}
+        if "hydra" in cfg:  # hydra.compose(..., return_hydra_config=True): its choices
+            found = OmegaConf.select(cfg, "hydra.runtime.choices", default=None) or {}
+            choices = {str(k): str(v) for k, v in found.items() if v is not None}
+            with open_dict(cfg):
+                cfg.pop("hydra")
     else:
         cfg, choices = compose(overrides)
     run_tags = dict(tags or {})

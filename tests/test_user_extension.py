@@ -18,7 +18,7 @@ from mlflow.tracking import MlflowClient
 
 from adapt.api import compose, train
 from adapt.run.build import make_evaluator
-from adapt.run.config import ConfigError, check_command, config_origins
+from adapt.run.config import ConfigError, check_command, config_origins, size_arguments
 from pipelines.bsuite import bsuite_log, solutions
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -248,6 +248,16 @@ def test_an_env_id_names_its_module_and_n_its_size_argument(user: str) -> None:
     assert sized.env.size == 5
     with pytest.raises(ConfigError, match=r"^algorithm._target_=nopkg.Agent: cannot import it"):
         check_command([user, "algorithm=optimistic_q", "algorithm._target_=nopkg.Agent"])
+
+
+@pytest.mark.parametrize(
+    ("env", "arguments"),
+    [("deepsea", ["size"]), ("riverswim", ["n_states"]), ("frozenlake", ["desc"]), ("taxi", [])],
+)
+def test_the_packaged_envs_are_sized_the_same_way(env: str, arguments: list[str]) -> None:
+    """``env_sized: true`` and ``<argument>: ${n}`` under ``env:``, as a user's env file."""
+    cfg = compose([f"env={env}"])[0]
+    assert size_arguments(cfg) == arguments and cfg.env_sized == bool(arguments)
 
 
 def test_a_user_agent_and_env_constructor_run_through_the_api(user: str, tracking_uri) -> None:

@@ -14,7 +14,9 @@ defaults:
 seed: 0
 # size of the chosen env (Deep Sea N, River Swim states, FrozenLake side); set by sized envs
 n: null
-env_sized: false   # the env files that n sizes set true
+# an env file that n sizes sets env_sized: true and writes the constructor argument n sets
+# as <argument>: ${n} under env: (deepsea: size, riverswim: n_states, frozenlake: desc)
+env_sized: false
 # names of the choices, set by each group file (run names, study names, labels, titles)
 names:
   size: n

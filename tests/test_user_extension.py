@@ -312,6 +312,11 @@ def test_a_launcher_script_in_any_folder_runs_the_cli(user: str, tmp_path: Path)
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("# config groups and their files")
     assert "id: mypkg.bsuite_gym:user/BsuiteDeepSea-v0" in done.stdout
+    helped = subprocess.run(
+        [sys.executable, "launch.py", user, "--help"],
+        cwd=folder, env=env, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert "\nalgorithm: a2c, adapt, counting, fixed_action, optimistic_q, ppo," in helped.stdout
 
 
 def _solved(client: MlflowClient, run_id: str, folder: Path, size: int) -> bool:

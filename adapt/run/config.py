@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib
 import itertools
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from difflib import get_close_matches
@@ -695,9 +696,12 @@ def _frozenlake_map(n: int) -> list[str]:
 
 def _config_groups() -> str:
     """The config groups and their options, as ``--help`` lists them (``${adapt.config_groups:}``
-    in ``conf/train.yaml``), without the bases (:func:`group_options`)."""
+    in ``conf/train.yaml``), without the bases (:func:`group_options`); with the command's
+    ``hydra.searchpath`` (``python -m adapt.train hydra.searchpath=[...] --help``), its folders'
+    options too."""
+    found = ConfigGroups(searchpath_overrides(sys.argv[1:]))
     groups = sorted(p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name[0] not in "_.")
-    return "\n".join(f"{g}: {', '.join(group_options(g))}" for g in groups if g != "hydra")
+    return "\n".join(f"{g}: {', '.join(found.choices(g))}" for g in groups if g != "hydra")
 
 
 OmegaConf.register_new_resolver("adapt.config_groups", _config_groups, replace=True)

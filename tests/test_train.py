@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import torch
@@ -69,11 +70,20 @@ def test_cli_reports_bad_input_in_one_line(tracking_uri, tmp_path) -> None:
         "seed=abc": "error: seed=abc: must be an integer >= 0",
         "n=0": "error: n=0: must be an integer >= 1",
     }
+    refused_in_one_line(cases, tracking_uri, tmp_path, "bad-cli")
+    assert runs(tracking_uri, "bad-cli") == []
+
+
+def refused_in_one_line(
+    cases: dict[str, str], tracking_uri: str, folder: Path, experiment: str
+) -> dict[str, str]:
+    """Run ``python -m adapt.train <arg>`` for each case at once; each must exit 2 with one
+    stderr line starting with the case's text. The stderr of each."""
     env = {**os.environ, "MLFLOW_TRACKING_URI": tracking_uri}
     procs = {
         arg: subprocess.Popen(
-            [sys.executable, "-m", "adapt.train", arg, "experiment_name=bad-cli"],
-            cwd=tmp_path,
+            [sys.executable, "-m", "adapt.train", arg, f"experiment_name={experiment}"],
+            cwd=folder,
             env=env,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -81,12 +91,14 @@ def test_cli_reports_bad_input_in_one_line(tracking_uri, tmp_path) -> None:
         )
         for arg in cases
     }
+    errors = {}
     for arg, proc in procs.items():
         out, err = proc.communicate(timeout=120)
         assert proc.returncode == 2, (arg, out, err)
         lines = [line for line in err.splitlines() if line.strip()]
         assert len(lines) == 1 and lines[0].startswith(cases[arg]), (arg, err)
-    assert runs(tracking_uri, "bad-cli") == []
+        errors[arg] = err
+    return errors
 
 
 #: wrong keys: each refused in one line naming the nearest key (and the group's keys)
@@ -102,23 +114,7 @@ WRONG_KEYS = {
 
 
 def test_cli_answers_a_wrong_key_in_one_line_with_the_nearest(tracking_uri, tmp_path) -> None:
-    env = {**os.environ, "MLFLOW_TRACKING_URI": tracking_uri}
-    procs = {
-        arg: subprocess.Popen(
-            [sys.executable, "-m", "adapt.train", arg, "experiment_name=wrong-key"],
-            cwd=tmp_path,
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        for arg in WRONG_KEYS
-    }
-    for arg, proc in procs.items():
-        out, err = proc.communicate(timeout=120)
-        assert proc.returncode == 2, (arg, out, err)
-        lines = [line for line in err.splitlines() if line.strip()]
-        assert len(lines) == 1 and lines[0].startswith(WRONG_KEYS[arg]), (arg, err)
+    for err in refused_in_one_line(WRONG_KEYS, tracking_uri, tmp_path, "wrong-key").values():
         assert "_sweep" not in err and "_bsuite" not in err  # no private preset offered
     assert runs(tracking_uri, "wrong-key") == []
 

@@ -440,6 +440,59 @@ def bench_sweep_workers(letter: str, launcher: str) -> list[dict]:
     return rows
 
 
+REFUSED = ["-m", "adapt.train", "algorithm.bach_size=10"]
+RUN_100 = ["-m", "adapt.train", "env=deepsea", "n=4", "total_timesteps=100", "progress=false"]
+BARE = ["-c", "import torch, mlflow, hydra, gymnasium, optuna"]
+STARTUP = [  # (label, arguments of python, expected exit code)
+    ("a refused command (`python -m adapt.train algorithm.bach_size=10`, exit 2)", REFUSED, 2),
+    ("a 100-step run (`python -m adapt.train env=deepsea n=4 total_timesteps=100`)", RUN_100, 0),
+    ('the bare imports (`python -c "import torch, mlflow, hydra, gymnasium, optuna"`)', BARE, 0),
+]
+
+
+def _process_time(args: list[str], returncode: int, home: str) -> float:
+    """Wall time of one whole ``python`` process (start, imports, work, exit)."""
+    env = {**os.environ, "ADAPT_HOME": home, "MLFLOW_DISABLE_TELEMETRY": "true"}
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, *args], env=env, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if done.returncode != returncode:
+        raise RuntimeError(
+            f"python {' '.join(args)}: exit {done.returncode}, expected {returncode}: "
+            f"{done.stderr[-500:]}"
+        )
+    return elapsed
+
+
+def bench_m(repeats: int = 5) -> list[dict]:
+    """(m) start-up (issue 32): whole-process wall time of a refused command and of a 100-step
+    run against the bare imports of the stack; medians of ``repeats`` fresh processes each,
+    interleaved, in one MLflow store that a first (unmeasured) run creates."""
+    times: dict[str, list[float]] = {label: [] for label, _, _ in STARTUP}
+    with tempfile.TemporaryDirectory() as home:
+        _process_time(RUN_100, 0, home)
+        for _ in range(repeats):
+            for label, args, code in STARTUP:
+                times[label].append(_process_time(args, code, home))
+    medians = {label: float(np.median(values)) for label, values in times.items()}
+    bare = medians[STARTUP[2][0]]
+    load = "/".join(f"{x:.1f}" for x in os.getloadavg()[:2])
+    rows = []
+    for label, seconds in medians.items():
+        spread = f"{min(times[label]):.1f}–{max(times[label]):.1f} s"
+        rows.append(
+            {
+                "benchmark": f"(m) start-up, whole process: {label}",
+                "measured": f"{seconds:.1f} s median of {repeats} ({spread}); "
+                f"{seconds / bare:.2f}x the bare imports; load {load}",
+                "ratio": seconds,
+                "target": "< the bare imports" if label == STARTUP[0][0] else "measured",
+                "met": seconds < bare if label == STARTUP[0][0] else True,
+            }
+        )
+    return rows
+
+
 BENCHMARKS = {
     "a": bench_a,
     "b": bench_b,
@@ -453,6 +506,7 @@ BENCHMARKS = {
     "j": overhead.bench_j,
     "k": partial(bench_sweep_workers, "k", "joblib"),
     "l": partial(bench_sweep_workers, "l", "ray"),
+    "m": bench_m,
 }
 
 

@@ -11,7 +11,7 @@ EXTRAS := $(VENV)/.extras
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := 1
 
-.PHONY: run test test-fast lint bench mlflow-ui mlflow-server postgres clean-venv
+.PHONY: run test test-fast lint bench docs dag mlflow-ui mlflow-server postgres clean-venv
 
 $(BIN)/activate: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -34,6 +34,16 @@ test-fast: $(EXTRAS)
 
 bench: $(EXTRAS)
 	$(BIN)/python -m benchmarks
+
+# the docs site (mkdocs.yml, docs/) on http://127.0.0.1:$(DOCS_PORT); tests/test_docs.py builds it
+DOCS_PORT ?= 8000
+docs: $(EXTRAS)
+	$(BIN)/mkdocs serve --dev-addr 127.0.0.1:$(DOCS_PORT)
+
+# the DVC stage graph, one node per stage kind (`dvc dag` of every stage is thousands of columns
+# wide); `dvc dag <stage>` shows one stage's ancestors, `dvc dag --md` a mermaid chart
+dag: $(BIN)/activate
+	$(BIN)/dvc dag --collapse-foreach-matrix
 
 lint: $(EXTRAS)
 	$(BIN)/ruff check adapt tests hydra_plugins pipelines benchmarks

@@ -38,7 +38,8 @@ def ridge_statistics(x: Tensor, rewards: Tensor, ridge: float) -> tuple[Tensor, 
     statistic, D = XᵀY with Y the next states' mean embeddings, depends on π (each epoch).
 
     Args:
-        x, rewards: the data rows X (m, K) and R (m,).
+        x: the data rows X (m, K).
+        rewards: the rewards R (m,).
         ridge: λ, added to XᵀX as it is: C_λ = XᵀX + λI, the thesis' printed closed form
             (XᵀX + λI)⁻¹XᵀY. The 1/m-scaled objective §3.2.1 writes next to it,
             (1/m)Σᵢ‖M̂φ(xᵢ, aᵢ) − yᵢ‖² + λ‖M̂‖², would give (XᵀX + mλI)⁻¹XᵀY, i.e. C_{mλ};

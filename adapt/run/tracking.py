@@ -220,7 +220,8 @@ class TrackedRun:
     Args:
         experiment: experiment name (created on first use).
         run_name: what the run is, e.g. ``adapt-consistent/deepsea-n10/seed0``.
-        tags, params: logged when the run starts.
+        tags: logged when the run starts.
+        params: logged when the run starts.
         parent_run_id: makes this a child run (sweeps).
     """
 

@@ -67,7 +67,8 @@ class StableBaselinesAgent(Agent):
     Args:
         algorithm_class: the class, or its import path such as ``"stable_baselines3.PPO"``.
         env: the training env (a ``gymnasium.Env`` with a ``Discrete`` action space).
-        features, optimizer: ignored (SB3 builds its own network and Adam/RMSprop optimizer).
+        features: ignored (SB3 builds its own network).
+        optimizer: ignored (SB3 builds its own Adam/RMSprop optimizer).
         seed: SB3's seed (torch, numpy, python and the env).
         eval_every: env steps between ``callback.on_checkpoint`` calls.
         policy: SB3 policy name.

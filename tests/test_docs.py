@@ -190,6 +190,27 @@ def test_every_tutorial_runs_its_code_except_the_ones_not_built_yet() -> None:
         assert "not yet" in (TUTORIALS / name).read_text().lower(), f"{name} says it is untested"
 
 
+@pytest.mark.slow
+def test_the_pipeline_chart_is_what_dvc_dag_draws(tmp_path: Path) -> None:
+    """The mermaid chart of the figures tutorial is ``dvc dag --md --collapse-foreach-matrix``
+    of this checkout's dvc.yaml (run in a clone: DVC writes its own files)."""
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True, timeout=300)
+    for name in ("dvc.yaml", "results/index.yaml"):  # the pipeline as it is now, committed or not
+        (clone / name).write_text((ROOT / name).read_text())
+    dag = subprocess.run(
+        [Path(sys.executable).with_name("dvc"), "dag", "--md", "--collapse-foreach-matrix"],
+        cwd=clone,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
+        env=tutorial_env(tmp_path, clone),
+    ).stdout
+    chart = [b.code for b in blocks(TUTORIALS / "figures.md") if b.language == "mermaid"]
+    assert chart == [dag.split("```mermaid\n", 1)[1].rsplit("```", 1)[0]]
+
+
 def test_expect_lines_matches_whole_lines_in_order() -> None:
     output = "a 1\nrun  x/seed0\nresult 0.99 of 0.99\n"
     expect_lines("run  …/seed0\nresult … of 0.99", output, "here")

@@ -191,8 +191,8 @@ def test_every_tutorial_runs_its_code_except_the_ones_not_built_yet() -> None:
 
 
 @pytest.mark.slow
-def test_the_pipeline_chart_is_what_dvc_dag_draws(tmp_path: Path) -> None:
-    """The mermaid chart of the figures tutorial is ``dvc dag --md --collapse-foreach-matrix``
+def test_the_pipeline_charts_are_what_dvc_dag_draws(tmp_path: Path) -> None:
+    """The mermaid charts of the pipeline's pages are ``dvc dag --md --collapse-foreach-matrix``
     of this checkout's dvc.yaml (run in a clone: DVC writes its own files)."""
     clone = tmp_path / "clone"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True, timeout=300)
@@ -207,8 +207,10 @@ def test_the_pipeline_chart_is_what_dvc_dag_draws(tmp_path: Path) -> None:
         timeout=300,
         env=tutorial_env(tmp_path, clone),
     ).stdout
-    chart = [b.code for b in blocks(TUTORIALS / "figures.md") if b.language == "mermaid"]
-    assert chart == [dag.split("```mermaid\n", 1)[1].rsplit("```", 1)[0]]
+    drawn = dag.split("```mermaid\n", 1)[1].rsplit("```", 1)[0]
+    for page in (TUTORIALS / "figures.md", DOCS / "pipeline" / "stages.md"):
+        charts = [b.code for b in blocks(page) if b.language == "mermaid"]
+        assert charts == [drawn], f"{page.name}: paste dvc dag --md --collapse-foreach-matrix"
 
 
 def test_expect_lines_matches_whole_lines_in_order() -> None:

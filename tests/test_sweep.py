@@ -176,6 +176,13 @@ def check_tracking(sweep: Sweep, study: optuna.Study, seeds: int) -> None:
         finals = [run.data.metrics[f"seed{i}/final"] for i in range(seeds)]
         assert trial.value == pytest.approx(sum(finals) / seeds)
         assert "objective/mean_over_training" in run.data.metrics
+        # the seed means a reviewer compares with single runs, beside the objective
+        assert run.data.metrics["eval/exact_return"] == trial.value  # tabular: the objective
+        children_return = [s.data.metrics["eval/return"] for s in children]
+        assert run.data.metrics["eval/return"] == pytest.approx(sum(children_return) / seeds)
+        assert run.data.metrics["eval/optimal_return"] == children[0].data.metrics[
+            "eval/optimal_return"
+        ]
     assert parent.data.metrics["trials/complete"] == len(complete)
 
 
@@ -304,7 +311,8 @@ def test_sweep_tracks_every_trial_and_draws_the_contour(
     artifacts = [
         a.path for a in MlflowClient(sweep.tracking_uri).list_artifacts(parent.info.run_id)
     ]
-    assert artifacts == [f"{sweep.experiment}__adapt-consistent__deepsea-n3.png"]
+    stem = f"{sweep.experiment}__adapt-consistent__deepsea-n3"
+    assert sorted(artifacts) == [f"{stem}.html", f"{stem}.png"]  # Optuna's plotly contour too
     # the seed runs are complete single runs
     (seed_run, *_) = by_role(sweep.runs(), "seed")
     seed_artifacts = {
@@ -741,7 +749,8 @@ def test_four_parallel_workers_lose_no_run_on_the_server(mlflow_server, tmp_path
     run_four_workers(sweep)
     (parent,) = by_role(sweep.runs(), "parent")
     artifacts = [a.path for a in MlflowClient(uri).list_artifacts(parent.info.run_id)]
-    assert artifacts == [f"{sweep.experiment}__adapt-consistent__deepsea-n3.png"]
+    stem = f"{sweep.experiment}__adapt-consistent__deepsea-n3"
+    assert sorted(artifacts) == [f"{stem}.html", f"{stem}.png"]  # Optuna's plotly contour too
 
 
 # --------------------------------------------------------------------------- cluster launchers

@@ -430,6 +430,7 @@ def test_a_run_ends_with_a_summary_a_person_reads(
     assert lines[3].startswith("UI       ") and lines[3].endswith(
         f"mlflow ui --backend-store-uri {tracking_uri}  # then open "
         f"http://127.0.0.1:5000/#/experiments/{experiment}/runs/{run.info.run_id}"
+        "?workflowType=machine_learning"
     )
     assert len(lines) == 4
 

@@ -20,7 +20,8 @@ names:
   size: n
   objective: null
 total_timesteps: 100000
-experiment_name: adapt
+# the MLflow experiment: one per env, so that its charts compare like with like (presets set theirs)
+experiment_name: adapt/${names.env}
 threads: 1
 progress: true
 

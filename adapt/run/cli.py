@@ -22,7 +22,7 @@ from omegaconf import DictConfig, OmegaConf
 
 import adapt.core.envs  # noqa: F401  (registers the adapt/ envs)
 from adapt.run.config import ConfigError, check_command, run_config, validate
-from adapt.run.names import run_names
+from adapt.run.names import run_names, trial_run_name
 from adapt.version import job_version
 
 
@@ -91,6 +91,19 @@ def run_tracked(
     return execute(cfg, run_name, run_tags, parent_run_id)
 
 
+def exact_mean(values: list[float]) -> float:
+    """The mean of ``values`` rounded once, from their exact sum (``statistics.mean``): three
+    finals of 0.99 average to 0.99, where ``np.mean`` rounds the sum, then the quotient, and
+    gives 0.9899999999999999."""
+    import statistics
+
+    return float(statistics.mean(float(v) for v in values))
+
+
+#: a trial run's seed means of its seeds' final evaluation metrics
+SEED_MEANS = ("eval/return", "eval/exact_return", "eval/optimal_return")
+
+
 def run_trial(cfg: DictConfig) -> float:
     """One Optuna trial of a sweep (the job the sweeper launches, README "Sweeps"):
     ``sweep.seeds`` single runs, tracked as children of the trial's run, itself a child of the
@@ -100,7 +113,14 @@ def run_trial(cfg: DictConfig) -> float:
     import torch
 
     from adapt.core.algorithms.base import NumericalError
-    from adapt.run.tracking import TrackedRun, flatten, redact, run_exists, tracking_uri
+    from adapt.run.tracking import (
+        TrackedRun,
+        flatten,
+        redact,
+        run_exists,
+        run_metrics,
+        tracking_uri,
+    )
 
     validate(cfg)
     meta = cfg.sweep
@@ -121,12 +141,12 @@ def run_trial(cfg: DictConfig) -> float:
             f"the sweep's parent run {meta.parent_run_id} is not in this worker's MLflow store "
             f"{redact(tracking_uri())}: give the workers the sweep's MLFLOW_TRACKING_URI"
         )
-    label = " ".join(f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values.items())
     params = flatten(OmegaConf.to_container(cfg, resolve=True))
     finals, means, metric = [], [], "eval/return"
+    last: list[dict[str, float]] = []  # each seed's final evaluation metrics
     with TrackedRun(
         cfg.experiment_name,
-        f"trial{int(meta.trial):03d} {label}",
+        trial_run_name(int(meta.trial), values),
         tags=trial_tags,
         params=params,
         parent_run_id=str(meta.parent_run_id),
@@ -135,7 +155,9 @@ def run_trial(cfg: DictConfig) -> float:
             seed_cfg = copy.deepcopy(cfg)
             seed_cfg.seed = int(cfg.seed) + i
             seed_tags = {"sweep.role": "seed", **study_tags}
-            final, history, _ = run_tracked(seed_cfg, parent_run_id=tracked.run_id, tags=seed_tags)
+            final, history, seed_run = run_tracked(
+                seed_cfg, parent_run_id=tracked.run_id, tags=seed_tags
+            )
             metric = "eval/exact_return" if "eval/exact_return" in final else "eval/return"
             value = final.get(metric)
             if value is None or not math.isfinite(value):
@@ -143,12 +165,20 @@ def run_trial(cfg: DictConfig) -> float:
             curve = [(int(row["step"]), float(row[metric])) for row in history if metric in row]
             for step, point in curve:
                 tracked.log_metric(f"seed{i}/{metric}", point, step)
+            shown = run_metrics(seed_run)  # as the runs table shows it (the optimum: step 0)
+            last.append({"step": float(history[-1]["step"]) if history else 0.0, **shown})
             finals.append(float(value))
             means.append(float(np.mean([p for _, p in curve])))
             tracked.log_metric(f"seed{i}/final", value, 0)
             tracked.log_metric(f"seed{i}/mean_over_training", means[-1], 0)
-        objective = float(np.mean(finals))
+        objective = exact_mean(finals)
         tracked.log_metric("objective", objective, 0)
+        # beside the objective, the means of the seed runs' latest eval/* values, at their last
+        # step: what the runs table compares with single runs
+        step = int(max(row["step"] for row in last))
+        for key in SEED_MEANS:
+            if all(key in row for row in last):
+                tracked.log_metric(key, exact_mean([row[key] for row in last]), step)
         tracked.log_metric("objective/std", float(np.std(finals)), 0)
         tracked.log_metric("objective/mean_over_training", float(np.mean(means)), 0)
         tracked.set_tags(

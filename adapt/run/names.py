@@ -108,6 +108,20 @@ class RunNames:
         return f"{self.condition}/seed{self.seed}"
 
 
+def trial_run_name(trial: int, values: typing.Mapping[str, typing.Any]) -> str:
+    """A sweep trial's run name, short enough for the MLflow UI's name column: ``t21 b512 e4``
+    (trial 21, ``algorithm.batch_size=512``, ``algorithm.epochs=4``). Each swept key is its last
+    part's first letter, or that whole part where two would share a letter; floats as ``%g``."""
+    parts = [str(key).rsplit(".", 1)[-1] for key in values]
+    letters = [part[:1] for part in parts]
+    shown = [p if letters.count(p[:1]) > 1 else p[:1] for p in parts]
+    text = [
+        f"{short}{value:g}" if isinstance(value, float) else f"{short}{value}"
+        for short, value in zip(shown, values.values(), strict=True)
+    ]
+    return " ".join([f"t{int(trial)}", *text])
+
+
 def _get(cfg: DictConfig, key: str) -> typing.Any:
     value = OmegaConf.select(cfg, key, throw_on_missing=True)
     if value is None:

@@ -92,22 +92,83 @@ def _client_for(uri: str) -> MlflowClient:
         return MlflowClient(tracking_uri=uri)
 
 
-#: The MLflow UI's experiment kind (tag ``mlflow.experimentKind``): its model-training view
-#: (runs, metrics, charts), not the GenAI one (traces, evaluations); without the tag the UI
-#: infers a kind and asks to confirm it.
+#: The experiment kind (tag ``mlflow.experimentKind``) of the model-training view (runs, metrics,
+#: charts), not the GenAI one (traces, evaluations). The MLflow 3.16 UI reads the tag only with
+#: its workflow switch off; with the switch (on in 3.16.1) the view follows the *workflow type*
+#: instead: the page's ``workflowType`` query, else the browser's choice in the sidebar (local
+#: storage ``mlflow.workflowType``, ``genai`` in a fresh browser). Our pages carry
+#: :data:`WORKFLOW_QUERY`.
 EXPERIMENT_KIND = "custom_model_development"
-#: What a reviewer compares. Which columns the runs table shows is a choice the MLflow UI keeps
-#: in the browser (local storage), not in the store: the description names them instead.
-REVIEW_COLUMNS = ("metrics eval/return", "metrics eval/optimal_return", "metrics objective",
-                  "tags seed")
-EXPERIMENT_TAGS = {
-    "mlflow.experimentKind": EXPERIMENT_KIND,
-    "mlflow.note.content": (
-        "ADAPT runs (README, Tracking). To compare them, show the columns "
-        + ", ".join(f"`{c}`" for c in REVIEW_COLUMNS)
-        + " (Columns button; `objective` is a sweep trial's mean final return)."
+#: the MLflow UI's query choosing its machine-learning workflow (the training runs)
+WORKFLOW_QUERY = "workflowType=machine_learning"
+#: What a reviewer compares: the runs table's columns of the saved views (:data:`VIEWS`).
+REVIEW_COLUMNS = (
+    "metrics.`eval/return`",
+    "metrics.`eval/exact_return`",
+    "metrics.`eval/optimal_return`",
+    "metrics.`objective`",
+    "tags.`label`",
+    "tags.`seed`",
+    "tags.`sweep.role`",
+)
+#: a sweep's swept parameters (the contour's axes), the trials view's extra columns
+TRIAL_COLUMNS = ("params.`algorithm.batch_size`", "params.`algorithm.epochs`")
+#: The experiment's saved runs views (MLflow >= 3.15: experiment tag
+#: ``mlflow.sharedViewState.<id>``, opened by the page's ``viewStateShareKey=<id>`` query and
+#: listed in the runs page's "Views" menu), id → (name, state): the runs page's state, the
+#: UI's defaults for the rest. Every run shown in the charts (not the first 10); the trials
+#: view lists a sweep's trial runs flat (the table nests them under the sweep's parent run),
+#: best objective first.
+VIEWS = {
+    "adapt-runs": (
+        "ADAPT runs",
+        {"selectedColumns": list(REVIEW_COLUMNS), "runsHiddenMode": "SHOW_ALL"},
+    ),
+    "adapt-trials": (
+        "ADAPT sweep trials",
+        {
+            "selectedColumns": [*REVIEW_COLUMNS, *TRIAL_COLUMNS],
+            "runsHiddenMode": "SHOW_ALL",
+            "searchFilter": "tags.`sweep.role` = 'trial'",
+            "orderByKey": "metrics.`objective`",
+            "orderByAsc": False,
+        },
     ),
 }
+SAVED_VIEW_PREFIX = "mlflow.sharedViewState."
+
+
+def _saved_view(name: str, state: Mapping[str, Any], created_ms: int) -> str:
+    """A saved view's tag value: the UI's envelope (``name``, ``createdAt``, ``updatedAt``,
+    ``state``: the runs page's state as JSON text)."""
+    import json
+
+    envelope = {"name": name, "createdAt": created_ms, "updatedAt": created_ms}
+    return json.dumps({**envelope, "state": json.dumps(dict(state))})
+
+
+def experiment_tags() -> dict[str, str]:
+    """The tags every experiment gets (:func:`ensure_experiment`): its kind, its saved views
+    (:data:`VIEWS`) and a description of both."""
+    now = int(time.time() * 1000)
+    shown = ", ".join(c.split("`")[1] for c in REVIEW_COLUMNS)
+    return {
+        "mlflow.experimentKind": EXPERIMENT_KIND,
+        **{SAVED_VIEW_PREFIX + i: _saved_view(n, state, now) for i, (n, state) in VIEWS.items()},
+        "mlflow.note.content": (
+            "ADAPT runs (README, Tracking). Saved views (**Views** menu): *ADAPT runs* shows "
+            f"{shown}; *ADAPT sweep trials* lists a sweep's trials, best objective first "
+            "(a trial's objective and eval/* are its seeds' mean final values; eval/optimal_return "
+            "is the optimum). Choose *Model training* in the sidebar to open experiments on "
+            "their training runs."
+        ),
+    }
+
+
+def experiment_page(experiment_id: str, view: str = "adapt-runs") -> str:
+    """The MLflow UI's path of an experiment's training runs in saved view ``view``
+    (:data:`VIEWS`)."""
+    return f"#/experiments/{experiment_id}/runs?{WORKFLOW_QUERY}&viewStateShareKey={view}"
 
 
 #: where ``mlflow ui`` serves by default
@@ -115,10 +176,16 @@ UI_ADDRESS = "http://127.0.0.1:5000"
 
 
 def run_page(run_id: str) -> tuple[str, dict[str, float]]:
-    """The MLflow UI's path of run ``run_id`` (``#/experiments/<id>/runs/<run_id>``) and the
-    run's metrics (their latest values)."""
+    """The MLflow UI's path of run ``run_id`` (``#/experiments/<id>/runs/<run_id>?<workflow>``,
+    :data:`WORKFLOW_QUERY`) and the run's metrics (their latest values)."""
     run = client().get_run(run_id)
-    return f"#/experiments/{run.info.experiment_id}/runs/{run_id}", dict(run.data.metrics)
+    page = f"#/experiments/{run.info.experiment_id}/runs/{run_id}?{WORKFLOW_QUERY}"
+    return page, dict(run.data.metrics)
+
+
+def run_metrics(run_id: str) -> dict[str, float]:
+    """The latest value of each metric of run ``run_id``."""
+    return dict(client().get_run(run_id).data.metrics)
 
 
 def ui_command(page: str, uri: str | None = None) -> str:
@@ -156,10 +223,11 @@ class TrackingError(RuntimeError):
 
 def ensure_experiment(name: str) -> str:
     """The id of experiment ``name``, created if missing (safe when workers race to create it),
-    with :data:`EXPERIMENT_TAGS` (added to an experiment created without them). A store that
+    with :func:`experiment_tags` (added to an experiment created without them). A store that
     refuses the credentials (``MLFLOW_TRACKING_USERNAME``/``PASSWORD``) or cannot be reached
     raises :class:`TrackingError`."""
     mlflow_client = client()
+    tags = experiment_tags()
     try:
         experiment = mlflow_client.get_experiment_by_name(name)
     except MlflowException as error:
@@ -173,13 +241,13 @@ def ensure_experiment(name: str) -> str:
             location = (store.parent / "mlartifacts").as_uri()
         try:
             return mlflow_client.create_experiment(
-                name, artifact_location=location, tags=EXPERIMENT_TAGS
+                name, artifact_location=location, tags=tags
             )
         except MlflowException:
             experiment = mlflow_client.get_experiment_by_name(name)
             if experiment is None:
                 raise
-    for key, value in EXPERIMENT_TAGS.items():
+    for key, value in tags.items():
         if key not in experiment.tags:  # never overrides a kind or description set in the UI
             mlflow_client.set_experiment_tag(experiment.experiment_id, key, value)
     return experiment.experiment_id

@@ -7,7 +7,8 @@ pipeline's contour figures (``pipelines/contour.py``) all draw with it.
 
 ``python -m adapt.sweeps.contour experiment=<contour preset> [n=5] [...]`` re-draws a sweep's
 studies (nothing is run): the same overrides as the sweep command; writes
-``contours/<study>.png`` (or ``--out DIR``) and logs it to the study's MLflow parent run.
+``contours/<study>.png`` and Optuna's interactive ``<study>.html`` (or ``--out DIR``) and logs
+them to the study's MLflow parent run.
 """
 
 from __future__ import annotations
@@ -356,18 +357,45 @@ def draw(panels: Sequence[Panel], path: Path, title: str = "") -> Path:
     return path
 
 
-def file_name(study_name: str) -> str:
-    return study_name.replace("/", "__") + ".png"
+def file_name(study_name: str, suffix: str = ".png") -> str:
+    return study_name.replace("/", "__") + suffix
 
 
-def draw_for_sweep(compose: Compose, overrides: Sequence[str], folder: str | Path) -> Path:
-    """The contour PNG of the sweep the overrides describe, in ``folder``."""
+def draw_interactive(panel: Panel, path: Path) -> Path | None:
+    """Optuna's interactive contour (``optuna.visualization.plot_contour``, plotly) of the
+    panel's study over :data:`PARAMS` as one self-contained HTML file (plotly.js inside: the
+    MLflow UI shows it offline); None while the study has no complete trial."""
+    import optuna
+    from optuna.trial import TrialState
+
+    try:
+        study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+    except KeyError:
+        return None
+    if not study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
+        return None
+    figure = optuna.visualization.plot_contour(
+        study, params=list(PARAMS), target_name="mean final return over seeds"
+    )
+    figure.update_layout(title=f"{panel.title}: {panel.study_name}")
+    for axis, key in (("xaxis", PARAMS[0]), ("yaxis", PARAMS[1])):
+        figure.update_layout({axis: {"title": {"text": AXIS_LABELS[key]}}})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.write_html(path, include_plotlyjs=True, full_html=True)
+    return path
+
+
+def draw_for_sweep(compose: Compose, overrides: Sequence[str], folder: str | Path) -> list[Path]:
+    """The contour PNG of the sweep the overrides describe and its own study's interactive
+    contour (:func:`draw_interactive`), in ``folder``."""
     panels, own = panels_for(compose, overrides)
-    return draw(panels, Path(folder) / file_name(panels[own].study_name))
+    png = draw(panels, Path(folder) / file_name(panels[own].study_name))
+    html = draw_interactive(panels[own], Path(folder) / file_name(panels[own].study_name, ".html"))
+    return [png] if html is None else [png, html]
 
 
-def _log_to_parent(panel: Panel, png: Path) -> str | None:
-    """Log ``png`` to the study's MLflow parent run in the current store; its run id."""
+def _log_to_parent(panel: Panel, paths: Sequence[Path]) -> str | None:
+    """Log ``paths`` to the study's MLflow parent run in the current store; its run id."""
     import optuna
 
     from adapt.run.tracking import log_run_artifact, tracking_uri
@@ -378,7 +406,8 @@ def _log_to_parent(panel: Panel, png: Path) -> str | None:
         return None
     run_id = study.user_attrs.get(parent_attr(tracking_uri()))
     if run_id:
-        log_run_artifact(run_id, png)
+        for path in paths:
+            log_run_artifact(run_id, path)
     return run_id
 
 
@@ -407,8 +436,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     out = args.out if args.out is not None else home() / "contours"
     png = draw(panels, out / file_name(panels[own].study_name))
-    run_id = _log_to_parent(panels[own], png)
-    print(png if run_id is None else f"{png} (logged to MLflow run {run_id})")
+    html = draw_interactive(panels[own], out / file_name(panels[own].study_name, ".html"))
+    drawn = [png] if html is None else [png, html]
+    run_id = _log_to_parent(panels[own], drawn)
+    shown = " ".join(str(p) for p in drawn)
+    print(shown if run_id is None else f"{shown} (logged to MLflow run {run_id})")
     return 0
 
 

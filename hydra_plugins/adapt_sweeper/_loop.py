@@ -311,17 +311,17 @@ class Sweep:
         self._summarise(study, plan, "FINISHED")
 
     def _summarise(self, study: optuna.Study, plan: Plan, status: str) -> None:
-        png = None
+        drawn: list[Path] = []
         try:
             from adapt.sweeps.contour import draw_for_sweep
 
-            png = draw_for_sweep(self.compose, plan.fixed_overrides, self.sweep_dir)
-            log.info("Contour plot: %s", png)
+            drawn = draw_for_sweep(self.compose, plan.fixed_overrides, self.sweep_dir)
+            log.info("Contour plot: %s", " ".join(str(p) for p in drawn))
         except Exception as error:  # the study is safe; the plot can be redrawn later
             log.warning(
                 "contour plot failed: %s (python -m adapt.sweeps.contour redraws it)", error
             )
-        _runs.summarise(study, self.parent_run_id, self.sweep_dir, png, status)
+        _runs.summarise(study, self.parent_run_id, self.sweep_dir, drawn, status)
 
     def open(self, plan: Plan) -> tuple[optuna.Study, bool]:
         """Open (or create, under :func:`schema_lock`) the plan's study; sets up the settler.

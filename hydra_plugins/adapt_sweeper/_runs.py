@@ -1,11 +1,13 @@
 """The study's MLflow parent run: created once per study and tracking store, re-used on resume,
-and its summary (trial counts, best trial, the contour PNG); MLflow calls via adapt.run.tracking."""
+and its summary (trial counts, best trial, the contour PNG and HTML); MLflow calls via
+adapt.run.tracking."""
 
 from __future__ import annotations
 
 import json
 import logging
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import optuna
@@ -76,10 +78,11 @@ def parent_run(
 
 
 def summarise(
-    study: optuna.Study, run_id: str, sweep_dir: Path, contour: Path | None, status: str | None
+    study: optuna.Study, run_id: str, sweep_dir: Path, contours: Sequence[Path], status: str | None
 ) -> None:
-    """Trial counts and the best trial on the parent run (and ``optimization_results.yaml``);
-    the run ends with ``status`` unless trials of other sweeps still run."""
+    """Trial counts and the best trial on the parent run (and ``optimization_results.yaml``),
+    the contour files as its artifacts; the run ends with ``status`` unless trials of other
+    sweeps still run."""
     trials = study.get_trials(deepcopy=False)
     complete = [t for t in trials if t.state == TrialState.COMPLETE]
     failed = [t for t in trials if t.state == TrialState.FAIL]
@@ -102,7 +105,7 @@ def summarise(
         OmegaConf.save(OmegaConf.create(results), sweep_dir / "optimization_results.yaml")
         log.info("Best parameters: %s  value: %.4f", best.params, best.value)
     log_run_metrics(run_id, metrics, step=len(complete))
-    if contour is not None:
+    for contour in contours:
         log_run_artifact(run_id, contour)
     running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
     if status is not None and not running:

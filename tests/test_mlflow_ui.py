@@ -1,0 +1,281 @@
+"""The MLflow UI as a reviewer sees it, in a real headless browser: Debian's chromium driven by
+Playwright (``.ci/run`` installs it), on a real ``mlflow ui`` over a store filled by real runs (a
+2-run CLI command and a 3-trial sweep). Screenshots of every page are kept in the test's
+temporary folder (``<basetemp>/mlflow-ui*/``)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from mlflow.tracking import MlflowClient
+
+from adapt.local_servers import free_port, wait_for
+from adapt.run import tracking
+from tests.test_sweep import TINY
+
+pytestmark = pytest.mark.slow
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+#: the UI of a busy 2-core machine loads slowly
+TIMEOUT_MS = 120_000
+CLI_RUN = ["env=deepsea", "n=3", "total_timesteps=600", "progress=false"]
+SWEEP_STUDY = "fig4_15/adapt-consistent/deepsea-n3"
+
+
+class Store:
+    """A throw-away store (MLflow, Optuna, contours) filled by real runs."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.uri = f"sqlite:///{folder / 'mlflow.db'}"
+        self.env = {
+            **os.environ,
+            "MLFLOW_TRACKING_URI": self.uri,
+            "ADAPT_HOME": str(folder),
+            "ADAPT_SWEEP_STORAGE": f"sqlite:///{folder / 'optuna.db'}",
+            "MLFLOW_DISABLE_TELEMETRY": "true",
+        }
+
+    def train(self, *args: str) -> None:
+        subprocess.run(
+            [sys.executable, "-m", "adapt.train", *args],
+            cwd=self.folder,
+            env=self.env,
+            check=True,
+            capture_output=True,
+            timeout=600,
+        )
+
+    def experiment_id(self, name: str) -> str:
+        found = MlflowClient(self.uri).get_experiment_by_name(name)
+        assert found is not None, f"no experiment {name!r}"
+        return found.experiment_id
+
+    def runs(self, name: str, role: str | None = None) -> list:
+        query = f"tags.`sweep.role` = '{role}'" if role else ""
+        return MlflowClient(self.uri).search_runs([self.experiment_id(name)], query)
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory: pytest.TempPathFactory) -> Store:
+    """Two seeds of one plain CLI command (experiment ``adapt/deepsea``, the default) and a
+    3-trial sweep of 2 seeds each (tests/test_sweep.py's tiny Deep Sea sweep, ``fig4_15``)."""
+    store = Store(tmp_path_factory.mktemp("mlflow-ui-store"))
+    store.train("--multirun", "seed=0,1", *CLI_RUN, f"hydra.sweep.dir={store.folder / 'cli'}")
+    store.train(
+        "--multirun",
+        *TINY,
+        "hydra.sweeper.n_trials=3",
+        "sweep.seeds=2",
+        f"hydra.sweep.dir={store.folder / 'sweep'}",
+    )
+    return store
+
+
+@pytest.fixture(scope="module")
+def ui(store: Store) -> Iterator[str]:
+    """``mlflow ui`` of the store on a free local port; its address."""
+    port = free_port()
+    log = (store.folder / "ui.log").open("w")
+    proc = subprocess.Popen(
+        [
+            str(Path(sys.executable).with_name("mlflow")),
+            "ui",
+            "--backend-store-uri",
+            store.uri,
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--workers",
+            "1",
+        ],
+        cwd=store.folder,
+        env=store.env,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
+    address = f"http://127.0.0.1:{port}"
+
+    def healthy() -> bool:
+        try:
+            with urllib.request.urlopen(f"{address}/health", timeout=2) as response:
+                return response.status == 200
+        except OSError:
+            assert proc.poll() is None, (store.folder / "ui.log").read_text()[-2000:]
+            return False
+
+    try:
+        wait_for(healthy, 240, "mlflow ui /health")
+        yield address
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=20)
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator:
+    """A fresh chromium profile (nothing chosen in the UI yet, as a new user's browser)."""
+    assert CHROMIUM.is_file(), "no /usr/bin/chromium: apt-get install -y chromium chromium-driver"
+    from playwright.sync_api import sync_playwright
+
+    profile = tmp_path_factory.mktemp("chromium-profile")
+    with sync_playwright() as playwright:
+        context = playwright.chromium.launch_persistent_context(
+            str(profile),
+            executable_path=str(CHROMIUM),
+            args=CHROMIUM_ARGS,
+            headless=True,
+            viewport={"width": 1600, "height": 1000},
+        )
+        context.set_default_timeout(TIMEOUT_MS)
+        try:
+            yield context
+        finally:
+            context.close()
+
+
+@pytest.fixture(scope="module")
+def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("mlflow-ui-screenshots")
+
+
+def _open(browser, address: str, page_path: str, shots: Path, name: str, ready: str):  # noqa: ANN001, ANN202
+    """A new tab on ``page_path``, once the text ``ready`` shows; its screenshot ``name``."""
+    page = browser.new_page()
+    page.goto(f"{address}/{page_path}")
+    page.get_by_text(ready, exact=True).first.wait_for()
+    page.wait_for_timeout(2000)  # the rest of the page settles
+    page.screenshot(path=str(shots / f"{name}.png"))
+    return page
+
+
+def _headers(page) -> list[str]:  # noqa: ANN001
+    return [h.strip() for h in page.locator("[role=columnheader]").all_inner_texts()]
+
+
+def test_default_experiment_is_one_per_env(store: Store) -> None:
+    names = {e.name for e in MlflowClient(store.uri).search_experiments()}
+    assert {"adapt/deepsea", "fig4_15"} <= names and "adapt" not in names
+
+
+def test_a_fresh_browser_without_the_workflow_query_opens_the_genai_overview(
+    store: Store, ui: str, browser, shots: Path
+) -> None:
+    """What MLflow 3.16.1 does with the experiment kind tag alone (tracking.EXPERIMENT_KIND):
+    the workflow type of a fresh browser (GenAI) wins, hence tracking.WORKFLOW_QUERY."""
+    experiment = store.experiment_id("adapt/deepsea")
+    page = _open(browser, ui, f"#/experiments/{experiment}", shots, "0-no-query", "Overview")
+    page.wait_for_url("**/overview**")
+    page.close()
+
+
+def test_the_printed_page_opens_on_the_training_runs_with_the_metric_columns(
+    store: Store, ui: str, browser, shots: Path
+) -> None:
+    experiment = store.experiment_id("adapt/deepsea")
+    page = _open(
+        browser,
+        ui,
+        tracking.experiment_page(experiment),
+        shots,
+        "1-runs",
+        "adapt-consistent/deepsea-n3/seed1",
+    )
+    assert "/overview" not in page.url and f"/experiments/{experiment}/runs" in page.url
+    headers = _headers(page)
+    for column in ("eval/return", "eval/exact_return", "eval/optimal_return", "objective"):
+        assert column in headers, headers
+    row = page.get_by_role("row").filter(has_text="adapt-consistent/deepsea-n3/seed0")
+    (run,) = [r for r in store.runs("adapt/deepsea") if r.data.tags["seed"] == "0"]
+    shown = f"{run.data.metrics['eval/return']:g}"  # e.g. 0.99 (the UI's shortest form)
+    assert shown in row.inner_text(), row.inner_text()
+    page.close()
+
+
+def test_sweep_trials_show_their_seed_means_beside_the_objective(
+    store: Store, ui: str, browser, shots: Path
+) -> None:
+    trials = store.runs("fig4_15", "trial")
+    assert len(trials) == 3
+    first = next(t for t in trials if t.data.tags["optuna.trial"] == "0")
+    name = first.info.run_name  # t0 b<batch size> e<epochs>
+    assert name == (
+        f"t0 b{first.data.params['algorithm.batch_size']} e{first.data.params['algorithm.epochs']}"
+    )
+    page = _open(
+        browser,
+        ui,
+        tracking.experiment_page(store.experiment_id("fig4_15"), "adapt-trials"),
+        shots,
+        "2-trials",
+        name,
+    )
+    headers = _headers(page)
+    for column in ("eval/return", "eval/exact_return", "eval/optimal_return", "objective"):
+        assert column in headers, headers
+    assert {"algorithm.batch_size", "algorithm.epochs"} <= set(headers), headers
+    row = page.get_by_role("row").filter(has_text=name).inner_text()
+    metrics = first.data.metrics
+    assert {"eval/return", "eval/exact_return", "eval/optimal_return"} <= set(metrics)
+    assert f"{metrics['eval/return']:g}" in row and f"{metrics['objective']:g}" in row, row
+    page.close()
+
+
+def test_the_parent_run_shows_the_interactive_contour(
+    store: Store, ui: str, browser, shots: Path
+) -> None:
+    (parent,) = store.runs("fig4_15", "parent")
+    html = SWEEP_STUDY.replace("/", "__") + ".html"
+    listed = {a.path for a in MlflowClient(store.uri).list_artifacts(parent.info.run_id)}
+    assert html in listed and html.replace(".html", ".png") in listed
+    experiment = store.experiment_id("fig4_15")
+    page = _open(
+        browser,
+        ui,
+        f"#/experiments/{experiment}/runs/{parent.info.run_id}/artifacts/{html}"
+        f"?{tracking.WORKFLOW_QUERY}",
+        shots,
+        "3-contour-loading",
+        html,
+    )
+    plot = page.frame_locator("iframe").first.locator(".js-plotly-plot")
+    plot.wait_for()
+    page.wait_for_timeout(1000)  # plotly draws after its element exists
+    page.screenshot(path=str(shots / "3-contour.png"))
+    assert plot.locator(".contour, .contourlayer").count() > 0
+    page.close()
+
+
+def test_screenshots_are_kept(shots: Path, store: Store, ui: str, browser) -> None:  # noqa: ARG001
+    """Runs last: every page above left its screenshot (for a person to look at)."""
+    taken = sorted(p.name for p in shots.glob("*.png"))
+    assert {"0-no-query.png", "1-runs.png", "2-trials.png", "3-contour.png"} <= set(taken), taken
+    if os.environ.get("ADAPT_UI_SHOTS"):  # a copy outside pytest's rotating basetemp
+        target = Path(os.environ["ADAPT_UI_SHOTS"])
+        target.mkdir(parents=True, exist_ok=True)
+        for png in shots.glob("*.png"):
+            shutil.copy(png, target / png.name)

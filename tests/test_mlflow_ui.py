@@ -177,6 +177,22 @@ def _headers(page) -> list[str]:  # noqa: ANN001
     return [h.strip() for h in page.locator("[role=columnheader]").all_inner_texts()]
 
 
+#: the text of a table row, whose cells the grid splits over its pinned and scrolled parts
+#: (elements of the same ``row-index``)
+ROW_TEXT = """name => {
+  const first = [...document.querySelectorAll('[row-index]')].find(e => e.innerText.includes(name));
+  if (!first) return null;
+  const index = first.getAttribute('row-index');
+  return [...document.querySelectorAll(`[row-index="${index}"]`)].map(e => e.innerText).join(' ');
+}"""
+
+
+def _row(page, name: str) -> str:  # noqa: ANN001
+    text = page.evaluate(ROW_TEXT, name)
+    assert text is not None, f"no table row shows {name!r}"
+    return text
+
+
 def test_default_experiment_is_one_per_env(store: Store) -> None:
     names = {e.name for e in MlflowClient(store.uri).search_experiments()}
     assert {"adapt/deepsea", "fig4_15"} <= names and "adapt" not in names
@@ -190,6 +206,9 @@ def test_a_fresh_browser_without_the_workflow_query_opens_the_genai_overview(
     experiment = store.experiment_id("adapt/deepsea")
     page = _open(browser, ui, f"#/experiments/{experiment}", shots, "0-no-query", "Overview")
     page.wait_for_url("**/overview**")
+    page.get_by_text("adapt/deepsea", exact=True).first.wait_for()
+    page.wait_for_timeout(3000)
+    page.screenshot(path=str(shots / "0-no-query.png"))
     page.close()
 
 
@@ -206,13 +225,13 @@ def test_the_printed_page_opens_on_the_training_runs_with_the_metric_columns(
         "adapt-consistent/deepsea-n3/seed1",
     )
     assert "/overview" not in page.url and f"/experiments/{experiment}/runs" in page.url
-    headers = _headers(page)
-    for column in ("eval/return", "eval/exact_return", "eval/optimal_return", "objective"):
+    headers = _headers(page)  # the saved view's columns (no run here has an objective)
+    for column in ("eval/return", "eval/exact_return", "eval/optimal_return", "label", "seed"):
         assert column in headers, headers
-    row = page.get_by_role("row").filter(has_text="adapt-consistent/deepsea-n3/seed0")
     (run,) = [r for r in store.runs("adapt/deepsea") if r.data.tags["seed"] == "0"]
+    row = _row(page, run.info.run_name)
     shown = f"{run.data.metrics['eval/return']:g}"  # e.g. 0.99 (the UI's shortest form)
-    assert shown in row.inner_text(), row.inner_text()
+    assert shown in row, row
     page.close()
 
 
@@ -238,7 +257,7 @@ def test_sweep_trials_show_their_seed_means_beside_the_objective(
     for column in ("eval/return", "eval/exact_return", "eval/optimal_return", "objective"):
         assert column in headers, headers
     assert {"algorithm.batch_size", "algorithm.epochs"} <= set(headers), headers
-    row = page.get_by_role("row").filter(has_text=name).inner_text()
+    row = _row(page, name)
     metrics = first.data.metrics
     assert {"eval/return", "eval/exact_return", "eval/optimal_return"} <= set(metrics)
     assert f"{metrics['eval/return']:g}" in row and f"{metrics['objective']:g}" in row, row

@@ -173,3 +173,23 @@ def test_titles_can_be_read_inside_a_compose_context() -> None:
     names.protocol_titles.cache_clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         assert names.protocol_titles()["thesis_code"] == "thesis code"
+
+
+def test_trial_run_names_are_short() -> None:
+    """A sweep trial's run name fits the MLflow UI's name column: the trial number and each
+    swept key by its initial (its whole last part where two share one)."""
+    swept = {"algorithm.batch_size": 512, "algorithm.epochs": 4}
+    assert names.trial_run_name(21, swept) == "t21 b512 e4"
+    assert names.trial_run_name(3, {"optimizer.lr": 0.0015, "seed": 2}) == "t3 l0.0015 s2"
+    same = {"algorithm.epochs": 4, "algorithm.entropy": 0.5}
+    assert names.trial_run_name(0, same) == "t0 epochs4 entropy0.5"
+    assert names.trial_run_name(7, {}) == "t7"
+
+
+def test_the_default_experiment_is_one_per_env() -> None:
+    """Plain runs of two envs land in two experiments (charts compare like with like); a preset
+    keeps the experiment it names."""
+    assert compose_train("env=deepsea", "n=10").experiment_name == "adapt/deepsea"
+    assert compose_train("env=riverswim").experiment_name == "adapt/riverswim"
+    assert compose_train("experiment=fig4_15").experiment_name == "fig4_15"
+    assert compose_train("env=riverswim", "experiment_name=mine").experiment_name == "mine"

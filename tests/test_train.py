@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -341,6 +342,18 @@ def test_experiments_open_in_the_model_training_view(tmp_path, monkeypatch) -> N
     new = client.get_experiment(tracking.ensure_experiment("fresh"))
     assert new.tags["mlflow.experimentKind"] == "custom_model_development"
     assert "eval/optimal_return" in new.tags["mlflow.note.content"]
+    # the saved views the printed pages open (tracking.experiment_page), in the UI's envelope
+    for view in tracking.VIEWS:
+        envelope = json.loads(new.tags[tracking.SAVED_VIEW_PREFIX + view])
+        assert isinstance(envelope["name"], str) and isinstance(envelope["createdAt"], int)
+        state = json.loads(envelope["state"])
+        assert "metrics.`eval/return`" in state["selectedColumns"]
+        assert state["runsHiddenMode"] == "SHOW_ALL"  # the charts show every run
+    page = tracking.experiment_page(new.experiment_id, "adapt-trials")
+    assert page == (
+        f"#/experiments/{new.experiment_id}/runs?workflowType=machine_learning"
+        "&viewStateShareKey=adapt-trials"
+    )
     old = client.create_experiment("created-elsewhere")  # an older store: no kind yet
     client.set_experiment_tag(old, "mlflow.note.content", "my notes")
     assert tracking.ensure_experiment("created-elsewhere") == old

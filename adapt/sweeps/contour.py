@@ -377,7 +377,7 @@ def draw_interactive(panel: Panel, path: Path) -> Path | None:
     figure = optuna.visualization.plot_contour(
         study, params=list(PARAMS), target_name="mean final return over seeds"
     )
-    figure.update_layout(title=f"{panel.title}: {panel.study_name}")
+    figure.update_layout(title=f"{panel.title}<br>{panel.study_name}")
     for axis, key in (("xaxis", PARAMS[0]), ("yaxis", PARAMS[1])):
         figure.update_layout({axis: {"title": {"text": AXIS_LABELS[key]}}})
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -206,8 +206,8 @@ def test_a_fresh_browser_without_the_workflow_query_opens_the_genai_overview(
     experiment = store.experiment_id("adapt/deepsea")
     page = _open(browser, ui, f"#/experiments/{experiment}", shots, "0-no-query", "Overview")
     page.wait_for_url("**/overview**")
-    page.get_by_text("adapt/deepsea", exact=True).first.wait_for()
-    page.wait_for_timeout(3000)
+    page.get_by_text("Latency", exact=True).first.wait_for()  # the GenAI overview's charts
+    page.wait_for_timeout(2000)
     page.screenshot(path=str(shots / "0-no-query.png"))
     page.close()
 
@@ -230,8 +230,8 @@ def test_the_printed_page_opens_on_the_training_runs_with_the_metric_columns(
         assert column in headers, headers
     (run,) = [r for r in store.runs("adapt/deepsea") if r.data.tags["seed"] == "0"]
     row = _row(page, run.info.run_name)
-    shown = f"{run.data.metrics['eval/return']:g}"  # e.g. 0.99 (the UI's shortest form)
-    assert shown in row, row
+    for key in ("eval/return", "eval/exact_return", "eval/optimal_return"):
+        assert repr(run.data.metrics[key]) in row.split(), (key, row)
     page.close()
 
 
@@ -260,7 +260,9 @@ def test_sweep_trials_show_their_seed_means_beside_the_objective(
     row = _row(page, name)
     metrics = first.data.metrics
     assert {"eval/return", "eval/exact_return", "eval/optimal_return"} <= set(metrics)
-    assert f"{metrics['eval/return']:g}" in row and f"{metrics['objective']:g}" in row, row
+    cells = row.split()
+    for key in ("eval/return", "eval/exact_return", "eval/optimal_return", "objective"):
+        assert repr(metrics[key]) in cells, (key, row)  # the logged value, digit for digit
     page.close()
 
 
@@ -286,6 +288,32 @@ def test_the_parent_run_shows_the_interactive_contour(
     page.wait_for_timeout(1000)  # plotly draws after its element exists
     page.screenshot(path=str(shots / "3-contour.png"))
     assert plot.locator(".contour, .contourlayer").count() > 0
+    page.close()
+
+
+def test_the_sidebar_choice_model_training_is_kept_for_plain_links(
+    store: Store, ui: str, browser, shots: Path
+) -> None:
+    """Runs after the pages above (it changes the profile): choosing *Model training* in the
+    sidebar once (the browser's local storage) opens plain experiment links on their runs."""
+    experiment = store.experiment_id("adapt/deepsea")
+    page = _open(browser, ui, f"#/experiments/{experiment}", shots, "4-before-choice", "Overview")
+    page.wait_for_url("**/overview**")
+    page.get_by_text("Latency", exact=True).first.wait_for()
+    got_it = page.get_by_role("button", name="Got it")  # the overview's first-visit popover
+    if got_it.count():
+        got_it.first.click()
+    page.keyboard.press("Escape")
+    page.get_by_text("Model training", exact=True).first.click()
+    page.wait_for_url("**/runs**")
+    page.close()
+    page = _open(
+        browser, ui, f"#/experiments/{experiment}", shots, "4-after-choice", "adapt/deepsea"
+    )
+    page.wait_for_url("**/runs**")
+    assert "/overview" not in page.url
+    page.get_by_text("adapt-consistent/deepsea-n3/seed0", exact=True).first.wait_for()
+    page.screenshot(path=str(shots / "4-after-choice.png"))
     page.close()
 
 

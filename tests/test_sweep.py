@@ -177,12 +177,13 @@ def check_tracking(sweep: Sweep, study: optuna.Study, seeds: int) -> None:
         assert trial.value == pytest.approx(sum(finals) / seeds)
         assert "objective/mean_over_training" in run.data.metrics
         # the seed means a reviewer compares with single runs, beside the objective
-        assert run.data.metrics["eval/exact_return"] == trial.value  # tabular: the objective
+        assert run.data.metrics[run.data.tags["objective_metric"]] == trial.value
         children_return = [s.data.metrics["eval/return"] for s in children]
         assert run.data.metrics["eval/return"] == pytest.approx(sum(children_return) / seeds)
-        assert run.data.metrics["eval/optimal_return"] == children[0].data.metrics[
-            "eval/optimal_return"
-        ]
+        assert (
+            run.data.metrics["eval/optimal_return"]
+            == children[0].data.metrics["eval/optimal_return"]
+        )
     assert parent.data.metrics["trials/complete"] == len(complete)
 
 

@@ -17,12 +17,16 @@ n: null
 # an env file that n sizes sets env_sized: true and writes the constructor argument n sets
 # as <argument>: ${n} under env: (deepsea: size, riverswim: n_states, frozenlake: desc)
 env_sized: false
-# names of the choices, set by each group file (run names, study names, labels, titles)
+# names of the choices, set by each group file (run names, study names, labels, titles); an env
+# file of a user's own that sets none is named by its id or constructor (adapt.run.config)
 names:
   size: n
   objective: null
+  env: ${adapt.env_name:}
+  env_title: ${names.env}
 total_timesteps: 100000
-experiment_name: adapt
+# the MLflow experiment: one per env, so that its charts compare like with like (presets set theirs)
+experiment_name: adapt/${names.env}
 threads: 1
 progress: true
 

@@ -243,6 +243,18 @@ def env_name(cfg: DictConfig) -> str:
     return str(env.get("_target_", "?"))
 
 
+def default_env_name(cfg: DictConfig) -> str | None:
+    """The name of an env whose file declares no ``names.env`` (a user's own): its id
+    (``mymodule:EnvId`` → ``EnvId``), else its constructor's (``_target_``) last part."""
+    env = cfg.get("env")
+    if not isinstance(env, DictConfig):
+        return None
+    if "id" in env.keys() and not OmegaConf.is_missing(env, "id"):
+        return str(env.id).rsplit(":", 1)[-1]
+    target = env.get("_target_")
+    return str(target).rsplit(".", 1)[-1] if target else None
+
+
 def check_size(cfg: DictConfig) -> None:
     """``n`` sizes an env whose file says so (:data:`SIZED_BY`): ``env_sized: true`` and the
     constructor argument it sets, ``<argument>: ${n}`` under ``env:``."""
@@ -705,6 +717,9 @@ def _config_groups() -> str:
 
 
 OmegaConf.register_new_resolver("adapt.config_groups", _config_groups, replace=True)
+OmegaConf.register_new_resolver(
+    "adapt.env_name", lambda *, _root_: default_env_name(_root_) or "env", replace=True
+)
 OmegaConf.register_new_resolver("adapt.mul", lambda a, b: int(a) * int(b), replace=True)
 OmegaConf.register_new_resolver("adapt.sub", lambda a, b: int(a) - int(b), replace=True)
 OmegaConf.register_new_resolver("adapt.frozenlake_map", _frozenlake_map, replace=True)

@@ -18,7 +18,7 @@ from functools import cache
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
-from adapt.run.config import compose_train, group_options
+from adapt.run.config import compose_train, default_env_name, group_options
 
 
 @dataclass(frozen=True)
@@ -108,6 +108,20 @@ class RunNames:
         return f"{self.condition}/seed{self.seed}"
 
 
+def trial_run_name(trial: int, values: typing.Mapping[str, typing.Any]) -> str:
+    """A sweep trial's run name, short enough for the MLflow UI's name column: ``t21 b512 e4``
+    (trial 21, ``algorithm.batch_size=512``, ``algorithm.epochs=4``). Each swept key is its last
+    part's first letter, or that whole part where two would share a letter; floats as ``%g``."""
+    parts = [str(key).rsplit(".", 1)[-1] for key in values]
+    letters = [part[:1] for part in parts]
+    shown = [p if letters.count(p[:1]) > 1 else p[:1] for p in parts]
+    text = [
+        f"{short}{value:g}" if isinstance(value, float) else f"{short}{value}"
+        for short, value in zip(shown, values.values(), strict=True)
+    ]
+    return " ".join([f"t{int(trial)}", *text])
+
+
 def _get(cfg: DictConfig, key: str, default: str | None = None) -> typing.Any:
     """``names.<key>`` of the config; ``default`` where a group file declares none (a user's
     own), else a KeyError naming it."""
@@ -124,15 +138,6 @@ def _class_name(cfg: DictConfig, node: str) -> str | None:
     ``MyAgent``: a user's group file that declares no ``names`` is named by it."""
     target = OmegaConf.select(cfg, f"{node}._target_")
     return str(target).rsplit(".", 1)[-1] if target else None
-
-
-def _env_default(cfg: DictConfig) -> str | None:
-    """A user's env without ``names.env``: its id (``mymodule:EnvId`` → ``EnvId``), else its
-    constructor's name."""
-    env = cfg.get("env")
-    if isinstance(env, DictConfig) and "id" in env.keys() and not OmegaConf.is_missing(env, "id"):
-        return str(env.id).rsplit(":", 1)[-1]
-    return _class_name(cfg, "env")
 
 
 def label_of(cfg: DictConfig) -> Label:
@@ -153,7 +158,7 @@ def label_of(cfg: DictConfig) -> Label:
 def run_names(cfg: DictConfig) -> RunNames:
     """The names of a composed config (its ``names:`` node, ``protocol``, ``n`` and ``seed``)."""
     n = cfg.get("n")
-    env = str(_get(cfg, "names.env", _env_default(cfg)))
+    env = str(_get(cfg, "names.env", default_env_name(cfg)))
     return RunNames(
         label=label_of(cfg),
         env=env,

@@ -264,6 +264,7 @@ def test_a_user_agent_and_env_constructor_run_through_the_api(user: str, trackin
     """A user's env by its own ``_target_`` and a user's agent without a callback or names:
     named by their classes, evaluated once after ``learn``, tagged ``evaluation=sampled``."""
     overrides = [user, "env=bsuite_deepsea_class", "algorithm=fixed_action", "progress=false"]
+    assert compose(overrides)[0].experiment_name == "adapt/BsuiteDeepSea"  # named by its class
     cfg, choices = compose([*overrides, "experiment_name=user-api"])
     assert (choices["env"], choices["algorithm"]) == ("bsuite_deepsea_class", "fixed_action")
     result = train(cfg)

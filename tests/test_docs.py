@@ -26,7 +26,9 @@ README = ROOT / "README.md"
 TUTORIALS = DOCS / "tutorials"
 CLONE_MARKER = "<!-- docs-test: fresh clone -->"
 #: tutorials whose features another change is building (issue 31): their code is not run yet
-NOT_RUN_YET = {"own-env.md", "own-agent.md"}
+NOT_RUN_YET: set[str] = set()
+#: a block titled by a relative file name is written into the tutorial's folder before its runs
+FILE_TITLE = re.compile(r"^[\w.-]+(/[\w.-]+)*\.(py|yaml|yml|txt|toml)$")
 FENCE = re.compile(r"^```(\w+)([^\n]*)\n(.*?)^```[ \t]*$", re.M | re.S)
 TITLE = re.compile(r'title="([^"]*)"')
 
@@ -234,6 +236,10 @@ def test_tutorial(page: Path, tmp_path: Path) -> None:
         cwd = code_root = tmp_path / "clone"
         subprocess.run(["git", "clone", "-q", str(ROOT), str(cwd)], check=True, timeout=300)
     env = tutorial_env(home, code_root)
+    for block in blocks(page):
+        if FILE_TITLE.match(block.title):
+            (cwd / block.title).parent.mkdir(parents=True, exist_ok=True)
+            (cwd / block.title).write_text(block.code)
     for block, prints in steps(page):
         where = f"{page.relative_to(ROOT)}:{block.line}"
         command = {"bash": ["bash", "-euo", "pipefail", "-c", block.code]}.get(

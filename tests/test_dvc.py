@@ -123,6 +123,7 @@ NOT_SOURCES = (
     "tests/",
     "dvc.lock",
     "README.md",
+    "docs/",  # the docs site: README's reference pages
     "benchmarks/results.md",
 )
 

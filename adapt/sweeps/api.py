@@ -5,7 +5,7 @@ and its MLflow parent run::
 
     from adapt.api import sweep
 
-    result = sweep(["experiment=fig4_15", "hydra.sweeper.n_trials=4", "sweep.seeds=1"])
+    result = sweep(["experiment=<contour preset>", "hydra.sweeper.n_trials=4", "sweep.seeds=1"])
     result.best_value, result.best_params, result.parent_run_id
 """
 

@@ -251,10 +251,19 @@ class Process:
         self.proc.wait(timeout=timeout)
 
 
-def start_process(command: list[str], log: Path, env: Mapping[str, str]) -> Process:
+def start_process(
+    command: list[str], log: Path, env: Mapping[str, str], cwd: Path | None = None
+) -> Process:
+    """``command`` in a session of its own (so :meth:`Process.stop` reaches its children),
+    its output into ``log``."""
     handle = log.open("w")
     proc = subprocess.Popen(
-        command, stdout=handle, stderr=subprocess.STDOUT, start_new_session=True, env=dict(env)
+        command,
+        stdout=handle,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+        env=dict(env),
+        cwd=cwd,
     )
     return Process(proc, log)
 

@@ -7,17 +7,15 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
 import subprocess
 import sys
-import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from mlflow.tracking import MlflowClient
 
-from adapt.local_servers import free_port, wait_for
+from adapt.local_servers import free_port, http_ok, start_process, wait_for
 from adapt.run import tracking
 from tests.test_sweep import TINY
 
@@ -94,46 +92,21 @@ def store(tmp_path_factory: pytest.TempPathFactory) -> Store:
 def ui(store: Store) -> Iterator[str]:
     """``mlflow ui`` of the store on a free local port; its address."""
     port = free_port()
-    log = (store.folder / "ui.log").open("w")
-    proc = subprocess.Popen(
-        [
-            str(Path(sys.executable).with_name("mlflow")),
-            "ui",
-            "--backend-store-uri",
-            store.uri,
-            "--host",
-            "127.0.0.1",
-            "--port",
-            str(port),
-            "--workers",
-            "1",
-        ],
-        cwd=store.folder,
-        env=store.env,
-        stdout=log,
-        stderr=subprocess.STDOUT,
-        start_new_session=True,
-    )
+    mlflow = str(Path(sys.executable).with_name("mlflow"))
+    command = [mlflow, "ui", "--backend-store-uri", store.uri, "--host", "127.0.0.1"]
+    command += ["--port", str(port), "--workers", "1"]
+    process = start_process(command, store.folder / "ui.log", store.env, cwd=store.folder)
     address = f"http://127.0.0.1:{port}"
 
     def healthy() -> bool:
-        try:
-            with urllib.request.urlopen(f"{address}/health", timeout=2) as response:
-                return response.status == 200
-        except OSError:
-            assert proc.poll() is None, (store.folder / "ui.log").read_text()[-2000:]
-            return False
+        assert process.alive(), process.tail()
+        return http_ok(f"{address}/health")
 
     try:
         wait_for(healthy, 240, "mlflow ui /health")
         yield address
     finally:
-        os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=20)
+        process.stop(timeout=20)
 
 
 @pytest.fixture(scope="module")

@@ -197,9 +197,32 @@ def run_trial(cfg: DictConfig) -> float:
     return objective
 
 
+def fault_line(error: BaseException) -> tuple[str, int]:
+    """The one line (and exit code) of a run's fault: a refused config (2), a numerical fault
+    (1), an interrupt (1: ``interrupted: run <id> marked KILLED``), a store or OS fault (2:
+    ``error: <store>: <cause> — <what to do>``, :func:`adapt.run.tracking.store_error`)."""
+    from mlflow.exceptions import MlflowException
+    from sqlalchemy.exc import SQLAlchemyError
+
+    from adapt.core.algorithms.base import NumericalError
+    from adapt.run.tracking import Interrupted, TrackingError, store_error
+
+    notes = "".join(f"; {note}" for note in getattr(error, "__notes__", ()))
+    if isinstance(error, Interrupted):
+        return f"interrupted: {error}{f'; {error.spooled}' if error.spooled else ''}", 1
+    if isinstance(error, KeyboardInterrupt):
+        return "interrupted before the run started: nothing tracked", 1
+    if isinstance(error, ConfigError):
+        return f"error: {error}", 2
+    if isinstance(error, NumericalError):
+        return f"error: {error}{notes}", 1
+    if isinstance(error, TrackingError | MlflowException | SQLAlchemyError | OSError):
+        return f"error: {store_error(error)}{notes}", 2
+    raise error
+
+
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 def main(cfg: DictConfig) -> float | None:
-    from adapt.core.algorithms.base import NumericalError
     from adapt.run.summary import summary
 
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
@@ -208,11 +231,12 @@ def main(cfg: DictConfig) -> float | None:
         return run_trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
     try:
         final, history, run_id = run_tracked(cfg)
-    except (ConfigError, NumericalError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        sys.exit(2 if isinstance(error, ConfigError) else 1)
-    print(" ".join(f"{k}={v:.4f}" for k, v in final.items()))
-    print(summary(cfg, describe(cfg)[0], final, history, run_id), flush=True)
+        print(" ".join(f"{k}={v:.4f}" for k, v in final.items()))
+        print(summary(cfg, describe(cfg)[0], final, history, run_id), flush=True)
+    except (Exception, KeyboardInterrupt) as error:  # noqa: BLE001  (fault_line re-raises a bug)
+        line, code = fault_line(error)
+        print(line, file=sys.stderr, flush=True)
+        sys.exit(code)
     return final.get("eval/exact_return", final.get("eval/return"))
 
 

@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import json
 import os
 import re
 import subprocess
 import tempfile
+import threading
 import time
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -27,6 +29,8 @@ from typing import Any
 from mlflow.entities import Metric, Param, RunStatus, RunTag
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
+
+from adapt.run.spool import Spool, batches, end_op, metric_op, tags_op
 
 HOME_ENV = "ADAPT_HOME"
 _URL_PASSWORD = re.compile(r"(?P<head>[A-Za-z][\w+.-]*://[^\s:/@'\"]*:)[^\s@/'\"]+(?=@)")
@@ -45,6 +49,7 @@ MAX_PARAMS_PER_BATCH = 100
 MAX_METRICS_PER_BATCH = 1000
 #: every metric a run logged, one row per (key, step): the last value logged at a step
 SERIES_ARTIFACT = "metrics.csv"
+
 
 def redact(text: str) -> str:
     """``text`` with the password of every URL in it masked (``postgresql://user:***@host/db``):
@@ -221,6 +226,153 @@ class TrackingError(RuntimeError):
     """The MLflow store cannot be reached or refuses the credentials (one line)."""
 
 
+#: MLflow's client settings, unless set: short timeouts and few retries, so that a dead server
+#: costs seconds, not MLflow's default of 7 retries (≈ 4 min) a call; a run's delivery thread
+#: retries on its own (:class:`TrackedRun`)
+CLIENT_DEFAULTS = {
+    "MLFLOW_HTTP_REQUEST_MAX_RETRIES": "2",
+    "MLFLOW_HTTP_REQUEST_BACKOFF_FACTOR": "1",
+    "MLFLOW_HTTP_REQUEST_TIMEOUT": "15",
+}
+for _key, _value in CLIENT_DEFAULTS.items():
+    os.environ.setdefault(_key, _value)
+#: seconds the start-up check waits for a tracking server
+CHECK_SECONDS = 5.0
+_SQLITE_HEADER = b"SQLite format 3\x00"
+_ERRNO = re.compile(r"\[Errno -?\d+\] ([^'\")]+)")
+
+
+def store_fault(error: BaseException) -> str:
+    """What went wrong with the store, in a few words: the OS's or SQLite's own message
+    (``Connection refused``, ``No space left on device``, ``attempt to write a readonly
+    database``), else the error's first line."""
+    text = " ".join(str(error).split())
+    for pattern in (
+        _ERRNO,
+        re.compile(r"(database disk image is malformed|file is not a database)"),
+        re.compile(r"(database or disk is full|attempt to write a readonly database)"),
+        re.compile(r"(unable to open database file)"),
+        re.compile(r"(Read timed out|timed out)"),
+    ):
+        found = pattern.search(text)
+        if found:
+            return found.group(1).strip().rstrip(".")
+    first = next((line.strip() for line in str(error).splitlines() if line.strip()), "")
+    return (first or type(error).__name__)[:300]
+
+
+def store_advice(cause: str, folder: Path | None = None) -> str:
+    """What to do about ``cause`` (:func:`store_fault`) of the current store."""
+    where = f" {folder}" if folder else ""
+    lowered = cause.lower()
+    if "space" in lowered or "full" in lowered:
+        return f"free space on{where or ' its disk'}, then run again"
+    if "readonly" in lowered or "read-only" in lowered or "permission" in lowered:
+        return (
+            f"make{where or ' it'} writable, or point {HOME_ENV} (or MLFLOW_TRACKING_URI) "
+            "at a writable folder"
+        )
+    if "malformed" in lowered or "not a database" in lowered or "corrupt" in lowered:
+        return "restore it from a backup, or move it aside and a new store starts in its place"
+    return "start the tracking server, or set MLFLOW_TRACKING_URI to one that answers"
+
+
+def store_error(error: BaseException) -> str:
+    """One line for a fault of the current store: ``<store>: <cause> — <what to do>``."""
+    if isinstance(error, TrackingError):
+        return str(error)
+    uri = tracking_uri()
+    cause = store_fault(error)
+    folder = None
+    filename = getattr(error, "filename", None)
+    if filename:
+        folder = Path(str(filename)).parent
+    elif uri.startswith("sqlite:///"):
+        folder = Path(uri.removeprefix("sqlite:///")).parent
+    return f"{redact(uri)}: {cause} — {store_advice(cause, folder)}"
+
+
+def check_store(uri: str | None = None) -> None:
+    """Refuse, in one line (:class:`TrackingError`), a store that is not reachable, writable
+    and sane, within seconds and without MLflow's retries: a tracking server must answer
+    ``/health`` within :data:`CHECK_SECONDS`; a SQLite store's folder and file must be writable
+    and the file a whole SQLite database (its header, and as many pages as the header says).
+    Checked once per store and process."""
+    _check_store(uri or tracking_uri())
+
+
+@functools.cache
+def _check_store(uri: str) -> None:
+    if uri.startswith(("http://", "https://")):
+        _check_server(uri)
+    elif uri.startswith("sqlite:///"):
+        _check_sqlite(uri, Path(uri.removeprefix("sqlite:///")))
+
+
+def _check_server(uri: str) -> None:
+    import requests
+
+    try:
+        answer = requests.get(f"{uri.rstrip('/')}/health", timeout=CHECK_SECONDS)
+    except requests.RequestException as error:
+        cause = store_fault(error)
+        raise TrackingError(
+            f"{redact(uri)}: unreachable ({cause}) — {store_advice(cause)}"
+        ) from None
+    if answer.status_code >= 500:
+        raise TrackingError(
+            f"{redact(uri)}: answers HTTP {answer.status_code} — see the server's log, or set "
+            "MLFLOW_TRACKING_URI to a store that works"
+        )
+
+
+def _check_sqlite(uri: str, path: Path) -> None:
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        cause = store_fault(error)
+        raise TrackingError(f"{uri}: {cause} — {store_advice(cause, folder)}") from None
+    for place in (folder, path) if path.exists() else (folder,):
+        if not os.access(place, os.W_OK):
+            cause = "read-only" if place == folder else "attempt to write a readonly database"
+            raise TrackingError(
+                f"{uri}: {place} is {'not writable' if place == folder else 'read-only'} "
+                f"({cause}) — {store_advice(cause, place)}"
+            )
+    if not path.is_file() or path.stat().st_size == 0:
+        return  # a new store: MLflow creates it
+    problem = _sqlite_problem(path)
+    if problem:
+        advice = store_advice("corrupt")
+        raise TrackingError(f"{uri}: corrupt ({problem}) — {advice}")
+
+
+def _sqlite_problem(path: Path) -> str:
+    """Why ``path`` is not a whole SQLite database ("" if it looks whole): its header, the
+    page count the header declares against the file's size, the schema readable."""
+    import sqlite3
+
+    size = path.stat().st_size
+    with path.open("rb") as handle:
+        header = handle.read(100)
+    if not header.startswith(_SQLITE_HEADER) or len(header) < 100:
+        return "file is not a database"
+    page_size = int.from_bytes(header[16:18], "big")
+    page_size = 65536 if page_size == 1 else page_size
+    pages = int.from_bytes(header[28:32], "big")
+    valid = header[24:28] == header[92:96]  # the header's page count is current
+    wal = path.with_name(path.name + "-wal").exists()
+    if valid and not wal and pages and size < pages * page_size:
+        return f"database disk image is malformed: {size:,} of its {pages * page_size:,} bytes"
+    try:
+        with sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=CHECK_SECONDS) as db:
+            db.execute("SELECT count(*) FROM sqlite_master").fetchone()
+    except sqlite3.DatabaseError as error:
+        return str(error)
+    return ""
+
+
 def ensure_experiment(name: str) -> str:
     """The id of experiment ``name``, created if missing (safe when workers race to create it),
     with :func:`experiment_tags` (added to an experiment created without them). A store that
@@ -240,9 +392,7 @@ def ensure_experiment(name: str) -> str:
             store = Path(uri.removeprefix("sqlite:///")).resolve()
             location = (store.parent / "mlartifacts").as_uri()
         try:
-            return mlflow_client.create_experiment(
-                name, artifact_location=location, tags=tags
-            )
+            return mlflow_client.create_experiment(name, artifact_location=location, tags=tags)
         except MlflowException:
             experiment = mlflow_client.get_experiment_by_name(name)
             if experiment is None:
@@ -282,8 +432,112 @@ def flatten(config: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
     return flat
 
 
+#: run tags: the process running it (:func:`adapt.run.owner.current_owner`, JSON) and its spool
+OWNER_TAG = "adapt.owner"
+SPOOL_TAG = "adapt.spool"
+#: seconds a run's end waits for its spool to reach the store (``ADAPT_TRACKING_DRAIN_SECONDS``)
+DRAIN_SECONDS = 15.0
+#: the longest pause between two delivery attempts to a store that fails
+RETRY_SECONDS = 10.0
+
+
+def spool_folder(run_id: str) -> Path:
+    """Where run ``run_id`` spools its tracking (:mod:`adapt.run.spool`)."""
+    return home() / "spool" / run_id
+
+
+class _Delivery(threading.Thread):
+    """Delivers a spool's operations to the store in order, in the background; a failing store
+    is retried (pauses growing to :data:`RETRY_SECONDS`) while training goes on."""
+
+    def __init__(self, mlflow_client: MlflowClient, spool: Spool, ops: list[dict]) -> None:
+        super().__init__(name=f"adapt-delivery-{spool.run_id[:8]}", daemon=True)
+        self.client, self.spool, self.ops = mlflow_client, spool, ops
+        self.delivered = 0
+        self.error: BaseException | None = None
+        self.failing_since: float | None = None
+        self.wake = threading.Event()
+        self.closing = False
+
+    def pending(self) -> int:
+        return len(self.ops) - self.delivered
+
+    def run(self) -> None:
+        pause = 0.5
+        while True:
+            self.wake.wait(pause if self.error else 1.0)
+            self.wake.clear()
+            if self.deliver():
+                pause = 0.5
+                if self.closing:
+                    return
+            else:
+                pause = min(2 * pause, RETRY_SECONDS)
+
+    def deliver(self) -> bool:
+        """Deliver what is pending; False (and :attr:`error` set) if the store failed."""
+        ops = self.ops[: len(self.ops)]
+        for end, group in batches(ops, self.delivered, MAX_METRICS_PER_BATCH):
+            try:
+                send(self.client, self.spool, group)
+            except Exception as error:  # noqa: BLE001  (any store fault: retried, then reported)
+                self.error = error
+                self.failing_since = self.failing_since or time.time()
+                return False
+            self.delivered = end
+            try:
+                self.spool.mark_delivered(end)
+            except OSError:
+                pass  # a full disk: the store has them; the count is a hint for a re-sync
+        self.error, self.failing_since = None, None
+        return True
+
+    def close(self, timeout: float) -> bool:
+        """Deliver the rest within ``timeout`` seconds; whether everything got through."""
+        self.closing = True
+        self.wake.set()
+        self.join(timeout)
+        return self.pending() == 0 and self.error is None
+
+
+def send(mlflow_client: MlflowClient, spool: Spool, group: list[dict]) -> None:
+    """One group of spooled operations (:func:`adapt.run.spool.batches`) into the store."""
+    run_id = spool.run_id
+    first = group[0]
+    if "m" in first:
+        metrics = [Metric(k, float(v), int(t), int(s)) for k, v, t, s in (op["m"] for op in group)]
+        mlflow_client.log_batch(run_id, metrics=metrics)
+    elif "tags" in first:
+        tags = [RunTag(k, str(v)) for k, v in first["tags"].items()]
+        mlflow_client.log_batch(run_id, tags=tags)
+    elif "artifact" in first:
+        mlflow_client.log_artifact(run_id, str(spool.folder / first["artifact"]), first["path"])
+    elif "end" in first:
+        mlflow_client.set_terminated(run_id, status=first["end"], end_time=first.get("time"))
+
+
+class StoreUnreachable(TrackingError):
+    """A run ended with operations the store did not take; they are in its spool."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run interrupted (Ctrl-C, SIGTERM) and ended KILLED; ``run_ids``: it and its parents."""
+
+    def __init__(self, run_ids: list[str], spooled: str | None = None) -> None:
+        super().__init__(f"run {run_ids[0]} marked KILLED")
+        self.run_ids, self.spooled = run_ids, spooled
+
+
 class TrackedRun:
     """An MLflow run as a context manager: FINISHED, FAILED (exception) or KILLED (Ctrl-C).
+
+    Everything it logs goes to its spool first (:mod:`adapt.run.spool`) and reaches the store
+    from a background thread: training never waits for the store. The run's end waits up to
+    :data:`DRAIN_SECONDS` for the store; a store still failing then leaves the spool in place and
+    the run raises :class:`StoreUnreachable` (its message names the spool and the command that
+    delivers it). A run records its process (tag :data:`OWNER_TAG`), so that one left RUNNING by a
+    killed process is ended KILLED by the next command that opens the store
+    (:func:`reap_dead_runs`).
 
     Args:
         experiment: experiment name (created on first use).
@@ -300,55 +554,102 @@ class TrackedRun:
         tags: Mapping[str, str] | None = None,
         params: Mapping[str, str] | None = None,
         parent_run_id: str | None = None,
-        flush_seconds: float = 5.0,
     ) -> None:
+        from adapt.run.owner import current_owner
+
+        check_store()
         self.client = client()
+        reap_once(tracking_uri())
         self.experiment_id = ensure_experiment(experiment)
         all_tags = {"mlflow.source.git.commit": git_commit(), **(tags or {})}
         if parent_run_id:
             all_tags["mlflow.parentRunId"] = parent_run_id
+        self.owner = current_owner()
+        all_tags[OWNER_TAG] = json.dumps(self.owner)
         self.run = self.client.create_run(self.experiment_id, run_name=run_name, tags=all_tags)
         self.run_id = self.run.info.run_id
+        self.client.set_tag(self.run_id, SPOOL_TAG, str(spool_folder(self.run_id)))
         items = [Param(k, v) for k, v in (params or {}).items()]
         for i in range(0, len(items), MAX_PARAMS_PER_BATCH):
             self.client.log_batch(self.run_id, params=items[i : i + MAX_PARAMS_PER_BATCH])
-        self._metrics: list[Metric] = []
         self._series: dict[str, dict[int, float]] = {}
-        self._flush_seconds = flush_seconds
-        self._last_flush = time.monotonic()
+        self._ops: list[dict] = []
+        self._spool: Spool | None = None
+        self._delivery: _Delivery | None = None
+        self._spool_error: OSError | None = None
+
+    def _open_spool(self) -> Spool:
+        if self._spool is None:
+            self._spool = Spool.create(
+                spool_folder(self.run_id), redact(tracking_uri()), self.run_id, self.owner
+            )
+            self._delivery = _Delivery(self.client, self._spool, self._ops)
+            self._delivery.start()
+        return self._spool
+
+    def _add(self, op: dict, strict: bool = True) -> None:
+        """Spool ``op`` and hand it to the delivery thread. A spool that cannot be written (a
+        full disk) raises (``strict``) — the run stops with it — or, for the run's end, the
+        operation goes to the store from memory only."""
+        try:
+            self._open_spool().append(op)
+        except OSError as error:
+            self._spool_error = error
+            if strict or self._delivery is None:
+                raise
+        self._ops.append(op)
 
     def log_metric(self, key: str, value: float, step: int) -> None:
-        self._metrics.append(Metric(key, float(value), int(time.time() * 1000), int(step)))
+        self._add(metric_op(key, value, int(time.time() * 1000), step))
         self._series.setdefault(key, {})[int(step)] = float(value)
-        if (
-            len(self._metrics) >= MAX_METRICS_PER_BATCH
-            or time.monotonic() - self._last_flush > self._flush_seconds
-        ):
-            self.flush()
 
     def flush(self) -> None:
-        while self._metrics:
-            chunk, self._metrics = (
-                self._metrics[:MAX_METRICS_PER_BATCH],
-                self._metrics[MAX_METRICS_PER_BATCH:],
-            )
-            self.client.log_batch(self.run_id, metrics=chunk)
-        self._last_flush = time.monotonic()
+        """Wake the delivery thread (it delivers at least once a second anyway)."""
+        if self._delivery is not None:
+            self._delivery.wake.set()
 
     def set_tags(self, tags: Mapping[str, str]) -> None:
-        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+        self._add(tags_op(tags))
 
     def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
-        self.client.log_artifact(self.run_id, str(path), artifact_path)
+        self._add(self._open_spool().artifact(Path(path), artifact_path))
 
-    def end(self, status: str = "FINISHED") -> None:
+    def end(self, status: str = "FINISHED", drain: float | None = None) -> None:
+        """End the run ``status``; raises :class:`StoreUnreachable` if the store has not taken
+        the spool within ``drain`` seconds (default: ``$ADAPT_TRACKING_DRAIN_SECONDS``, else
+        :data:`DRAIN_SECONDS`)."""
+        if drain is None:
+            drain = float(os.environ.get("ADAPT_TRACKING_DRAIN_SECONDS", DRAIN_SECONDS))
         try:
-            self.flush()
             if self._series:
                 with tempfile.TemporaryDirectory() as folder:
                     self.log_artifact(write_series(self._series, Path(folder)))
         finally:
-            self.client.set_terminated(self.run_id, status=status)
+            last = end_op(status, int(time.time() * 1000))
+            try:
+                self._add(last, strict=False)
+            except OSError:  # no spool at all: straight to the store
+                self.client.set_terminated(self.run_id, status=status, end_time=last["time"])
+        if self._delivery is not None and not self._delivery.close(drain):
+            raise StoreUnreachable(self.undelivered_message())
+        if self._spool is not None and self._spool_error is None:
+            self._spool.remove()
+
+    def undelivered_message(self) -> str:
+        """One line: the store's fault, what the spool holds and the command delivering it."""
+        delivery = self._delivery
+        assert delivery is not None and self._spool is not None
+        pending = delivery.ops[delivery.delivered :]
+        metrics = sum(1 for op in pending if "m" in op)
+        artifacts = sum(1 for op in pending if "artifact" in op)
+        since = time.strftime("%H:%M:%S", time.localtime(delivery.failing_since or time.time()))
+        cause = store_fault(delivery.error) if delivery.error else "no answer"
+        folder = self._spool.folder
+        return (
+            f"{redact(tracking_uri())}: {cause} since {since} — run {self.run_id}'s last "
+            f"{metrics:,} metrics and {artifacts} artifacts are kept in {folder}; once the store "
+            f"is back: python -m adapt.sync {folder}"
+        )
 
     def __enter__(self) -> TrackedRun:
         return self
@@ -357,11 +658,24 @@ class TrackedRun:
         if exc_type is None:
             self.end(RunStatus.to_string(RunStatus.FINISHED))
             return
-        status = RunStatus.KILLED if issubclass(exc_type, KeyboardInterrupt) else RunStatus.FAILED
+        interrupted = issubclass(exc_type, KeyboardInterrupt)
+        status = RunStatus.KILLED if interrupted else RunStatus.FAILED
+        spooled = None
         try:
-            self.set_tags({"error": f"{exc_type.__name__}: {exc}"[:5000]})
-        finally:
-            self.end(RunStatus.to_string(status))
+            self._add(tags_op({"error": f"{exc_type.__name__}: {exc}"[:5000]}), strict=False)
+        except OSError:
+            pass
+        try:
+            self.end(RunStatus.to_string(status), drain=5.0 if interrupted else None)
+        except StoreUnreachable as error:
+            spooled = str(error)
+            if not interrupted:
+                exc.add_note(spooled)
+        except OSError:
+            pass  # the disk is full: the original error says so
+        if interrupted:
+            inner = exc.run_ids if isinstance(exc, Interrupted) else []
+            raise Interrupted([*inner, self.run_id], spooled) from None
 
 
 def write_series(series: Mapping[str, Mapping[int, float]], folder: Path) -> Path:
@@ -563,3 +877,152 @@ def log_run_metrics(run_id: str, metrics: Mapping[str, float], step: int) -> Non
 
 def log_run_artifact(run_id: str, path: str | Path) -> None:
     client().log_artifact(run_id, str(path))
+
+
+# --- Runs whose process died, and spools left undelivered (README, "When things fail") ---
+
+
+def reap_once(uri: str) -> None:
+    """:func:`reap_dead_runs` on store ``uri``, once per process (the first run it opens)."""
+    _reap_once(uri)
+
+
+@functools.cache
+def _reap_once(uri: str) -> None:
+    reap_dead_runs(_client_for(uri))
+
+
+def reap_dead_runs(mlflow_client: MlflowClient | None = None) -> list[str]:
+    """End KILLED every RUNNING run of the store whose process (tag :data:`OWNER_TAG`) was of
+    this host and is gone — a run killed with SIGKILL, or whose machine lost power — first
+    delivering what its spool holds (:func:`deliver_spool`); returns their ids. Runs of other
+    hosts are left alone (nothing here can tell whether they still run)."""
+    from mlflow.entities import ViewType
+
+    from adapt.run.owner import gone
+
+    mlflow_client = mlflow_client or client()
+    ids = [e.experiment_id for e in mlflow_client.search_experiments(ViewType.ACTIVE_ONLY)]
+    reaped = []
+    for start in range(0, len(ids), 100):
+        token = None
+        while True:
+            page = mlflow_client.search_runs(
+                ids[start : start + 100],
+                "attributes.status = 'RUNNING'",
+                max_results=1000,
+                page_token=token,
+            )
+            for run in page:
+                owner = run.data.tags.get(OWNER_TAG)
+                if not owner or not gone(json.loads(owner)):
+                    continue
+                reason = (
+                    f"its process {json.loads(owner)['pid']} on {json.loads(owner)['host']} "
+                    "is gone; ended KILLED by the next command that opened the store"
+                )
+                folder = Path(run.data.tags.get(SPOOL_TAG) or spool_folder(run.info.run_id))
+                if (folder / "ops.jsonl").is_file():
+                    deliver_spool(folder, mlflow_client, reason)
+                else:
+                    mlflow_client.set_tag(run.info.run_id, "error", reason)
+                    mlflow_client.set_terminated(run.info.run_id, status="KILLED")
+                reaped.append(run.info.run_id)
+            token = page.token
+            if not token:
+                break
+    return reaped
+
+
+def deliver_spool(
+    folder: Path, mlflow_client: MlflowClient | None = None, reason: str | None = None
+) -> dict[str, int]:
+    """Deliver the undelivered operations of the spool in ``folder`` (:mod:`adapt.run.spool`) to
+    the store, in order, and remove the spool. A spool without its run's end (the process was
+    killed) gets it first: the run's :data:`SERIES_ARTIFACT` from the spooled metrics, an
+    ``error`` tag (``reason``) and the end KILLED. Idempotent: what was delivered is counted in
+    the spool, and a metric delivered twice is stored once. Returns the counts delivered."""
+    from filelock import FileLock, Timeout
+
+    from adapt.run.owner import gone
+    from adapt.run.spool import series
+
+    mlflow_client = mlflow_client or client()
+    box = Spool(folder)
+    try:
+        lock = FileLock(str(folder / "lock"), timeout=0)
+        lock.acquire()
+    except Timeout:
+        return {"operations": 0}  # another process is delivering it
+    try:
+        ops = box.ops()
+        if not any("end" in op for op in ops):
+            owner = box.info().get("owner") or {}
+            if owner and not gone(owner) and owner.get("pid") != os.getpid():
+                raise TrackingError(
+                    f"{folder}: run {box.run_id} is still running (process {owner.get('pid')}); "
+                    "it delivers its spool itself"
+                )
+            box.open()
+            with tempfile.TemporaryDirectory() as scratch:
+                measured = series(ops)
+                if measured and not any(
+                    Path(op.get("artifact", "")).name == SERIES_ARTIFACT for op in ops
+                ):
+                    box.append(box.artifact(write_series(measured, Path(scratch)), None))
+            last = max((op["m"][2] for op in ops if "m" in op), default=int(time.time() * 1000))
+            box.append(tags_op({"error": reason or "its process is gone"}))
+            box.append(end_op("KILLED", last))
+            box.close()
+            ops = box.ops()
+        start = box.delivered()
+        for end, group in batches(ops, start, MAX_METRICS_PER_BATCH):
+            send(mlflow_client, box, group)
+            box.mark_delivered(end)
+        counts = {
+            "operations": len(ops) - start,
+            "metrics": sum(1 for op in ops[start:] if "m" in op),
+            "artifacts": sum(1 for op in ops[start:] if "artifact" in op),
+        }
+    finally:
+        lock.release()
+    box.remove()
+    return counts
+
+
+def sync_main(argv: list[str] | None = None) -> None:
+    """``python -m adapt.sync <spool> [...]``: deliver spools a run could not deliver (its
+    end named them) to the current store (``MLFLOW_TRACKING_URI``, else the default)."""
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(
+        prog="python -m adapt.sync", description=sync_main.__doc__.splitlines()[0]
+    )
+    parser.add_argument("spools", nargs="+", type=Path, help="spool folders (home/spool/<run id>)")
+    args = parser.parse_args(argv)
+    for folder in args.spools:
+        if not (folder / "run.json").is_file():
+            print(f"error: {folder}: not a spool (a delivered spool is removed)", file=sys.stderr)
+            sys.exit(2)
+        store = Spool(folder).info()["store"]
+        if store != redact(tracking_uri()):
+            print(
+                f"error: {folder}: a spool of store {store}, not of {redact(tracking_uri())} — "
+                "set MLFLOW_TRACKING_URI to its store",
+                file=sys.stderr,
+            )
+            sys.exit(2)
+        try:
+            check_store()
+            counts = deliver_spool(folder)
+        except TrackingError as error:
+            print(f"error: {error}", file=sys.stderr)
+            sys.exit(2)
+        except (MlflowException, OSError) as error:
+            print(f"error: {store_error(error)}", file=sys.stderr)
+            sys.exit(2)
+        print(
+            f"delivered {folder.name}: {counts.get('metrics', 0):,} metrics, "
+            f"{counts.get('artifacts', 0)} artifacts to {redact(tracking_uri())}"
+        )

@@ -8,32 +8,17 @@ import os
 import socket
 import threading
 import time
-from typing import Any
 
 import optuna
 from optuna.trial import FrozenTrial
+
+from adapt.run.owner import current_owner as current_owner  # re-exported for the loop
+from adapt.run.owner import process_alive
 
 log = logging.getLogger(__name__)
 
 OWNER_ATTR = "adapt:owner"
 HEARTBEAT_ATTR = "adapt:heartbeat"
-
-
-def current_owner() -> dict[str, Any]:
-    """This sweep process: host, pid and start time (a pid may be reused, its start time not)."""
-    import psutil
-
-    started = psutil.Process().create_time()
-    return {"host": socket.gethostname(), "pid": os.getpid(), "started": started}
-
-
-def process_alive(pid: int, started: float) -> bool:
-    import psutil
-
-    try:
-        return abs(psutil.Process(pid).create_time() - started) < 1.0
-    except (psutil.NoSuchProcess, psutil.AccessDenied, ValueError):
-        return False
 
 
 def stale_reason(trial: FrozenTrial, grace: float, now: float) -> str:

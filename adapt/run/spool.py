@@ -54,8 +54,12 @@ class Spool:
         return spool
 
     def open(self) -> None:
-        """Open the operations file for :meth:`append`."""
-        self._handle = (self.folder / OPS).open("a", encoding="utf-8")
+        """Open the operations file for :meth:`append` (after a line a full disk cut short)."""
+        path = self.folder / OPS
+        cut = path.is_file() and path.stat().st_size and not path.read_bytes().endswith(b"\n")
+        self._handle = path.open("a", encoding="utf-8")
+        if cut:
+            self._handle.write("\n")
 
     @property
     def run_id(self) -> str:
@@ -84,7 +88,7 @@ class Spool:
             handle.close()
 
     def ops(self) -> list[dict[str, Any]]:
-        """Every operation written (a last line cut short by a kill is dropped)."""
+        """Every operation written (a line cut short by a kill or a full disk is dropped)."""
         path = self.folder / OPS
         if not path.is_file():
             return []
@@ -93,7 +97,7 @@ class Spool:
             try:
                 ops.append(json.loads(line))
             except json.JSONDecodeError:
-                break
+                continue
         return ops
 
     def delivered(self) -> int:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import logging
 import os
 import re
 import subprocess
@@ -236,10 +237,19 @@ CLIENT_DEFAULTS = {
 }
 for _key, _value in CLIENT_DEFAULTS.items():
     os.environ.setdefault(_key, _value)
+
+
+def _no_traceback(record: logging.LogRecord) -> bool:
+    return record.exc_info is None
+
+
+#: MLflow's SQL store logs every database error with its traceback, a run retrying a full or
+#: locked store once a second; the run reports the fault itself, in one line
+logging.getLogger("mlflow.store.db.utils").addFilter(_no_traceback)
 #: seconds the start-up check waits for a tracking server
 CHECK_SECONDS = 5.0
 _SQLITE_HEADER = b"SQLite format 3\x00"
-_ERRNO = re.compile(r"\[Errno -?\d+\] ([^'\")]+)")
+_ERRNO = re.compile(r"\[Errno -?\d+\] ([^'\"):]+)")
 
 
 def store_fault(error: BaseException) -> str:
@@ -283,13 +293,22 @@ def store_error(error: BaseException) -> str:
         return str(error)
     uri = tracking_uri()
     cause = store_fault(error)
-    folder = None
-    filename = getattr(error, "filename", None)
-    if filename:
-        folder = Path(str(filename)).parent
-    elif uri.startswith("sqlite:///"):
-        folder = Path(uri.removeprefix("sqlite:///")).parent
-    return f"{redact(uri)}: {cause} — {store_advice(cause, folder)}"
+    return f"{redact(uri)}: {cause} — {store_advice(cause, _fault_folder(error))}"
+
+
+def _fault_folder(error: BaseException) -> Path | None:
+    """The folder a store fault is about: of those the run writes (the file the error names,
+    the SQLite store's, :func:`home`'s spools), the one with the least free space."""
+    import shutil
+
+    uri = tracking_uri()
+    places = [home()]
+    if getattr(error, "filename", None):
+        places.insert(0, Path(str(error.filename)).parent)
+    if uri.startswith("sqlite:///"):
+        places.insert(0, Path(uri.removeprefix("sqlite:///")).parent)
+    found = [p for p in places if p.is_dir()]
+    return min(found, key=lambda p: shutil.disk_usage(p).free) if found else None
 
 
 def check_store(uri: str | None = None) -> None:
@@ -645,10 +664,14 @@ class TrackedRun:
         since = time.strftime("%H:%M:%S", time.localtime(delivery.failing_since or time.time()))
         cause = store_fault(delivery.error) if delivery.error else "no answer"
         folder = self._spool.folder
+        if tracking_uri().startswith(("http://", "https://")):
+            when = "once the store is back"
+        else:
+            when = store_advice(cause, _fault_folder(delivery.error or OSError())).split(",")[0]
         return (
             f"{redact(tracking_uri())}: {cause} since {since} — run {self.run_id}'s last "
-            f"{metrics:,} metrics and {artifacts} artifacts are kept in {folder}; once the store "
-            f"is back: python -m adapt.sync {folder}"
+            f"{metrics:,} metrics and {artifacts} artifacts are kept in {folder}; {when}: "
+            f"python -m adapt.sync {folder}"
         )
 
     def __enter__(self) -> TrackedRun:

@@ -31,6 +31,7 @@ nav:
       - Exploration: guide/exploration.md
       - Evaluation: guide/evaluation.md
       - Tracking (MLflow): guide/tracking.md
+      - When things fail: guide/faults.md
       - Sweeps and presets: guide/sweeps.md
       - The sweeper: guide/sweeper.md
       - Parallel and several machines: guide/parallel.md

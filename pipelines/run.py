@@ -248,10 +248,12 @@ def run_commands(commands: list[Command], parallel: int, folder: Path, log) -> l
 
 
 def reconcile(spec: GroupSpec) -> dict[str, dict]:
-    """Match the group's MLflow runs to its jobs and tag the matched runs."""
-    from adapt.run.tracking import client, experiment_runs, set_run_tags
+    """Match the group's MLflow runs to its jobs and tag the matched runs (after ending KILLED
+    the runs a killed process left RUNNING: :func:`adapt.run.tracking.reap_dead_runs`)."""
+    from adapt.run.tracking import client, experiment_runs, reap_dead_runs, set_run_tags
 
     mlflow_client = client()
+    reap_dead_runs(mlflow_client)
     runs = experiment_runs(spec.group, mlflow_client)
     chosen = match_runs(spec.jobs, runs)
     for key, run in chosen.items():

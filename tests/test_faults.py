@@ -8,6 +8,7 @@ store afterwards: metric counts equal to an undisturbed run's where the fault is
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -324,3 +325,32 @@ def test_a_full_disk_is_one_line_and_keeps_what_was_stored(tmp_path: Path) -> No
     finally:
         subprocess.run(["umount", "-l", str(disk)], check=False)
 
+
+
+def test_the_reaper_ends_dead_runs_of_this_host_only(tracking_uri: str) -> None:
+    """``reap_dead_runs`` (every run's start, ``pipelines.run``'s reconcile): KILLED for a run
+    whose process of this host is gone; a live one and another host's are left RUNNING."""
+    from mlflow.tracking import MlflowClient
+
+    from adapt.run.owner import current_owner
+    from adapt.run.tracking import OWNER_TAG, ensure_experiment, reap_dead_runs
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    owners = {
+        "dead": {**current_owner(), "pid": dead.pid},
+        "alive": current_owner(),
+        "elsewhere": {"host": "another-host", "pid": 1, "started": 0.0},
+    }
+    store = MlflowClient(tracking_uri)
+    experiment = ensure_experiment("reaper")
+    runs = {
+        name: store.create_run(experiment, tags={OWNER_TAG: json.dumps(owner)}).info.run_id
+        for name, owner in owners.items()
+    }
+    reaped = reap_dead_runs(store)
+    assert runs["dead"] in reaped and not {runs["alive"], runs["elsewhere"]} & set(reaped)
+    states = {name: store.get_run(run_id).info.status for name, run_id in runs.items()}
+    assert states == {"dead": "KILLED", "alive": "RUNNING", "elsewhere": "RUNNING"}
+    reason = store.get_run(runs["dead"]).data.tags["error"]
+    assert reason.startswith(f"its process {dead.pid} on ") and "is gone" in reason

@@ -209,7 +209,9 @@ def fault_line(error: BaseException) -> tuple[str, int]:
 
     notes = "".join(f"; {note}" for note in getattr(error, "__notes__", ()))
     if isinstance(error, Interrupted):
-        return f"interrupted: {error}{f'; {error.spooled}' if error.spooled else ''}", 1
+        if error.spooled:  # the store did not take its end either
+            return f"interrupted: run {error.run_ids[0]} KILLED in its spool; {error.spooled}", 1
+        return f"interrupted: {error}", 1
     if isinstance(error, KeyboardInterrupt):
         return "interrupted before the run started: nothing tracked", 1
     if isinstance(error, ConfigError):

@@ -488,7 +488,7 @@ class _Delivery(threading.Thread):
             self.wake.clear()
             if self.deliver():
                 pause = 0.5
-                if self.closing:
+                if self.closing and self.pending() == 0:  # the end may come after a delivery
                     return
             else:
                 pause = min(2 * pause, RETRY_SECONDS)

@@ -854,16 +854,50 @@ def set_run_tags(
 # --- Sweeps (hydra_plugins/adapt_sweeper, adapt.sweeps.contour): parent and trial runs by id ---
 
 
+def _string_literal(value: str) -> str | None:
+    """``value`` as a string of MLflow's search syntax, quoted with a quote it lacks (MLflow
+    reads what is between the quotes as it is, unescaped); None if it holds both quotes."""
+    for quote in ("'", '"'):
+        if quote not in value:
+            return f"{quote}{value}{quote}"
+    return None
+
+
 def study_runs(experiment: str, study_name: str, number: int | None = None) -> list:
-    """MLflow runs (trial and seed runs) tagged with this study [and trial number]."""
+    """MLflow runs (trial and seed runs) tagged with this study [and trial number].
+
+    The name is data: the search filters by it where MLflow's syntax can quote it (and by the
+    trial number, an integer), and the runs found are then compared with it exactly; every page
+    of the search is read."""
+    from mlflow.entities import ViewType
+
     mlflow_client = client()
     found = mlflow_client.get_experiment_by_name(experiment)
     if found is None:
         return []
-    query = f"tags.`optuna.study` = '{study_name}'"
+    clauses = []
+    literal = _string_literal(study_name)
+    if literal is not None:
+        clauses.append(f"tags.`optuna.study` = {literal}")
     if number is not None:
-        query += f" and tags.`optuna.trial` = '{number}'"
-    return mlflow_client.search_runs([found.experiment_id], query, max_results=5000)
+        clauses.append(f"tags.`optuna.trial` = '{int(number)}'")
+    runs, token = [], None
+    while True:
+        page = mlflow_client.search_runs(
+            [found.experiment_id],
+            " and ".join(clauses),
+            run_view_type=ViewType.ACTIVE_ONLY,
+            max_results=5000,
+            page_token=token,
+        )
+        runs.extend(page)
+        token = page.token
+        if not token:
+            break
+    wanted = {"optuna.study": study_name}
+    if number is not None:
+        wanted["optuna.trial"] = str(int(number))
+    return [r for r in runs if all(r.data.tags.get(k) == v for k, v in wanted.items())]
 
 
 def kill_running(runs: list, reason: str) -> None:

@@ -14,10 +14,12 @@ them to the study's MLflow parent run.
 from __future__ import annotations
 
 import argparse
+import hashlib
+import re
 import sys
 import textwrap
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +39,7 @@ from adapt.run.config import (
     searchpath_overrides,
 )
 from adapt.run.names import run_names
-from adapt.run.tracking import home
+from adapt.run.tracking import home, redact
 from adapt.sweeps.studies import parent_attr, resolve_storage, study_name_for
 
 PARAMS = ("algorithm.batch_size", "algorithm.epochs")
@@ -368,8 +370,26 @@ def draw(panels: Sequence[Panel], path: Path, title: str = "") -> Path:
     return path
 
 
+#: what a contour's file name keeps of its study's name (anything else becomes ``_``)
+_FILE_CHARACTERS = re.compile(r"[^\w.+=,@-]")
+#: bytes of a file name's stem (most file systems allow 255 per name)
+MAX_STEM_BYTES = 180
+
+
 def file_name(study_name: str, suffix: str = ".png") -> str:
-    return study_name.replace("/", "__") + suffix
+    """The contour's file name of a study: its name with ``/`` as ``__``
+    (``<experiment>__adapt-consistent__deepsea-n5.png``). A name that is not such a plain file
+    name (quotes, spaces, a leading dot or dash, too long) is made one: other characters as
+    ``_``, shortened, and 8 hex digits of its hash keep two such names apart. Never a path
+    outside the folder, never a hidden file."""
+    stem = study_name.replace("/", "__")
+    plain = _FILE_CHARACTERS.sub("_", stem).lstrip(".-")
+    if not plain or plain != stem or len(plain.encode()) > MAX_STEM_BYTES:
+        digest = hashlib.sha1(study_name.encode()).hexdigest()[:8]
+        while len(plain.encode()) > MAX_STEM_BYTES - 9:
+            plain = plain[:-1]
+        plain = f"{plain}-{digest}" if plain else digest
+    return plain + suffix
 
 
 def draw_interactive(panel: Panel, path: Path) -> Path | None:
@@ -396,10 +416,19 @@ def draw_interactive(panel: Panel, path: Path) -> Path | None:
     return path
 
 
-def draw_for_sweep(compose: Compose, overrides: Sequence[str], folder: str | Path) -> list[Path]:
+def draw_for_sweep(
+    compose: Compose, overrides: Sequence[str], folder: str | Path, storage: str | None = None
+) -> list[Path]:
     """The contour PNG of the sweep the overrides describe and its own study's interactive
-    contour (:func:`draw_interactive`), in ``folder``."""
+    contour (:func:`draw_interactive`), in ``folder``.
+
+    ``storage``: the URL the sweep connects with. The sweep's Hydra config holds it with its
+    password masked (what jobs compose and save), so panels in that store read it with this
+    one."""
     panels, own = panels_for(compose, overrides)
+    if storage is not None:
+        masked = redact(storage)
+        panels = [replace(p, storage=storage) if p.storage == masked else p for p in panels]
     png = draw(panels, Path(folder) / file_name(panels[own].study_name))
     html = draw_interactive(panels[own], Path(folder) / file_name(panels[own].study_name, ".html"))
     return [png] if html is None else [png, html]

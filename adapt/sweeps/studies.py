@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
+import unicodedata
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,7 +24,9 @@ STORAGE_ENV = "ADAPT_SWEEP_STORAGE"
 PARENT_ATTR = "adapt:mlflow_parent"
 #: key of the PostgreSQL advisory lock under which a sweep creates the schema and its study
 SCHEMA_LOCK_KEY = 0x4144415054  # "ADAPT"
-#: the password of any ``scheme://user:password@host`` in a text
+#: the longest study name: the study's MLflow parent run is named after it (``runs.name`` is
+#: ``VARCHAR(250)`` in MLflow's SQL stores; Optuna's ``study_name`` holds 512)
+MAX_STUDY_NAME = 250
 
 
 class SweepError(ConfigError):
@@ -61,8 +65,6 @@ def resolve_storage(storage: str | None) -> str:
             )
         url = f"sqlite:///{path.resolve()}"
     return url
-
-
 
 
 @contextmanager
@@ -110,6 +112,34 @@ def study_name_for(job_cfg: DictConfig) -> str:
     from adapt.run.names import run_names
 
     return f"{job_cfg.experiment_name}/{run_names(job_cfg).condition}"
+
+
+def check_study_name(name: str, key: str = "hydra.sweeper.study_name") -> str:
+    """``name`` if it can name a study; else a one-line SweepError. Any printable text is a name
+    (it is passed as data: :func:`hydra_quoted`, bound SQL parameters, MLflow tag values, file
+    names by :func:`adapt.sweeps.contour.file_name`); control characters (a newline would split
+    every log line and error naming it) and names longer than :data:`MAX_STUDY_NAME` are not."""
+    where = f"{key}: study name {name[:60]!r}"
+    if not name.strip():
+        raise SweepError(f"{where}: empty; name the study or leave it unset")
+    if any(unicodedata.category(c) == "Cc" for c in name):
+        raise SweepError(f"{where}: control characters (newline, tab, ...) cannot name a study")
+    if len(name) > MAX_STUDY_NAME:
+        raise SweepError(
+            f"{where}...: {len(name)} characters; at most {MAX_STUDY_NAME} (the study's "
+            "MLflow run is named after it)"
+        )
+    return name
+
+
+def hydra_quoted(text: str) -> str:
+    """``text`` as one quoted value of Hydra's override grammar, read back as ``text`` by the job
+    (Hydra's "Quoted values" escaping): quotes and the backslashes before a quote or the end
+    escaped with a backslash, and OmegaConf interpolations (``${``) escaped (``\\${``, the
+    backslashes before them doubled), so that the value is never parsed or resolved."""
+    out = re.sub(r"(\\*)('|$)", lambda m: m.group(1) * 2 + ("\\'" if m.group(2) else ""), text)
+    out = re.sub(r"(\\*)\$\{", lambda m: m.group(1) * 2 + "\\${", out)
+    return f"'{out}'"
 
 
 def parent_attr(tracking_uri: str) -> str:

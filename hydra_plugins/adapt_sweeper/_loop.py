@@ -31,6 +31,8 @@ from adapt.run.config import ConfigError, validate
 from adapt.run.tracking import TrackingError, ensure_experiment, redact
 from adapt.sweeps.studies import (
     SweepError,
+    check_study_name,
+    hydra_quoted,
     resolve_storage,
     schema_lock,
     storage_error,
@@ -148,7 +150,10 @@ class Sweep:
             raise SweepError(str(error).splitlines()[0]) from None
         self._check(job_cfg, space)
         storage_url = resolve_storage(self.storage)
-        name = str(self.study_name) if self.study_name else study_name_for(job_cfg)
+        if self.study_name:
+            name = check_study_name(str(self.study_name))
+        else:
+            name = check_study_name(study_name_for(job_cfg), "experiment_name")
         seed = sweeper.sampler.get("seed")
         sampler = TrialSeededSampler(factory, list(space), None if seed is None else int(seed))
         return Plan(name, job_cfg, space, fixed, storage_url, sampler)
@@ -202,8 +207,8 @@ class Sweep:
         return [
             *(f"{k}={v}" for k, v in params.items()),
             f"++sweep.trial={trial.number}",
-            f"++sweep.study='{study.study_name}'",
-            f"++sweep.parent_run_id='{self.parent_run_id}'",
+            f"++sweep.study={hydra_quoted(study.study_name)}",  # data, never override syntax
+            f"++sweep.parent_run_id={hydra_quoted(self.parent_run_id)}",
             f"++sweep.swept=[{','.join(trial.params)}]",
         ]
 
@@ -316,11 +321,14 @@ class Sweep:
             from adapt.sweeps.contour import PARAMS, draw_for_sweep
 
             if set(PARAMS) <= set(plan.space):  # the contour is of batch size x epochs
-                drawn = draw_for_sweep(self.compose, plan.fixed_overrides, self.sweep_dir)
+                drawn = draw_for_sweep(
+                    self.compose, plan.fixed_overrides, self.sweep_dir, plan.storage_url
+                )
                 log.info("Contour plot: %s", " ".join(str(p) for p in drawn))
         except Exception as error:  # the study is safe; the plot can be redrawn later
             log.warning(
-                "contour plot failed: %s (python -m adapt.sweeps.contour redraws it)", error
+                "contour plot failed: %s (python -m adapt.sweeps.contour redraws it)",
+                redact(str(error)),
             )
         _runs.summarise(study, self.parent_run_id, self.sweep_dir, drawn, status)
 

@@ -856,7 +856,10 @@ def set_run_tags(
 
 def _string_literal(value: str) -> str | None:
     """``value`` as a string of MLflow's search syntax, quoted with a quote it lacks (MLflow
-    reads what is between the quotes as it is, unescaped); None if it holds both quotes."""
+    reads what is between the quotes as it is, unescaped); None if it holds both quotes or a
+    backslash (the tokenizer reads a backslash before a quote as an escape)."""
+    if "\\" in value:
+        return None
     for quote in ("'", '"'):
         if quote not in value:
             return f"{quote}{value}{quote}"

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import optuna
 import pytest
+from mlflow.tracking import MlflowClient
 from optuna.trial import TrialState
 
 from adapt.local_servers import LOOPBACK_RAY, Postgres, mlflow_server, ray_head, wait_for
@@ -402,3 +403,61 @@ def test_the_sweep_masks_its_hydra_config_before_composing_any_job() -> None:
     assert "pw-123" not in str(list(cfg.hydra.overrides.hydra))
     again = composed("experiment=fig4_15", *cfg.hydra.overrides.hydra)  # what jobs compose
     assert again.hydra.sweeper.storage == "postgresql://adapt:***@db/optuna"
+
+
+# --------------------------------------------------------------------------- issue 35
+
+
+@pytest.fixture(scope="module")
+def password_postgres():
+    """A PostgreSQL server alone (scram-sha-256 on every connection) and a role with a
+    password: (server, role, password)."""
+    root = Path(tempfile.mkdtemp(prefix="adapt-pg-"))
+    root.chmod(0o711)  # as in :func:`cluster`: the server's OS user enters it
+    pg = Postgres(root / "pg", superuser_password=_secret("su"))
+    try:
+        pg.start()
+        role, password = "adapt", _secret("pg")
+        pg.create_role(role, password, ())
+        yield pg, role, password
+    finally:
+        pg.stop()
+        shutil.rmtree(root, ignore_errors=True)
+
+
+@pytest.mark.slow
+def test_a_password_storage_sweep_draws_its_contour_and_writes_the_password_nowhere(
+    password_postgres, tmp_path
+) -> None:
+    """The sweep connects with the URL it was given (its trials and its contour); what it writes
+    (Hydra's saved configs, logs, MLflow tags, params and artifacts, the study) holds it masked.
+    The MLflow store is SQLite in the sweep's folder, so its bytes are searched as files."""
+    pg, role, password = password_postgres
+    pg.create_database("contour", role)
+    url = pg.url(role, "contour").replace(f"{role}@", f"{role}:{password}@", 1)
+    sweep = Sweep(tmp_path, f"sqlite:///{tmp_path / 'mlflow.db'}")
+    sweep.env = _without(sweep.env, "PGPASSWORD", "ADAPT_SWEEP_STORAGE")
+    sweep.env.update({"PGPASSFILE": str(tmp_path / "no.pgpass"), "ADAPT_HOME": str(tmp_path)})
+    proc = sweep.run(*TINY, f"hydra.sweeper.storage={url}", n_trials=3)
+    printed = proc.stdout + proc.stderr
+    assert proc.returncode == 0, printed[-3000:]
+    assert "contour plot failed" not in printed
+    name = f"{sweep.experiment}/adapt-consistent/deepsea-n3"
+    study = optuna.load_study(study_name=name, storage=url)
+    assert len(study.get_trials(states=(TrialState.COMPLETE,))) == 3
+    stem = f"{sweep.experiment}__adapt-consistent__deepsea-n3"
+    png, html = tmp_path / "multirun" / f"{stem}.png", tmp_path / "multirun" / f"{stem}.html"
+    assert png.stat().st_size > 10_000 and html.is_file()
+    (parent,) = by_role(sweep.runs(), "parent")
+    client = MlflowClient(sweep.tracking_uri)
+    assert {a.path for a in client.list_artifacts(parent.info.run_id)} == {png.name, html.name}
+    assert parent.data.tags["optuna.storage"] == redact(url) != url
+    assert password not in printed
+    probe = tmp_path / "probe.txt"  # the search finds the password where it is
+    probe.write_text(url)
+    assert files_holding(tmp_path, password) == [str(probe)]
+    probe.unlink()
+    assert list((tmp_path / "multirun").rglob(".hydra/*.yaml"))  # searched, with the logs
+    assert list((tmp_path / "mlartifacts").rglob("*.png"))  # the artifacts are searched
+    assert files_holding(tmp_path, password) == []  # mlflow.db's bytes, artifacts, Hydra's output
+    assert password not in pg.dump("contour")  # the study: its attrs and trials

@@ -118,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     studies = figure_studies(panels, load_group_files(panels), profile, store)
     commands = []
     for panel in studies:
-        arguments = panel.command.split()[4:]  # after "python -m adapt.train --multirun"
+        arguments = list(panel.arguments)  # after "python -m adapt.train --multirun"
         if complete_trials(panel) >= wanted_trials(arguments):
             continue  # a finished study (e.g. the other figure of a pair ran it)
         commands.append(Command(len(commands), arguments, []))

@@ -40,6 +40,7 @@ from omegaconf import OmegaConf, open_dict
 from adapt.run.config import CONF_DIR, run_config  # also registers the resolvers
 from adapt.run.tracking import flatten
 from adapt.sweeps.contour import Panel, panels_for
+from adapt.sweeps.studies import hydra_quoted
 from adapt.version import job_version
 from pipelines.spec import (
     PROJECT_ROOT,
@@ -121,7 +122,7 @@ def figure_studies(
     for group in panels:
         base = [f"experiment={group}", *files[group].profile_overrides(profile), "progress=false"]
         if store:
-            base.append(f"hydra.sweeper.storage={store}")
+            base.append(f"hydra.sweeper.storage={hydra_quoted(store)}")  # a path is data
         for _, _, extra in contour_variants(files[group]):
             for panel in _panels([*base, *extra]):
                 if panel.study_name in seen:
@@ -139,7 +140,7 @@ def study_identities(
 
     out = []
     for panel in figure_studies(panels, files, profile):
-        cfg = compose_sweep(panel.command.split()[4:])
+        cfg = compose_sweep(list(panel.arguments))
         sweeper = OmegaConf.to_container(cfg.hydra.sweeper, resolve=True)
         sweeper.pop("storage", None)
         body = run_config(cfg)

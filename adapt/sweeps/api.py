@@ -16,9 +16,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
 from adapt.run.config import ConfigError
+from adapt.sweeps.studies import hydra_quoted
 
 #: what the sweeper writes into the sweep's folder (``hydra.sweep.dir``) when it ends
 RESULTS_FILE = "optimization_results.yaml"
@@ -51,11 +53,14 @@ def sweep(overrides: Sequence[str]) -> SweepResult:
     from adapt.run.cli import cli
 
     argv = [str(o) for o in overrides if str(o) not in ("--multirun", "-m")]
-    if not any(o.split("=", 1)[0] == "hydra.sweep.dir" for o in argv):
+    given = [o for o in argv if o.split("=", 1)[0] == "hydra.sweep.dir"]
+    if given:  # the user's override, in Hydra's syntax (quoted or not)
+        sweep_dir = Path(str(OverridesParser.create().parse_override(given[-1]).value()))
+    else:
         now = datetime.datetime.now()
         folder = Path("multirun") / now.strftime("%Y-%m-%d") / now.strftime("%H-%M-%S.%f")
-        argv.append(f"hydra.sweep.dir={folder.resolve()}")
-    sweep_dir = Path(next(o for o in argv if o.startswith("hydra.sweep.dir=")).split("=", 1)[1])
+        sweep_dir = folder.resolve()
+        argv.append(f"hydra.sweep.dir={hydra_quoted(str(sweep_dir))}")  # a path is data
     try:
         cli(["--multirun", *argv])
     except SystemExit as stop:

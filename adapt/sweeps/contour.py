@@ -40,7 +40,7 @@ from adapt.run.config import (
 )
 from adapt.run.names import run_names
 from adapt.run.tracking import home, redact
-from adapt.sweeps.studies import parent_attr, resolve_storage, study_name_for
+from adapt.sweeps.studies import hydra_quoted, parent_attr, resolve_storage, study_name_for
 
 PARAMS = ("algorithm.batch_size", "algorithm.epochs")
 AXIS_LABELS = {
@@ -62,6 +62,8 @@ class Panel:
     tabular: bool
     objective: str  # "-" (no objective: Counting), "consistent J" or "printed J"
     protocol: str
+    #: the sweep command's overrides, one per item (``command`` joins them for reading)
+    arguments: tuple[str, ...] = ()
 
 
 def _key(override: str) -> str:
@@ -76,7 +78,8 @@ def _panel(label: str, cfg: DictConfig, overrides: Sequence[str]) -> Panel:
     name = OmegaConf.select(cfg, "hydra.sweeper.study_name") or study_name_for(cfg)
     folders = OmegaConf.select(cfg, "hydra.searchpath", default=None)  # a user's config folders
     if folders and not searchpath_overrides(overrides):
-        overrides = [f"{SEARCHPATH}=[{','.join(str(f) for f in folders)}]", *overrides]
+        listed = ",".join(hydra_quoted(str(f)) for f in folders)  # paths are data
+        overrides = [f"{SEARCHPATH}=[{listed}]", *overrides]
     return Panel(
         title=f"{what} ({env}, lr={lr:g}, {cfg.total_timesteps:,} steps)",
         study_name=str(name),
@@ -86,6 +89,7 @@ def _panel(label: str, cfg: DictConfig, overrides: Sequence[str]) -> Panel:
         tabular=bool(getattr(get_class(cfg.features._target_), "tabular", False)),
         objective=f"{objective} J" if objective else "-",
         protocol=str(OmegaConf.select(cfg, "protocol.name", default="text")),
+        arguments=tuple(overrides),
     )
 
 
@@ -161,7 +165,7 @@ def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
             study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
         except KeyError:
             continue
-        optimum = optimal_return(panel.command.split()[4:])
+        optimum = optimal_return(list(panel.arguments))
         for trial in study.get_trials(deepcopy=False):
             rows.append(
                 {

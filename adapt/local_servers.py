@@ -25,6 +25,7 @@ import urllib.request
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from urllib.parse import quote
 
 PG_USER_ENV = "ADAPT_PG_USER"
 PG_BINDIR_ENV = "PG_BINDIR"
@@ -81,6 +82,21 @@ def server_user() -> str | None:
             f"create one (useradd -r {user}) or set {PG_USER_ENV}"
         ) from None
     return user
+
+
+def sql_literal(text: str) -> str:
+    """``text`` as a PostgreSQL string constant: quotes doubled (standard-conforming strings,
+    the default since PostgreSQL 9.1: a backslash is an ordinary character)."""
+    if "\0" in text:
+        raise ServerError("a NUL character cannot be in a PostgreSQL string")
+    return "'" + text.replace("'", "''") + "'"
+
+
+def sql_identifier(name: str) -> str:
+    """``name`` as a quoted PostgreSQL identifier: double quotes doubled."""
+    if "\0" in name:
+        raise ServerError("a NUL character cannot be in a PostgreSQL name")
+    return '"' + name.replace('"', '""') + '"'
 
 
 @dataclass
@@ -190,19 +206,21 @@ class Postgres:
         )
 
     def create_role(self, role: str, password: str | None, databases: tuple[str, ...]) -> None:
-        """A login role (scram-sha-256 password) owning ``databases`` (created if missing)."""
-        exists = self.psql(f"SELECT 1 FROM pg_roles WHERE rolname = '{role}'")
+        """A login role (scram-sha-256 password) owning ``databases`` (created if missing).
+        Names and the password are data: quoted by PostgreSQL's rules (:func:`sql_literal`,
+        :func:`sql_identifier`)."""
+        exists = self.psql(f"SELECT 1 FROM pg_roles WHERE rolname = {sql_literal(role)}")
         if "1" not in exists.split():
-            self.psql(f'CREATE ROLE "{role}" LOGIN')
+            self.psql(f"CREATE ROLE {sql_identifier(role)} LOGIN")
         if password is not None:
-            self.psql(f"ALTER ROLE \"{role}\" PASSWORD '{password}'")
+            self.psql(f"ALTER ROLE {sql_identifier(role)} PASSWORD {sql_literal(password)}")
         for database in databases:
-            found = self.psql(f"SELECT 1 FROM pg_database WHERE datname = '{database}'")
+            found = self.psql(f"SELECT 1 FROM pg_database WHERE datname = {sql_literal(database)}")
             if "1" not in found.split():
-                self.psql(f'CREATE DATABASE "{database}" OWNER "{role}"')
+                self.create_database(database, role)
 
     def create_database(self, name: str, owner: str) -> None:
-        self.psql(f'CREATE DATABASE "{name}" OWNER "{owner}"')
+        self.psql(f"CREATE DATABASE {sql_identifier(name)} OWNER {sql_identifier(owner)}")
 
     def dump(self, database: str) -> str:
         """``pg_dump`` of ``database`` (schema and data) as text."""
@@ -213,7 +231,11 @@ class Postgres:
         )
 
     def url(self, role: str, database: str, *, socket: bool = False) -> str:
-        """SQLAlchemy URL without a password (libpq reads ``PGPASSWORD`` or ``.pgpass``)."""
+        """SQLAlchemy URL without a password (libpq reads ``PGPASSWORD`` or ``.pgpass``); the
+        role percent-encoded (SQLAlchemy decodes it; it reads the database as it is)."""
+        if "?" in database or "/" in database:
+            raise ServerError(f"database {database!r}: a URL cannot name it ('?' or '/')")
+        role = quote(role, safe="")
         if socket:
             return f"postgresql://{role}@/{database}?host={self.socket_dir}&port={self.port}"
         return f"postgresql://{role}@{self.host}:{self.port}/{database}"

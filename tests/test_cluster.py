@@ -461,3 +461,27 @@ def test_a_password_storage_sweep_draws_its_contour_and_writes_the_password_nowh
     assert list((tmp_path / "mlartifacts").rglob("*.png"))  # the artifacts are searched
     assert files_holding(tmp_path, password) == []  # mlflow.db's bytes, artifacts, Hydra's output
     assert password not in pg.dump("contour")  # the study: its attrs and trials
+
+
+@pytest.mark.slow
+def test_hostile_role_database_password_and_study_names_are_data_on_postgresql(
+    password_postgres,
+) -> None:
+    """PostgreSQL's quoting rules for our own SQL (a role, a database and a password holding
+    quotes and backslashes), percent-encoding in the URL, and Optuna's bound parameters for a
+    study name that is SQL."""
+    from urllib.parse import quote
+
+    from tests.test_hostile_names import HOSTILE
+
+    pg, _, _ = password_postgres
+    role, database, password = "r'o\"le\\", "d'b\"; DROP DATABASE postgres; --", "p'w\"\\"
+    pg.create_role(role, password, (database,))
+    url = pg.url(role, database).replace("@", f":{quote(password, safe='')}@", 1)
+    storage = optuna.storages.RDBStorage(url)
+    study = optuna.create_study(study_name=HOSTILE, storage=storage, direction="maximize")
+    study.optimize(lambda t: t.suggest_float("x", 0, 1), n_trials=2)
+    assert [s.study_name for s in optuna.get_all_study_summaries(storage)] == [HOSTILE]
+    again = optuna.load_study(study_name=HOSTILE, storage=url)
+    assert [t.state for t in again.trials] == [TrialState.COMPLETE] * 2
+    assert "postgres" in pg.psql("SELECT datname FROM pg_database").split()

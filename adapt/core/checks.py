@@ -52,8 +52,12 @@ class Rule:
         return Rule(lambda v: v is None or self.check(v), f"{self.allowed} or null")
 
 
-def integer(minimum: int) -> Rule:
-    return Rule(lambda v: _is_int(v) and v >= minimum, f"an integer >= {minimum}")
+def integer(minimum: int, maximum: int | None = None, why: str = "") -> Rule:
+    """An integer >= ``minimum`` (and <= ``maximum``); ``why``: the bound's reason, said after."""
+    if maximum is None:
+        return Rule(lambda v: _is_int(v) and v >= minimum, f"an integer >= {minimum}")
+    allowed = f"an integer in [{minimum}, {maximum}]" + (f" ({why})" if why else "")
+    return Rule(lambda v: _is_int(v) and minimum <= v <= maximum, allowed)
 
 
 def number(

@@ -9,11 +9,12 @@ Also registers the OmegaConf resolvers the configs use.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import itertools
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from difflib import get_close_matches
 from pathlib import Path
 from typing import Any
@@ -85,11 +86,17 @@ def _text(value: Any) -> bool:
 # their constructors' own, :func:`adapt.core.checks.rules_of`; optimizers are torch's).
 
 
+#: the largest run seed: :func:`adapt.run.build.build` seeds ``np.random.seed(seed)``, which takes
+#: [0, 2**32 - 1] (``torch.manual_seed`` takes [-2**63, 2**64), numpy's generators any int >= 0)
+MAX_SEED = 2**32 - 1
+SEED_BOUND = "np.random.seed takes seeds below 2**32"
+
+
 @dataclass(frozen=True)
 class RunKeys:
     """The root keys of ``conf/train.yaml`` and the env files."""
 
-    seed: int = field(default=0, metadata=rule(integer(0)))
+    seed: int = field(default=0, metadata=rule(integer(0, MAX_SEED, SEED_BOUND)))
     experiment_name: str = field(default="adapt", metadata=rule(Rule(_text, "a non-empty string")))
     n: int | None = field(default=None, metadata=rule(integer(1).or_null()))
     env_sized: bool = field(default=False, metadata=rule(BOOLEAN))
@@ -136,6 +143,8 @@ class SweepKeys:
     """``sweep.*`` of a sweep's trial (conf/experiment/_sweep.yaml)."""
 
     seeds: int = field(default=3, metadata=rule(integer(1)))
+    #: label -> overrides of each study drawn in the contour PNG (any labels)
+    panels: Any = field(default=None, metadata={"open": True})
 
 
 #: config node → the structured keys checked there
@@ -162,13 +171,16 @@ def check_node(node: DictConfig, rules: dict[str, Rule], prefix: str) -> None:
 
 def constructor_class(node: DictConfig) -> type | None:
     """The class a config node's ``_target_`` names; None for a function or what won't import."""
+    from hydra.utils import get_object
+
     target = node.get("_target_")
     if not isinstance(target, str):
         return None
     try:
-        return get_class(target)
+        found = get_object(target)
     except (ImportError, AttributeError, ValueError, TypeError):
-        return None  # e.g. gymnasium.make, a function: its kwargs are the env's
+        return None
+    return found if isinstance(found, type) else None  # gymnasium.make: its kwargs are the env's
 
 
 #: the nodes whose ``_target_`` a run instantiates, and a user's file may name (its own class)
@@ -217,6 +229,19 @@ def validate(cfg: DictConfig) -> None:
                 if complaint:
                     raise ConfigError(complaint)
     check_size(cfg)
+    check_sweep_seeds(cfg)
+
+
+def check_sweep_seeds(cfg: DictConfig) -> None:
+    """A sweep's trial runs seeds ``seed`` to ``seed + sweep.seeds - 1``: the last within
+    :data:`MAX_SEED` too."""
+    seeds, seed = OmegaConf.select(cfg, "sweep.seeds"), cfg.get("seed")
+    if not isinstance(seeds, int) or not isinstance(seed, int) or seed + seeds - 1 <= MAX_SEED:
+        return
+    raise ConfigError(
+        f"seed={seed}: with sweep.seeds={seeds} a trial runs seeds up to {seed + seeds - 1}; "
+        f"must be at most {MAX_SEED - seeds + 1} ({SEED_BOUND})"
+    )
 
 
 #: how an env file sizes its env by ``n`` (README, "Your own env"), in the errors' words
@@ -576,6 +601,193 @@ def _bad_key(base: DictConfig, overrides: Sequence[Any]) -> str | None:
     return None
 
 
+#: the config group of the presets (the run groups, a user's experiments): each key of theirs
+#: must be one that ``conf/train.yaml``, a group file, :data:`RUN_KEYS` or a constructor declares
+PRESET_GROUP = "experiment"
+#: root nodes whose keys are not the run's: Hydra's own, and a preset's pipeline block
+OWN_NODES = ("hydra", PIPELINE_KEY)
+
+
+@dataclass(frozen=True)
+class ConfigFile:
+    """One config file of a composition (an entry of Hydra's defaults list): its config path
+    (``experiment/fig4_15``), where it is, as errors name it, and its keys at its package
+    (``algorithm.epochs``), parents before children."""
+
+    name: str
+    shown: str
+    package: str
+    keys: tuple[str, ...]
+
+    @property
+    def is_preset(self) -> bool:
+        return self.name.split("/", 1)[0] == PRESET_GROUP
+
+
+def _shown(where: str) -> str:
+    """A ``file://`` or ``pkg://`` location as errors name it: ``adapt/conf/...`` for a packaged
+    file, else its absolute path (or ``pkg://`` URI)."""
+    packaged = f"file://{CONF_DIR}/"
+    if where.startswith(packaged):
+        return f"adapt/conf/{where[len(packaged) :]}"
+    return where[len("file://") :] if where.startswith("file://") else where
+
+
+def _dotted(node: Any, prefix: str) -> list[str]:
+    """The keys of a plain mapping and of its mappings, dotted, parents first."""
+    if not isinstance(node, dict):
+        return []
+    out: list[str] = []
+    for key, value in node.items():
+        path = f"{prefix}.{key}" if prefix else str(key)
+        out += [path, *_dotted(value, path)]
+    return out
+
+
+def _read_file(sources: Sequence[Any], name: str, package: str) -> ConfigFile | None:
+    """The file of config path ``name`` in the first of ``sources`` that holds it."""
+    import io
+    from importlib.resources import files
+
+    group, _, option = name.rpartition("/")
+    where = next((w for w in (_source_file(s, group, option) for s in sources) if w), None)
+    if where is None:
+        return None
+    if where.startswith("file://"):
+        text = Path(where[len("file://") :]).read_text()
+    else:
+        module, _, relative = where[len("pkg://") :].partition("/")
+        text = files(module.replace("/", ".")).joinpath(relative).read_text()
+    raw = OmegaConf.to_container(OmegaConf.load(io.StringIO(text)), resolve=False)
+    raw = {k: v for k, v in raw.items() if k != "defaults"} if isinstance(raw, dict) else {}
+    return ConfigFile(name, _shown(where), package, tuple(_dotted(raw, package)))
+
+
+@functools.lru_cache(maxsize=8)
+def _config_sources(search: tuple[str, ...]) -> list[Any]:
+    """Hydra's config sources (``hydra.runtime.config_sources``) with the ``search`` overrides."""
+    return list(compose_overrides([], search, hydra=True).hydra.runtime.config_sources)
+
+
+def composition_files(overrides: Sequence[str], search: Sequence[str] = ()) -> list[ConfigFile]:
+    """The files ``conf/train.yaml`` with ``overrides`` composes (Hydra's defaults list, without
+    Hydra's own), in the order Hydra merges them, from the packaged configs and the folders of
+    ``hydra.searchpath`` (``search``)."""
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.types import RunMode
+
+    sources = _config_sources(tuple(search))
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        loader = GlobalHydra.instance().config_loader()
+        found = loader.compute_defaults_list("train", [*search, *overrides], RunMode.RUN)
+    out = []
+    for entry in found.defaults:
+        path = entry.config_path
+        if path is None or path.split("/", 1)[0] == "hydra":
+            continue
+        read = _read_file(sources, path, entry.package or "")
+        if read is not None:
+            out.append(read)
+    return out
+
+
+def _references(cfg: DictConfig) -> set[str]:
+    """The keys that an interpolation of ``cfg`` names (``${my_lr}``, ``${adapt.mul:${n},5}``)."""
+    import re
+
+    texts: list[str] = []
+
+    def walk(value: Any) -> None:
+        if isinstance(value, dict):
+            [walk(v) for v in value.values()]
+        elif isinstance(value, list):
+            [walk(v) for v in value]
+        elif isinstance(value, str) and "${" in value:
+            texts.append(value)
+
+    walk(OmegaConf.to_container(cfg, resolve=False))
+    return {m for t in texts for m in re.findall(r"\$\{\s*([A-Za-z_][\w.]*)", t)}
+
+
+def _node(cfg: DictConfig, path: str) -> Any:
+    if not path:
+        return cfg
+    try:
+        return OmegaConf.select(cfg, path, throw_on_resolution_failure=False)
+    except Exception:  # noqa: BLE001  (a key through a value: no node)
+        return None
+
+
+def _targeted(cfg: DictConfig, path: str) -> bool:
+    node = _node(cfg, path)
+    return isinstance(node, DictConfig) and "_target_" in node.keys()
+
+
+def _open_fields() -> set[str]:
+    """The fields of :data:`RUN_KEYS` that hold any keys (``metadata={"open": True}``)."""
+    return {
+        f"{node}.{f.name}" if node else f.name
+        for node, keys in RUN_KEYS.items()
+        for f in fields(keys)
+        if f.metadata.get("open")
+    }
+
+
+def allowed_keys(cfg: DictConfig, parent: str, declared: Sequence[str]) -> list[str] | None:
+    """The keys node ``parent`` of ``cfg`` may hold: its constructor's (a ``_target_`` node,
+    :func:`constructor_keys`), else those the base files declare there (``declared``: the keys
+    of ``conf/train.yaml`` and the group files) and :data:`RUN_KEYS` names; None where any key
+    goes (a constructor taking any keyword, a function's, an env's, a constructor argument's)."""
+    if _targeted(cfg, parent):
+        return constructor_keys(parent, _node(cfg, parent))
+    parts = parent.split(".") if parent else []
+    if any(_targeted(cfg, ".".join(parts[:i])) for i in range(1, len(parts))):
+        return None  # inside a constructor's argument (policy_kwargs: {...}): the class's
+    if any(".".join(parts[:i]) in _open_fields() for i in range(1, len(parts) + 1)):
+        return None  # sweep.panels: its labels
+    here = [k.rpartition(".")[2] for k in declared if k.rpartition(".")[0] == parent]
+    if not parent:
+        here += [f.name for f in fields(RunKeys)] + [k for k in RUN_KEYS if k] + list(OWN_NODES)
+    elif parent in RUN_KEYS:
+        here += [f.name for f in fields(RUN_KEYS[parent])]
+    return list(dict.fromkeys(here))
+
+
+def check_file_keys(cfg: DictConfig, files: Sequence[ConfigFile]) -> None:
+    """Refuse a key of a composed file that nothing takes, in one line naming the file, the key
+    and the nearest key allowed there (:func:`no_such_key`): a key of a ``_target_`` node its
+    constructor does not take (any file), and a key of a preset (:data:`PRESET_GROUP`) that no
+    base file declares and :data:`RUN_KEYS` does not name, unless an interpolation reads it
+    (``my_lr: 0.1`` beside ``optimizer: {lr: ${my_lr}}``). Hydra's node and the pipeline block
+    are not checked here."""
+    declared = list(dict.fromkeys(k for f in files if not f.is_preset for k in f.keys))
+    declared += [f.package for f in files if f.package and not f.is_preset]
+    references = _references(cfg)
+    for file in files:
+        if file.is_preset and file.package:
+            raise ConfigError(
+                f"{file.shown}: a preset's keys are the run's root keys; start the file with the "
+                "line # @package _global_"
+            )
+        for path in file.keys:
+            parent, _, leaf = path.rpartition(".")
+            if path.split(".", 1)[0] in OWN_NODES or leaf.startswith("_"):
+                continue
+            targeted = _targeted(cfg, parent)
+            if not targeted and (not file.is_preset or path in declared):
+                continue
+            if not targeted and any(r == path or r.startswith(f"{path}.") for r in references):
+                continue
+            allowed = allowed_keys(cfg, parent, declared)
+            if allowed is None or leaf in allowed:
+                continue
+            node = _node(cfg, parent)
+            keys = [str(k) for k in node.keys()] if isinstance(node, DictConfig) else []
+            ordered = [k for k in keys if k in allowed] + [k for k in allowed if k not in keys]
+            raise ConfigError(f"{file.shown}: {no_such_key(path, ordered, listed=True)}")
+
+
 def check_command(argv: Sequence[str]) -> DictConfig | None:
     """Check a command line before Hydra composes it and before any heavy import: the group
     options (:func:`check_group_choices`), every overridden key (:func:`missing_key`: one line
@@ -636,6 +848,7 @@ def check_command(argv: Sequence[str]) -> DictConfig | None:
         except ConfigError as error:  # which key: against the config of the groups alone
             base = compose_overrides(chosen, groups.search)
             raise ConfigError(_bad_key(base, values) or str(error)) from None
+        check_file_keys(composed, composition_files(chosen, groups.search))
         if not command.multirun and command.runs:
             validate(composed)  # the run's own keys first: no constructor imported for them
         else:
@@ -648,7 +861,7 @@ def _source_file(source: Any, group: str, option: str) -> str | None:
     ``hydra.runtime.config_sources`` lists them) holds it, else None."""
     from importlib.resources import files
 
-    relative = f"{group}/{option}.yaml"
+    relative = f"{group}/{option}.yaml" if group else f"{option}.yaml"
     if source.schema == "file":
         found = Path(str(source.path)) / relative
         return f"file://{found}" if found.is_file() else None

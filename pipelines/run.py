@@ -281,7 +281,11 @@ def main(argv: list[str] | None = None) -> int:
     def log(message: str) -> None:
         print(f"[{args.group}] {message}", flush=True)
 
-    spec = GroupSpec.load(args.group, args.profile)
+    try:
+        spec = GroupSpec.load(args.group, args.profile)
+    except ValueError as error:  # params.yaml (ParamsError), the group, the profile: one line
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     if args.dry_run:
         for sweep in range(len(spec.sweeps)):
             print(" ".join(spec.command(sweep)))

@@ -38,15 +38,49 @@ PROFILES = ("smoke", "full")
 PIPELINE_OVERRIDES = ("progress=false",)
 
 
+class ParamsError(ValueError):
+    """``params.yaml`` cannot be read: one line naming where and what to do."""
+
+
+def _yaml_problem(error: yaml.YAMLError) -> str:
+    """YAML's message in one line, its marks as 1-based line and column."""
+
+    def at(mark: Any) -> str:
+        return f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+
+    problem = getattr(error, "problem", None)
+    if problem is None:
+        return " ".join(str(error).split())
+    context = getattr(error, "context", None)
+    head = f"{context}{at(getattr(error, 'context_mark', None))}: " if context else ""
+    return f"{head}{problem}{at(getattr(error, 'problem_mark', None))}"
+
+
 def load_params(path: Path | None = None) -> dict[str, Any]:
-    return yaml.safe_load((path or PARAMS_FILE).read_text())
+    """``params.yaml`` (``path``) as a mapping; :class:`ParamsError` where it is no YAML mapping."""
+    path = path or PARAMS_FILE
+    name = "params.yaml" if path == PARAMS_FILE else str(path)
+    fix = f"fix {name} (`git diff {name}` shows what changed; it holds profile: smoke | full)"
+    try:
+        params = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ParamsError(f"{name}: {_yaml_problem(error)} — {fix}") from None
+    except OSError as error:
+        cause = error.strerror or error
+        raise ParamsError(f"{name}: {cause} — restore it: git checkout {name}") from None
+    if not isinstance(params, dict):
+        raise ParamsError(f"{name}: not a mapping of keys to values — {fix}")
+    return params
 
 
 def current_profile(params: dict[str, Any] | None = None) -> str:
     """``profile`` of params.yaml (smoke | full)."""
-    profile = (params if params is not None else load_params())["profile"]
+    profile = (params if params is not None else load_params()).get("profile")
     if profile not in PROFILES:
-        raise ValueError(f"profile={profile}: must be one of {', '.join(PROFILES)}")
+        raise ParamsError(
+            f"params.yaml: profile={profile}: must be one of {', '.join(PROFILES)} — set it in "
+            "params.yaml, or give --profile"
+        )
     return profile
 
 

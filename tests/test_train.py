@@ -37,7 +37,7 @@ BAD_INPUTS = [
         ["env=temperature", "features=rff", "features.num_features=31"],
         "features.num_features=31: must be even with features.sine=true",
     ),
-    (["seed=abc"], "seed=abc: must be an integer >= 0"),
+    (["seed=abc"], "seed=abc: must be an integer in [0, 4294967295]"),
     (["env=temperature"], "features=onehot: needs a Discrete observation space"),
     (["env=taxi", "n=5"], "n=5: env Taxi-v4 has no size parameter"),
     (["env=gym"], "env.id=???: must be set to a registered gymnasium env id"),
@@ -68,7 +68,7 @@ def test_bad_input_is_refused_before_any_run(overrides, message, tracking_uri) -
 def test_cli_reports_bad_input_in_one_line(tracking_uri, tmp_path) -> None:
     cases = {
         "env=nosuchenv": "error: env=nosuchenv: unknown env; choose one of cliffwalking, deepsea",
-        "seed=abc": "error: seed=abc: must be an integer >= 0",
+        "seed=abc": "error: seed=abc: must be an integer in [0, 4294967295]",
         "n=0": "error: n=0: must be an integer >= 1",
     }
     refused_in_one_line(cases, tracking_uri, tmp_path, "bad-cli")

@@ -710,6 +710,11 @@ def _references(cfg: DictConfig) -> set[str]:
     return {m for t in texts for m in re.findall(r"\$\{\s*([A-Za-z_][\w.]*)", t)}
 
 
+def _read_by(path: str, references: set[str]) -> bool:
+    """An interpolation names ``path`` or a key below it."""
+    return any(r == path or r.startswith(f"{path}.") for r in references)
+
+
 def _node(cfg: DictConfig, path: str) -> Any:
     if not path:
         return cfg
@@ -770,22 +775,26 @@ def check_file_keys(cfg: DictConfig, files: Sequence[ConfigFile]) -> None:
                 f"{file.shown}: a preset's keys are the run's root keys; start the file with the "
                 "line # @package _global_"
             )
-        for path in file.keys:
-            parent, _, leaf = path.rpartition(".")
-            if path.split(".", 1)[0] in OWN_NODES or leaf.startswith("_"):
-                continue
-            targeted = _targeted(cfg, parent)
-            if not targeted and (not file.is_preset or path in declared):
-                continue
-            if not targeted and any(r == path or r.startswith(f"{path}.") for r in references):
-                continue
-            allowed = allowed_keys(cfg, parent, declared)
-            if allowed is None or leaf in allowed:
-                continue
-            node = _node(cfg, parent)
-            keys = [str(k) for k in node.keys()] if isinstance(node, DictConfig) else []
-            ordered = [k for k in keys if k in allowed] + [k for k in allowed if k not in keys]
-            raise ConfigError(f"{file.shown}: {no_such_key(path, ordered, listed=True)}")
+    # the run's own keys first, then the constructors' (which imports their classes)
+    for constructors in (False, True):
+        for file in files:
+            for path in file.keys:
+                parent, _, leaf = path.rpartition(".")
+                if path.split(".", 1)[0] in OWN_NODES or leaf.startswith("_"):
+                    continue
+                if _targeted(cfg, parent) != constructors:
+                    continue
+                if not constructors and (
+                    not file.is_preset or path in declared or _read_by(path, references)
+                ):
+                    continue
+                allowed = allowed_keys(cfg, parent, declared)
+                if allowed is None or leaf in allowed:
+                    continue
+                node = _node(cfg, parent)
+                keys = [str(k) for k in node.keys()] if isinstance(node, DictConfig) else []
+                ordered = [k for k in keys if k in allowed] + [k for k in allowed if k not in keys]
+                raise ConfigError(f"{file.shown}: {no_such_key(path, ordered, listed=True)}")
 
 
 def check_command(argv: Sequence[str]) -> DictConfig | None:

@@ -147,13 +147,30 @@ class SweepKeys:
     panels: Any = field(default=None, metadata={"open": True})
 
 
-#: config node → the structured keys checked there
+@dataclass(frozen=True)
+class NamesKeys:
+    """``names.*``: the names of the choices that group files (or a preset, for a user's own
+    group file that sets none) declare; read by :mod:`adapt.run.names`."""
+
+    size: str | None = None
+    objective: str | None = None
+    env: str | None = None
+    env_title: str | None = None
+    algorithm: str | None = None
+    algorithm_title: str | None = None
+    exploration: str | None = None
+    features: str | None = None
+    optimizer: str | None = None
+
+
+#: config node → the structured keys checked there (and, for a preset's keys, the keys there)
 RUN_KEYS: dict[str, type] = {
     "": RunKeys,
     "eval": EvalKeys,
     "env": EnvKeys,
     "optimizer": OptimizerKeys,
     "sweep": SweepKeys,
+    "names": NamesKeys,
 }
 
 

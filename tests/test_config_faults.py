@@ -160,6 +160,11 @@ def test_the_seed_bounds_are_what_the_run_seeds_with() -> None:
         "seed=4294967294: with sweep.seeds=3 a trial runs seeds up to 4294967296; must be at most "
         "4294967293 (np.random.seed takes seeds below 2**32)"
     )
+    # a multirun's seed is checked before its sweeper starts, the sweep's last seed too
+    with pytest.raises(ConfigError, match=r"^seed=4294967294: with sweep.seeds=3 a trial runs"):
+        check_command(["--multirun", "experiment=fig4_15", f"seed={MAX_SEED - 1}"])
+    with pytest.raises(ConfigError, match=r"^seed=4294967296: must be an integer in \[0, "):
+        check_command(["--multirun", "algorithm=adapt,counting", f"seed={MAX_SEED + 1},0"])
 
 
 def test_a_packaged_preset_is_named_by_its_place_in_adapt_conf() -> None:

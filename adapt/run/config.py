@@ -249,6 +249,14 @@ def validate(cfg: DictConfig) -> None:
     check_sweep_seeds(cfg)
 
 
+def check_seed(cfg: DictConfig) -> None:
+    """``seed`` (where it is a value) and a sweep's last seed within [0, :data:`MAX_SEED`]."""
+    if "seed" in cfg.keys() and not OmegaConf.is_missing(cfg, "seed"):
+        if not OmegaConf.is_interpolation(cfg, "seed"):
+            check_node(cfg, {"seed": rules_of(RunKeys)["seed"]}, "")
+            check_sweep_seeds(cfg)
+
+
 def check_sweep_seeds(cfg: DictConfig) -> None:
     """A sweep's trial runs seeds ``seed`` to ``seed + sweep.seeds - 1``: the last within
     :data:`MAX_SEED` too."""
@@ -878,6 +886,7 @@ def check_command(argv: Sequence[str]) -> DictConfig | None:
         if not command.multirun and command.runs:
             validate(composed)  # the run's own keys first: no constructor imported for them
         else:
+            check_seed(composed)  # a multirun's other values may be the sweeper's to set
             check_constructor_keys(composed)
     return None if command.multirun else composed
 

@@ -3,7 +3,8 @@ algorithm's and the features' constructors, :mod:`adapt.core.checks`; the run's 
 structured :data:`RUN_KEYS`).
 
 A violation raises :class:`ConfigError` whose message is one line naming the key, the value
-and what is allowed, e.g. ``algorithm.gamma=1.5: must be a number in [0, 1)``.
+and what is allowed, e.g. ``algorithm.gamma=1.5: must be a number in [0, 1)``; a key of a preset
+that nothing declares or takes names its file (:func:`check_file_keys`).
 Also registers the OmegaConf resolvers the configs use.
 """
 

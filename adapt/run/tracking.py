@@ -396,7 +396,8 @@ def ensure_experiment(name: str) -> str:
     """The id of experiment ``name``, created if missing (safe when workers race to create it),
     with :func:`experiment_tags` (added to an experiment created without them). A store that
     refuses the credentials (``MLFLOW_TRACKING_USERNAME``/``PASSWORD``) or cannot be reached
-    raises :class:`TrackingError`."""
+    raises :class:`TrackingError` (:func:`check_store` first: within seconds)."""
+    check_store()
     mlflow_client = client()
     tags = experiment_tags()
     try:

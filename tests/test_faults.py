@@ -136,15 +136,25 @@ def kill(process: Process) -> None:
     process.proc.wait(30)
 
 
+def run_then_kill_the_server(
+    tmp_path: Path, server, drain: float
+) -> tuple[subprocess.Popen, Path, str]:
+    """A run on ``server`` (the fixture), the server killed once the run's metrics arrive:
+    the run's process, its home and its id."""
+    uri, backend, processes = server
+    home = tmp_path / "home"
+    home.mkdir()
+    proc = start_run(home, uri, ADAPT_TRACKING_DRAIN_SECONDS=str(drain))
+    run_id = wait_for_metrics(backend)
+    kill(processes[0])
+    return proc, home, run_id
+
+
 def test_a_server_that_dies_for_good_leaves_a_spool_that_sync_delivers(
     tmp_path: Path, server, undisturbed: int
 ) -> None:
     uri, backend, processes = server
-    home = tmp_path / "home"
-    home.mkdir()
-    proc = start_run(home, uri, ADAPT_TRACKING_DRAIN_SECONDS="3")
-    run_id = wait_for_metrics(backend)
-    kill(processes[0])
+    proc, home, run_id = run_then_kill_the_server(tmp_path, server, drain=3)
     code, err = finish(proc)
     folder = home / "spool" / run_id
     assert code == 2, err
@@ -172,11 +182,7 @@ def test_a_server_back_within_the_drain_loses_nothing(
     tmp_path: Path, server, undisturbed: int
 ) -> None:
     uri, backend, processes = server
-    home = tmp_path / "home"
-    home.mkdir()
-    proc = start_run(home, uri, ADAPT_TRACKING_DRAIN_SECONDS="120")
-    run_id = wait_for_metrics(backend)
-    kill(processes[0])
+    proc, home, run_id = run_then_kill_the_server(tmp_path, server, drain=120)
     time.sleep(20)
     processes.append(restart(backend.parent, backend, uri))
     code, err = finish(proc)

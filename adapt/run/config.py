@@ -637,7 +637,7 @@ OWN_NODES = ("hydra", PIPELINE_KEY)
 @dataclass(frozen=True)
 class ConfigFile:
     """One config file of a composition (an entry of Hydra's defaults list): its config path
-    (``experiment/fig4_15``), where it is, as errors name it, and its keys at its package
+    (``experiment/<preset>``), where it is, as errors name it, and its keys at its package
     (``algorithm.epochs``), parents before children."""
 
     name: str

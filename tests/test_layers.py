@@ -55,4 +55,5 @@ def test_a_layer_imports_nothing_above_it(layer: str) -> None:
 def test_the_package_has_no_flat_modules_but_its_entry_points() -> None:
     """The layers are folders; at the top only the package's entry points and its servers."""
     flat = {p.name for p in (ROOT / "adapt").glob("*.py")}
-    assert flat <= {"__init__.py", "train.py", "local_servers.py", "version.py", "api.py"}, flat
+    entry_points = {"train.py", "sync.py", "api.py"}
+    assert flat <= {"__init__.py", "local_servers.py", "version.py", *entry_points}, flat

@@ -140,6 +140,15 @@ def batches(ops: list[dict[str, Any]], start: int, size: int) -> Iterator[tuple[
         i = j
 
 
+def counts(ops: list[dict[str, Any]]) -> dict[str, int]:
+    """How many operations, metrics and artifacts ``ops`` hold."""
+    return {
+        "operations": len(ops),
+        "metrics": sum(1 for op in ops if "m" in op),
+        "artifacts": sum(1 for op in ops if "artifact" in op),
+    }
+
+
 def series(ops: list[dict[str, Any]]) -> dict[str, dict[int, float]]:
     """The metrics of ``ops`` as ``{key: {step: value}}`` (the last value logged at a step)."""
     out: dict[str, dict[int, float]] = {}

@@ -31,7 +31,7 @@ from mlflow.entities import Metric, Param, RunStatus, RunTag
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 
-from adapt.run.spool import Spool, batches, end_op, metric_op, tags_op
+from adapt.run.spool import Spool, batches, counts, end_op, metric_op, tags_op
 
 HOME_ENV = "ADAPT_HOME"
 _URL_PASSWORD = re.compile(r"(?P<head>[A-Za-z][\w+.-]*://[^\s:/@'\"]*:)[^\s@/'\"]+(?=@)")
@@ -496,19 +496,13 @@ class _Delivery(threading.Thread):
 
     def deliver(self) -> bool:
         """Deliver what is pending; False (and :attr:`error` set) if the store failed."""
-        ops = self.ops[: len(self.ops)]
-        for end, group in batches(ops, self.delivered, MAX_METRICS_PER_BATCH):
-            try:
-                send(self.client, self.spool, group)
-            except Exception as error:  # noqa: BLE001  (any store fault: retried, then reported)
-                self.error = error
-                self.failing_since = self.failing_since or time.time()
-                return False
-            self.delivered = end
-            try:
-                self.spool.mark_delivered(end)
-            except OSError:
-                pass  # a full disk: the store has them; the count is a hint for a re-sync
+        try:
+            for end in deliver_ops(self.client, self.spool, self.ops[:], self.delivered):
+                self.delivered = end
+        except Exception as error:  # noqa: BLE001  (any store fault: retried, then reported)
+            self.error = error
+            self.failing_since = self.failing_since or time.time()
+            return False
         self.error, self.failing_since = None, None
         return True
 
@@ -518,6 +512,20 @@ class _Delivery(threading.Thread):
         self.wake.set()
         self.join(timeout)
         return self.pending() == 0 and self.error is None
+
+
+def deliver_ops(
+    mlflow_client: MlflowClient, spool: Spool, ops: list[dict], start: int
+) -> Iterator[int]:
+    """Send ``ops[start:]`` to the store in order (:func:`send`), counting each delivered group
+    in the spool; yields the index after each group."""
+    for end, group in batches(ops, start, MAX_METRICS_PER_BATCH):
+        send(mlflow_client, spool, group)
+        try:
+            spool.mark_delivered(end)
+        except OSError:
+            pass  # a full disk: the store has them; the count is a hint for a re-sync
+        yield end
 
 
 def send(mlflow_client: MlflowClient, spool: Spool, group: list[dict]) -> None:
@@ -577,10 +585,9 @@ class TrackedRun:
     ) -> None:
         from adapt.run.owner import current_owner
 
-        check_store()
         self.client = client()
+        self.experiment_id = ensure_experiment(experiment)  # checks the store first
         reap_once(tracking_uri())
-        self.experiment_id = ensure_experiment(experiment)
         all_tags = {"mlflow.source.git.commit": git_commit(), **(tags or {})}
         if parent_run_id:
             all_tags["mlflow.parentRunId"] = parent_run_id
@@ -588,7 +595,6 @@ class TrackedRun:
         all_tags[OWNER_TAG] = json.dumps(self.owner)
         self.run = self.client.create_run(self.experiment_id, run_name=run_name, tags=all_tags)
         self.run_id = self.run.info.run_id
-        self.client.set_tag(self.run_id, SPOOL_TAG, str(spool_folder(self.run_id)))
         items = [Param(k, v) for k, v in (params or {}).items()]
         for i in range(0, len(items), MAX_PARAMS_PER_BATCH):
             self.client.log_batch(self.run_id, params=items[i : i + MAX_PARAMS_PER_BATCH])
@@ -605,6 +611,7 @@ class TrackedRun:
             )
             self._delivery = _Delivery(self.client, self._spool, self._ops)
             self._delivery.start()
+            self._add(tags_op({SPOOL_TAG: str(self._spool.folder)}))
         return self._spool
 
     def _add(self, op: dict, strict: bool = True) -> None:
@@ -659,9 +666,7 @@ class TrackedRun:
         """One line: the store's fault, what the spool holds and the command delivering it."""
         delivery = self._delivery
         assert delivery is not None and self._spool is not None
-        pending = delivery.ops[delivery.delivered :]
-        metrics = sum(1 for op in pending if "m" in op)
-        artifacts = sum(1 for op in pending if "artifact" in op)
+        pending = counts(delivery.ops[delivery.delivered :])
         since = time.strftime("%H:%M:%S", time.localtime(delivery.failing_since or time.time()))
         cause = store_fault(delivery.error) if delivery.error else "no answer"
         folder = self._spool.folder
@@ -671,7 +676,8 @@ class TrackedRun:
             when = store_advice(cause, _fault_folder(delivery.error or OSError())).split(",")[0]
         return (
             f"{redact(tracking_uri())}: {cause} since {since} — run {self.run_id}'s last "
-            f"{metrics:,} metrics and {artifacts} artifacts are kept in {folder}; {when}: "
+            f"{pending['metrics']:,} metrics and {pending['artifacts']} artifacts are kept in "
+            f"{folder}; {when}: "
             f"python -m adapt.sync {folder}"
         )
 
@@ -1037,18 +1043,13 @@ def deliver_spool(
             box.close()
             ops = box.ops()
         start = box.delivered()
-        for end, group in batches(ops, start, MAX_METRICS_PER_BATCH):
-            send(mlflow_client, box, group)
-            box.mark_delivered(end)
-        counts = {
-            "operations": len(ops) - start,
-            "metrics": sum(1 for op in ops[start:] if "m" in op),
-            "artifacts": sum(1 for op in ops[start:] if "artifact" in op),
-        }
+        for _ in deliver_ops(mlflow_client, box, ops, start):
+            pass
+        delivered = counts(ops[start:])
     finally:
         lock.release()
     box.remove()
-    return counts
+    return delivered
 
 
 def sync_main(argv: list[str] | None = None) -> None:
@@ -1076,14 +1077,11 @@ def sync_main(argv: list[str] | None = None) -> None:
             sys.exit(2)
         try:
             check_store()
-            counts = deliver_spool(folder)
-        except TrackingError as error:
-            print(f"error: {error}", file=sys.stderr)
-            sys.exit(2)
-        except (MlflowException, OSError) as error:
+            delivered = deliver_spool(folder)
+        except (TrackingError, MlflowException, OSError) as error:
             print(f"error: {store_error(error)}", file=sys.stderr)
             sys.exit(2)
         print(
-            f"delivered {folder.name}: {counts.get('metrics', 0):,} metrics, "
-            f"{counts.get('artifacts', 0)} artifacts to {redact(tracking_uri())}"
+            f"delivered {folder.name}: {delivered.get('metrics', 0):,} metrics, "
+            f"{delivered.get('artifacts', 0)} artifacts to {redact(tracking_uri())}"
         )

@@ -585,8 +585,8 @@ class TrackedRun:
     ) -> None:
         from adapt.run.owner import current_owner
 
-        self.client = client()
         self.experiment_id = ensure_experiment(experiment)  # checks the store first
+        self.client = client()
         reap_once(tracking_uri())
         all_tags = {"mlflow.source.git.commit": git_commit(), **(tags or {})}
         if parent_run_id:

@@ -835,14 +835,7 @@ def test_no_private_optuna_or_hydra_api_in_the_tree() -> None:
 
 
 def test_sweep_syntax_becomes_optuna_distributions() -> None:
-    from optuna.distributions import (
-        CategoricalDistribution,
-        DiscreteUniformDistribution,
-        IntLogUniformDistribution,
-        IntUniformDistribution,
-        LogUniformDistribution,
-        UniformDistribution,
-    )
+    from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
 
     from hydra_plugins.adapt_sweeper import _space
 
@@ -862,18 +855,20 @@ def test_sweep_syntax_becomes_optuna_distributions() -> None:
         ]
     )
     assert space == {
-        "a": IntUniformDistribution(1, 100),
-        "b": UniformDistribution(0.5, 1.5),
-        "c": LogUniformDistribution(1e-4, 1e-1),
-        "d": IntLogUniformDistribution(2, 64),
-        "e": IntUniformDistribution(10, 50, step=10),
-        "f": DiscreteUniformDistribution(0, 1, 0.25),
+        "a": IntDistribution(1, 100),
+        "b": FloatDistribution(0.5, 1.5),
+        "c": FloatDistribution(1e-4, 1e-1, log=True),
+        "d": IntDistribution(2, 64, log=True),
+        "e": IntDistribution(10, 50, step=10),
+        "f": FloatDistribution(0, 1, step=0.25),
         "g": CategoricalDistribution(["adam", "sgd"]),
         "h": CategoricalDistribution(["x", "y"]),
     }
     assert fixed == {"experiment": "fig4_15", "i": "3"}
     assert _space.describe(space["a"]) == "int(interval(1, 100))"
     assert _space.describe(space["c"]) == "tag(log, float(interval(0.0001, 0.1)))"
+    assert _space.describe(space["d"]) == "tag(log, int(interval(2, 64)))"
+    assert _space.describe(space["e"]) == "range(10, 50, step=10)"
     study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
     trial = study.ask()
     for name, dist in space.items():

@@ -83,7 +83,7 @@ def sampler_factory(sampler_cfg: DictConfig) -> SamplerFactory:
     if target.endswith("GridSampler") or sampler_cfg.get("_partial_") or "seed" not in sampler_cfg:
         raise SweepError(
             "hydra.sweeper.sampler: the grid sampler is not supported by adapt_optuna; "
-            "use tpe, random or cmaes"
+            "use tpe, random, cmaes, gp, qmc or nsgaii"
         )
 
     def build(seed: int | None) -> BaseSampler:

@@ -13,11 +13,8 @@ from hydra.core.override_parser.types import Override, Transformer
 from optuna.distributions import (
     BaseDistribution,
     CategoricalDistribution,
-    DiscreteUniformDistribution,
-    IntLogUniformDistribution,
-    IntUniformDistribution,
-    LogUniformDistribution,
-    UniformDistribution,
+    FloatDistribution,
+    IntDistribution,
 )
 
 
@@ -38,17 +35,14 @@ def distribution(override: Override) -> BaseDistribution:
         if value.shuffle:
             return _choices(override)
         if any(isinstance(v, float) for v in (value.start, value.stop, value.step)):
-            return DiscreteUniformDistribution(value.start, value.stop, value.step)
-        return IntUniformDistribution(int(value.start), int(value.stop), step=int(value.step))
+            return FloatDistribution(value.start, value.stop, step=value.step)
+        return IntDistribution(int(value.start), int(value.stop), step=int(value.step))
     if override.is_interval_sweep():
         integers = isinstance(value.start, int) and isinstance(value.end, int)
-        if "log" in value.tags:
-            if integers:
-                return IntLogUniformDistribution(value.start, value.end)
-            return LogUniformDistribution(value.start, value.end)
+        log = "log" in value.tags
         if integers:
-            return IntUniformDistribution(value.start, value.end)
-        return UniformDistribution(value.start, value.end)
+            return IntDistribution(value.start, value.end, log=log)
+        return FloatDistribution(value.start, value.end, log=log)
     raise ValueError(f"{override.input_line}: not a sweep Optuna can search")
 
 
@@ -72,16 +66,12 @@ def suggest(trial: optuna.Trial, name: str, dist: BaseDistribution) -> Any:
     """``trial.suggest_*`` for ``dist`` (the public way to draw a parameter)."""
     if isinstance(dist, CategoricalDistribution):
         return trial.suggest_categorical(name, dist.choices)
-    if isinstance(dist, IntLogUniformDistribution):
-        return trial.suggest_int(name, dist.low, dist.high, log=True)
-    if isinstance(dist, IntUniformDistribution):
+    if isinstance(dist, IntDistribution):
+        if dist.log:
+            return trial.suggest_int(name, dist.low, dist.high, log=True)
         return trial.suggest_int(name, dist.low, dist.high, step=dist.step)
-    if isinstance(dist, LogUniformDistribution):
-        return trial.suggest_float(name, dist.low, dist.high, log=True)
-    if isinstance(dist, DiscreteUniformDistribution):
-        return trial.suggest_float(name, dist.low, dist.high, step=dist.q)
-    if isinstance(dist, UniformDistribution):
-        return trial.suggest_float(name, dist.low, dist.high)
+    if isinstance(dist, FloatDistribution):
+        return trial.suggest_float(name, dist.low, dist.high, step=dist.step, log=dist.log)
     raise TypeError(f"{name}: unsupported distribution {dist}")
 
 
@@ -96,10 +86,9 @@ def describe(dist: BaseDistribution) -> str:
     """A distribution as sweep syntax, e.g. ``int(interval(100, 5000))``."""
     if isinstance(dist, CategoricalDistribution):
         return "choice(" + ", ".join(str(c) for c in dist.choices) + ")"
-    name = type(dist).__name__
-    step = getattr(dist, "step", None) or getattr(dist, "q", None)
-    kind = "int" if "Int" in name else "float"
+    step = getattr(dist, "step", None)
+    kind = "int" if isinstance(dist, IntDistribution) else "float"
     text = f"{kind}(interval({dist.low}, {dist.high}))"
     if step not in (None, 1):
         text = f"range({dist.low}, {dist.high}, step={step})"
-    return f"tag(log, {text})" if "Log" in name else text
+    return f"tag(log, {text})" if getattr(dist, "log", False) else text

@@ -1,20 +1,113 @@
 """Structured config of ``hydra/sweeper=adapt_optuna``, registered in Hydra's ConfigStore;
 its fields' rules (``metadata``) are what :func:`validate_sweeper` checks.
 
-The samplers are the Optuna sweeper plugin's public ConfigStore entries
-(``hydra/sweeper/sampler=tpe|random|cmaes|...``). No ``from __future__ import annotations``:
-OmegaConf reads these annotations at run time.
+The samplers are this plugin's own ``_target_`` configs, ``hydra/sweeper/sampler=tpe|random|
+cmaes|gp|qmc|nsgaii``: the keys hydra-optuna-sweeper 1.3 documents (a config written for it runs
+unchanged), on the arguments of Optuna's samplers today. ``null`` leaves an argument at Optuna's
+default. No ``from __future__ import annotations``: OmegaConf reads these annotations at run
+time.
 """
 
 from dataclasses import dataclass, field
 from typing import Any
 
-import hydra_plugins.hydra_optuna_sweeper.config  # noqa: F401  (registers the sampler configs)
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
 
 from adapt.core.checks import integer, number, one_of, rule, rules_of
 from adapt.run.config import check_node
+
+
+@dataclass
+class TPESamplerConf:
+    """optuna.samplers.TPESampler (the default)."""
+
+    _target_: str = "optuna.samplers.TPESampler"
+    seed: int | None = None
+    # null: Optuna's default (Optuna 4 deprecates setting these four)
+    consider_prior: bool | None = None
+    prior_weight: float | None = None
+    consider_magic_clip: bool | None = None
+    consider_endpoints: bool | None = None
+    n_startup_trials: int = 10
+    n_ei_candidates: int = 24
+    multivariate: bool = False
+    group: bool = False
+    warn_independent_sampling: bool | None = None
+    # proposals of a batch's parallel trials kept apart (Optuna's advice for n_jobs > 1)
+    constant_liar: bool = False
+
+
+@dataclass
+class RandomSamplerConf:
+    """optuna.samplers.RandomSampler."""
+
+    _target_: str = "optuna.samplers.RandomSampler"
+    seed: int | None = None
+
+
+@dataclass
+class CmaEsSamplerConf:
+    """optuna.samplers.CmaEsSampler."""
+
+    _target_: str = "optuna.samplers.CmaEsSampler"
+    seed: int | None = None
+    x0: dict[str, Any] | None = None
+    sigma0: float | None = None
+    n_startup_trials: int = 1
+    warn_independent_sampling: bool = True
+    consider_pruned_trials: bool = False
+    restart_strategy: str | None = None
+    popsize: int | None = None
+    inc_popsize: int = -1
+    use_separable_cma: bool = False
+    with_margin: bool = False
+    lr_adapt: bool = False
+
+
+@dataclass
+class GPSamplerConf:
+    """optuna.samplers.GPSampler (Gaussian-process Bayesian optimisation; torch)."""
+
+    _target_: str = "optuna.samplers.GPSampler"
+    seed: int | None = None
+    n_startup_trials: int = 10
+    deterministic_objective: bool = False
+    warn_independent_sampling: bool = True
+
+
+@dataclass
+class QMCSamplerConf:
+    """optuna.samplers.QMCSampler (a quasi-random Sobol or Halton sequence)."""
+
+    _target_: str = "optuna.samplers.QMCSampler"
+    seed: int | None = None
+    qmc_type: str = "sobol"
+    scramble: bool = False
+    warn_asynchronous_seeding: bool = True
+    warn_independent_sampling: bool = True
+
+
+@dataclass
+class NSGAIISamplerConf:
+    """optuna.samplers.NSGAIISampler."""
+
+    _target_: str = "optuna.samplers.NSGAIISampler"
+    seed: int | None = None
+    population_size: int = 50
+    mutation_prob: float | None = None
+    crossover_prob: float = 0.9
+    swapping_prob: float = 0.5
+
+
+SAMPLERS = {
+    "tpe": TPESamplerConf,
+    "random": RandomSamplerConf,
+    "cmaes": CmaEsSamplerConf,
+    "gp": GPSamplerConf,
+    "qmc": QMCSamplerConf,
+    "nsgaii": NSGAIISamplerConf,
+}
 
 
 @dataclass
@@ -60,6 +153,10 @@ def validate_sweeper(sweeper: DictConfig) -> None:
     check_node(sweeper, rules_of(AdaptOptunaSweeperConf), "hydra.sweeper.")
 
 
+for _name, _node in SAMPLERS.items():
+    ConfigStore.instance().store(
+        group="hydra/sweeper/sampler", name=_name, node=_node, provider="adapt"
+    )
 ConfigStore.instance().store(
     group="hydra/sweeper",
     name="adapt_optuna",

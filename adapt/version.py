@@ -16,7 +16,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 #: component → version ("*": everything; the DVC stages and MLflow job matching read this)
-RESULTS_VERSION: dict[str, int] = {"*": 1}
+RESULTS_VERSION: dict[str, int] = {
+    "*": 1,
+    # 2: Optuna 2.10.1 -> 4.9.0 (issue 36). The same seeds propose the same 10 random start-up
+    # trials of a study; TPE's proposals from trial 10 on differ, so every study's trials do.
+    "hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper": 2,
+}
 
 
 def job_version(params: Mapping[str, str], versions: Mapping[str, int] = RESULTS_VERSION) -> str:

@@ -17,6 +17,9 @@ $(BIN)/activate: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --upgrade pip
 	$(BIN)/pip install -e .
+	@# a .venv from before issue 36 holds hydra-optuna-sweeper 1.3 (optuna<3): `pip check` fails
+	@# and its sampler configs shadow the sweeper's own
+	$(BIN)/pip uninstall -y -q hydra-optuna-sweeper 2>/dev/null || true
 	touch $(BIN)/activate
 
 $(EXTRAS): $(BIN)/activate

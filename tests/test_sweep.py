@@ -484,12 +484,12 @@ def test_stale_trials_are_told_fail_or_their_finished_value(tmp_path, tracking_u
 
 
 def test_no_repeated_proposal_and_trial_k_has_its_own_seed() -> None:
-    from optuna.distributions import IntUniformDistribution
+    from optuna.distributions import IntDistribution
     from optuna.samplers import RandomSampler
 
     from hydra_plugins.adapt_sweeper._sampler import TrialSeededSampler
 
-    space = {"a": IntUniformDistribution(0, 9), "b": IntUniformDistribution(0, 9)}
+    space = {"a": IntDistribution(0, 9), "b": IntDistribution(0, 9)}
 
     def proposals(n: int, seed: int = 0) -> list[tuple]:
         sampler = TrialSeededSampler(lambda s: RandomSampler(seed=s), list(space), seed)

@@ -40,6 +40,7 @@ import pandas as pd
 
 from adapt.run.tracking import TrackedRun
 from adapt.sweeps.contour import draw_contours, trials_table
+from adapt.sweeps.studies import open_storage
 from pipelines.index import compose_sweep, figure_studies, load_index
 from pipelines.plot import profile_note, save
 from pipelines.run import STATE, Command, run_commands
@@ -61,7 +62,7 @@ def storage(profile: str, version: str) -> str:
 def complete_trials(panel) -> int:
     """COMPLETE trials of the panel's study (0 if it does not exist yet)."""
     try:
-        study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+        study = optuna.load_study(study_name=panel.study_name, storage=open_storage(panel.storage))
     except KeyError:
         return 0
     return len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))

@@ -28,7 +28,7 @@ from adapt.local_servers import wait_for
 from adapt.run import cli as train
 from adapt.run.config import CONF_DIR
 from adapt.run.tracking import PROJECT_ROOT
-from adapt.sweeps.studies import resolve_storage, sqlite_lock, study_name_for
+from adapt.sweeps.studies import open_storage, resolve_storage, sqlite_lock, study_name_for
 
 optuna.logging.set_verbosity(optuna.logging.ERROR)
 
@@ -74,13 +74,22 @@ def composed(*overrides: str):
         return compose("train", overrides=list(overrides), return_hydra_config=True)
 
 
-class Sweep:
-    """One sweep set-up in a temporary folder: its own study storage and MLflow store."""
+#: the study storages of one folder a sweep test may run on: a SQLite file or an Optuna journal
+#: file (README, "Studies and storage"); PostgreSQL is tests/test_cluster.py's
+STORAGE_FILES = {"sqlite": "optuna.db", "journal": "optuna.log"}
 
-    def __init__(self, folder: Path, tracking_uri: str) -> None:
+
+class Sweep:
+    """One sweep set-up in a temporary folder: its own study storage (``storage``: a kind of
+    :data:`STORAGE_FILES`) and MLflow store."""
+
+    def __init__(self, folder: Path, tracking_uri: str, storage: str = "sqlite") -> None:
         self.folder = folder
         self.experiment = f"sweep-{folder.name}"  # unique in the session's MLflow store
-        self.storage = f"sqlite:///{folder / 'optuna.db'}"
+        self.store_file = folder / STORAGE_FILES[storage]
+        self.storage = (
+            f"sqlite:///{self.store_file}" if storage == "sqlite" else str(self.store_file)
+        )
         self.tracking_uri = tracking_uri
         self.env = {
             **os.environ,
@@ -134,8 +143,9 @@ class Sweep:
 
     def study(self, env: str = "deepsea-n3") -> optuna.Study:
         name = f"{self.experiment}/adapt-consistent/{env}"
-        with sqlite_lock(resolve_storage(self.storage)):  # not while a sweep creates the tables
-            return optuna.load_study(study_name=name, storage=self.storage)
+        url = resolve_storage(self.storage)
+        with sqlite_lock(url):  # not while a sweep creates the tables
+            return optuna.load_study(study_name=name, storage=open_storage(url))
 
     def runs(self) -> list:
         client = MlflowClient(self.tracking_uri)
@@ -262,6 +272,30 @@ def test_bad_sweep_input_is_one_line_before_any_trial(
     lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith(message), lines
     assert not (tmp_path / "optuna.db").exists() and sweep.runs() == []
+
+
+@pytest.mark.parametrize(
+    ("path", "message"),
+    [
+        ("nosuch/optuna.log", "folder {tmp}/nosuch does not exist"),
+        ("folder.log", "cannot open: [Errno 21] Is a directory: '{tmp}/folder.log'"),
+    ],
+    ids=["journal-folder-missing", "journal-is-a-folder"],
+)
+def test_a_bad_journal_file_is_one_line_before_any_trial(
+    path, message, monkeypatch, capsys, tmp_path, tracking_uri
+) -> None:
+    (tmp_path / "folder.log").mkdir()
+    sweep = Sweep(tmp_path, tracking_uri, "journal")
+    sweep.storage = str(tmp_path / path)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stop:
+        in_process_sweep(monkeypatch, sweep, *TINY, n_trials=2)
+    assert stop.value.code == 2
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    expected = f"error: hydra.sweeper.storage={tmp_path / path}: {message.format(tmp=tmp_path)}"
+    assert lines == [expected]
+    assert not list(tmp_path.rglob("*.log*"))[1:] and sweep.runs() == []  # only folder.log
 
 
 @pytest.mark.slow
@@ -444,19 +478,22 @@ def test_max_failure_rate_stops_the_sweep(monkeypatch, capsys, tmp_path, trackin
     )
 
 
-def test_stale_trials_are_told_fail_or_their_finished_value(tmp_path, tracking_uri) -> None:
+@pytest.mark.parametrize("storage", sorted(STORAGE_FILES))
+def test_stale_trials_are_told_fail_or_their_finished_value(
+    storage, tmp_path, tracking_uri
+) -> None:
     """A dead sweep's RUNNING trials: FAIL with ``fail_reason`` (their MLflow runs KILLED), or
     COMPLETE with the objective of their FINISHED trial run (``recovered``); a trial of another
     host fails once its heartbeat is older than the grace period."""
     from adapt.run.tracking import TrackedRun
     from hydra_plugins.adapt_sweeper._owners import HEARTBEAT_ATTR, OWNER_ATTR, current_owner
-    from hydra_plugins.adapt_sweeper._study import Settler, open_storage
+    from hydra_plugins.adapt_sweeper._study import Settler
 
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     gone = {**current_owner(), "pid": dead.pid}
-    storage = open_storage(f"sqlite:///{tmp_path / 'optuna.db'}")
-    study = optuna.create_study(study_name="s", storage=storage, direction="maximize")
+    url = resolve_storage(Sweep(tmp_path, tracking_uri, storage).storage)
+    study = optuna.create_study(study_name="s", storage=open_storage(url), direction="maximize")
     trials = [study.ask() for _ in range(4)]
     for trial in trials[:2]:
         trial.set_user_attr(OWNER_ATTR, gone)
@@ -469,10 +506,11 @@ def test_stale_trials_are_told_fail_or_their_finished_value(tmp_path, tracking_u
     with TrackedRun("stale", "finished", tags={**tags, "optuna.trial": "0"}) as run:
         run.log_metric("objective", 0.25, 0)
     killed = TrackedRun("stale", "killed", tags={**tags, "optuna.trial": "1"})
-    Settler(storage, "stale", grace=30).settle_stale(
-        optuna.load_study(study_name="s", storage=storage)
+    settling = open_storage(url)  # as another sweep process opens it
+    Settler(settling, "stale", grace=30).settle_stale(
+        optuna.load_study(study_name="s", storage=settling)
     )
-    after = optuna.load_study(study_name="s", storage=storage).get_trials()
+    after = optuna.load_study(study_name="s", storage=open_storage(url)).get_trials()
     states = [t.state for t in after]
     assert states == [TrialState.COMPLETE, TrialState.FAIL, TrialState.FAIL, TrialState.RUNNING]
     first, second, third, _ = after
@@ -529,14 +567,15 @@ def group_alive(pgid: int) -> bool:
 
 
 @pytest.mark.slow
-def test_resume_after_kill_9_of_the_sweep_and_its_workers(tmp_path, tracking_uri) -> None:
-    sweep = Sweep(tmp_path, tracking_uri)
+@pytest.mark.parametrize("storage", sorted(STORAGE_FILES))
+def test_resume_after_kill_9_of_the_sweep_and_its_workers(storage, tmp_path, tracking_uri) -> None:
+    sweep = Sweep(tmp_path, tracking_uri, storage)
     name = "deepsea-n4"
     proc = sweep.start(*SLOWER, n_trials=6, workers=2)
 
     def killable() -> bool:
         assert proc.poll() is None, (tmp_path / "sweep.log").read_text()[-3000:]
-        if not (tmp_path / "optuna.db").exists():
+        if not sweep.store_file.exists():
             return False
         try:
             trials = sweep.study(name).trials
@@ -616,8 +655,12 @@ def test_ctrl_c_keeps_the_study_and_the_same_command_continues(tmp_path, trackin
 
 
 @pytest.mark.slow
-def test_two_processes_share_one_study(tmp_path, tracking_uri) -> None:
-    sweep = Sweep(tmp_path, tracking_uri)
+@pytest.mark.parametrize("storage", sorted(STORAGE_FILES))
+def test_two_processes_share_one_study(storage, tmp_path, tracking_uri) -> None:
+    """Two sweep processes started together on one new study (a SQLite file; a journal file,
+    as on a shared file system without a database server) reach n_trials COMPLETE trials
+    together, none run twice."""
+    sweep = Sweep(tmp_path, tracking_uri, storage)
     procs = [sweep.start(*TINY, n_trials=6, log=f"sweep{i}.log") for i in range(2)]
     for proc in procs:
         assert proc.wait(timeout=200) == 0, (tmp_path / "sweep0.log").read_text()[-3000:]
@@ -628,7 +671,7 @@ def test_two_processes_share_one_study(tmp_path, tracking_uri) -> None:
     others = [t for t in study.trials if t.state != TrialState.COMPLETE]
     assert all("skipped" in t.user_attrs and not t.params for t in others)  # unrun claims only
     owners = Counter(t.user_attrs["adapt:owner"]["pid"] for t in complete)
-    assert len(owners) == 2  # both processes ran trials
+    assert set(owners) == {p.pid for p in procs}  # both processes ran trials
     check_tracking(sweep, study, seeds=1)
 
 

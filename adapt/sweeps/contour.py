@@ -40,7 +40,13 @@ from adapt.run.config import (
 )
 from adapt.run.names import run_names
 from adapt.run.tracking import home, redact
-from adapt.sweeps.studies import hydra_quoted, parent_attr, resolve_storage, study_name_for
+from adapt.sweeps.studies import (
+    hydra_quoted,
+    open_storage,
+    parent_attr,
+    resolve_storage,
+    study_name_for,
+)
 
 PARAMS = ("algorithm.batch_size", "algorithm.epochs")
 AXIS_LABELS = {
@@ -162,7 +168,9 @@ def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
     rows = []
     for panel in panels:
         try:
-            study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+            study = optuna.load_study(
+                study_name=panel.study_name, storage=open_storage(panel.storage)
+            )
         except KeyError:
             continue
         optimum = optimal_return(list(panel.arguments))
@@ -404,7 +412,7 @@ def draw_interactive(panel: Panel, path: Path) -> Path | None:
     from optuna.trial import TrialState
 
     try:
-        study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+        study = optuna.load_study(study_name=panel.study_name, storage=open_storage(panel.storage))
     except KeyError:
         return None
     if not study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
@@ -445,7 +453,7 @@ def _log_to_parent(panel: Panel, paths: Sequence[Path]) -> str | None:
     from adapt.run.tracking import log_run_artifact, tracking_uri
 
     try:
-        study = optuna.load_study(study_name=panel.study_name, storage=panel.storage)
+        study = optuna.load_study(study_name=panel.study_name, storage=open_storage(panel.storage))
     except KeyError:
         return None
     run_id = study.user_attrs.get(parent_attr(tracking_uri()))

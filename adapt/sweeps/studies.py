@@ -13,11 +13,15 @@ import unicodedata
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from omegaconf import DictConfig
 
 from adapt.run.config import ConfigError
 from adapt.run.tracking import home, redact, sqlite_lock  # noqa: F401  (sqlite_lock re-exported)
+
+if TYPE_CHECKING:
+    from optuna.storages import BaseStorage
 
 STORAGE_ENV = "ADAPT_SWEEP_STORAGE"
 #: study user attr prefix of the study's MLflow parent run id (one per tracking store)
@@ -27,6 +31,8 @@ SCHEMA_LOCK_KEY = 0x4144415054  # "ADAPT"
 #: the longest study name: the study's MLflow parent run is named after it (``runs.name`` is
 #: ``VARCHAR(250)`` in MLflow's SQL stores; Optuna's ``study_name`` holds 512)
 MAX_STUDY_NAME = 250
+#: how a journal file's path ends (``hydra.sweeper.storage=/shared/sweeps/optuna.log``)
+JOURNAL_SUFFIX = ".log"
 
 
 class SweepError(ConfigError):
@@ -39,32 +45,69 @@ def default_storage() -> str:
     return os.environ.get(STORAGE_ENV) or f"sqlite:///{home() / 'optuna.db'}"
 
 
+def is_journal(storage: str) -> bool:
+    """Whether ``storage`` names an Optuna journal file: a path (no ``://``) ending in
+    :data:`JOURNAL_SUFFIX`, the spelling ``optuna-dashboard`` and Optuna's CLI read as well."""
+    return "://" not in storage and storage.endswith(JOURNAL_SUFFIX)
+
+
 def resolve_storage(storage: str | None) -> str:
-    """A usable SQLAlchemy URL; relative SQLite paths become absolute (one store, any cwd)."""
+    """A usable storage: a SQLAlchemy URL, or the absolute path of a journal file
+    (:func:`is_journal`); relative SQLite and journal paths become absolute (one store, any
+    cwd)."""
     from sqlalchemy.engine import make_url
     from sqlalchemy.exc import ArgumentError
 
     url = str(storage) if storage else default_storage()
+    if is_journal(url):
+        return str(_file_in_folder(url, Path(url)))
     try:
         parsed = make_url(url)
     except ArgumentError as error:
         raise SweepError(
-            f"hydra.sweeper.storage={redact(url)}: not a SQLAlchemy URL ({redact(str(error))})"
+            f"hydra.sweeper.storage={redact(url)}: not a SQLAlchemy URL ({redact(str(error))}) "
+            f"nor a journal file (a path ending in {JOURNAL_SUFFIX})"
         ) from None
     if parsed.get_backend_name() == "sqlite":
         if not parsed.database or parsed.database == ":memory:":
             raise SweepError(
                 f"hydra.sweeper.storage={redact(url)}: needs a file (a study must persist)"
             )
-        path = Path(parsed.database).expanduser()
-        if not path.is_absolute():
-            path = Path.cwd() / path
-        if not path.parent.is_dir():
-            raise SweepError(
-                f"hydra.sweeper.storage={redact(url)}: folder {path.parent} does not exist"
-            )
-        url = f"sqlite:///{path.resolve()}"
+        url = f"sqlite:///{_file_in_folder(url, Path(parsed.database))}"
     return url
+
+
+def _file_in_folder(url: str, path: Path) -> Path:
+    """``path`` made absolute; a SweepError unless its folder exists and (for a journal file,
+    whose lock files are made beside it) is writable."""
+    path = Path(path).expanduser()
+    if not path.is_absolute():
+        path = Path.cwd() / path
+    where = f"hydra.sweeper.storage={redact(url)}"
+    if not path.parent.is_dir():
+        raise SweepError(f"{where}: folder {path.parent} does not exist")
+    if is_journal(url) and not os.access(path.parent, os.W_OK | os.X_OK):
+        raise SweepError(f"{where}: folder {path.parent} is not writable")
+    return path.resolve()
+
+
+def open_storage(url: str) -> BaseStorage:
+    """The Optuna storage of a resolved ``url`` (:func:`resolve_storage`): a journal file's
+    ``JournalStorage`` (a file it cannot open or create is a one-line SweepError), else an
+    ``RDBStorage`` (SQLite waits up to 120 s for a lock held by another sweep process)."""
+    import optuna
+
+    if is_journal(url):
+        from optuna.storages.journal import JournalFileBackend
+
+        try:
+            return optuna.storages.JournalStorage(JournalFileBackend(url))
+        except OSError as error:
+            raise storage_error(url, error) from None
+    engine_kwargs: dict[str, Any] = {}
+    if url.startswith("sqlite"):
+        engine_kwargs["connect_args"] = {"timeout": 120}
+    return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
 
 
 @contextmanager
@@ -72,7 +115,10 @@ def schema_lock(url: str) -> Iterator[None]:
     """Serialise creating a store's schema and a study among sweeps started together: a file
     lock for SQLite (:func:`sqlite_lock`), an advisory lock for PostgreSQL, where two first users
     race in Optuna's ``CREATE TYPE studydirection`` (UniqueViolation, Optuna issue 1092); other
-    databases are not serialised."""
+    databases and journal files (whose appends are locked by Optuna) are not serialised."""
+    if is_journal(url):
+        yield
+        return
     if url.startswith("sqlite"):
         with sqlite_lock(url):
             yield

@@ -16,7 +16,7 @@ from optuna.trial import TrialState
 
 from adapt.run.config import run_config
 from adapt.run.tracking import flatten, kill_running, redact, study_runs
-from adapt.sweeps.studies import SweepError
+from adapt.sweeps.studies import SweepError, open_storage  # noqa: F401  (open_storage re-exported)
 from hydra_plugins.adapt_sweeper._owners import stale_reason
 
 log = logging.getLogger(__name__)
@@ -53,16 +53,9 @@ def study_config(job_cfg: DictConfig, swept: Iterable[str]) -> dict[str, str]:
     return {k: v for k, v in flat.items() if k not in drop}
 
 
-def open_storage(url: str) -> optuna.storages.RDBStorage:
-    engine_kwargs: dict[str, Any] = {}
-    if url.startswith("sqlite"):
-        engine_kwargs["connect_args"] = {"timeout": 120}
-    return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
-
-
 def open_study(
     name: str,
-    storage: optuna.storages.RDBStorage,
+    storage: optuna.storages.BaseStorage,
     url: str,
     direction: str,
     sampler: BaseSampler,
@@ -118,7 +111,7 @@ class Settler:
     it FINISHED (user attr ``recovered``), else FAIL (user attr ``fail_reason``); their MLflow
     runs still RUNNING end KILLED."""
 
-    def __init__(self, storage: optuna.storages.RDBStorage, experiment: str, grace: float) -> None:
+    def __init__(self, storage: optuna.storages.BaseStorage, experiment: str, grace: float) -> None:
         self.storage = storage
         self.experiment = experiment
         self.grace = grace

@@ -295,7 +295,8 @@ def test_a_bad_journal_file_is_one_line_before_any_trial(
     lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     expected = f"error: hydra.sweeper.storage={tmp_path / path}: {message.format(tmp=tmp_path)}"
     assert lines == [expected]
-    assert not list(tmp_path.rglob("*.log*"))[1:] and sweep.runs() == []  # only folder.log
+    assert sorted(p.name for p in tmp_path.rglob("*.log*")) == ["folder.log"]  # no journal
+    assert sweep.runs() == []
 
 
 @pytest.mark.slow
@@ -836,6 +837,7 @@ def test_ray_launcher_presets_compose_with_the_join_fixes() -> None:
 def test_storage_urls_become_absolute(tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
     assert resolve_storage("sqlite:///rel.db") == f"sqlite:///{tmp_path / 'rel.db'}"
+    assert resolve_storage("rel.log") == str(tmp_path / "rel.log")  # a journal file
     assert resolve_storage("postgresql://u:secret@db/optuna").startswith("postgresql://")
     monkeypatch.setenv("ADAPT_SWEEP_STORAGE", f"sqlite:///{tmp_path / 'env.db'}")
     assert resolve_storage(None) == f"sqlite:///{tmp_path / 'env.db'}"

@@ -93,7 +93,9 @@ def client() -> MlflowClient:
 @functools.cache
 def _client_for(uri: str) -> MlflowClient:
     """Built once, under :func:`sqlite_lock`: building the first client creates a new store's
-    schema, which processes started together would race to do."""
+    schema, which processes started together would race to do. A store of an older MLflow is
+    refused first (:func:`check_schema`): building the client would migrate it."""
+    check_schema(uri)
     with sqlite_lock(uri):
         return MlflowClient(tracking_uri=uri)
 
@@ -204,19 +206,20 @@ def ui_command(page: str, uri: str | None = None) -> str:
     if uri.startswith(("http://", "https://")):
         return f"open {redact(uri).rstrip('/')}/{page}"
     store = shlex.quote(redact(uri))
-    return f"{_mlflow_program()} ui --backend-store-uri {store}  # then open {UI_ADDRESS}/{page}"
+    return f"{program('mlflow')} ui --backend-store-uri {store}  # then open {UI_ADDRESS}/{page}"
 
 
-def _mlflow_program() -> str:
-    """``mlflow`` where it is this interpreter's (an active virtualenv), else the path of this
-    interpreter's (``.venv/bin/mlflow`` after ``make run``, the venv not activated)."""
+def program(name: str) -> str:
+    """``name`` (``mlflow``, ``optuna``) where it is this interpreter's (an active virtualenv),
+    else the path of this interpreter's (``.venv/bin/mlflow`` after ``make run``, the venv not
+    activated)."""
     import shutil
     import sys
 
-    own = Path(sys.executable).with_name("mlflow")
-    found = shutil.which("mlflow")
+    own = Path(sys.executable).with_name(name)
+    found = shutil.which(name)
     if not own.is_file() or (found and Path(found).resolve() == own.resolve()):
-        return "mlflow"
+        return name
     try:
         return str(own.relative_to(Path.cwd()))
     except ValueError:
@@ -390,6 +393,71 @@ def _sqlite_problem(path: Path) -> str:
     except sqlite3.DatabaseError as error:
         return str(error)
     return ""
+
+
+#: the SQL databases MLflow's tracking store runs on (``SqlAlchemyStore``)
+SQL_BACKENDS = ("sqlite", "postgresql", "mysql", "mssql")
+
+
+def check_schema(uri: str | None = None) -> None:
+    """Refuse, in one line (:class:`TrackingError`), a SQL store whose schema another MLflow
+    wrote: an older one's names the command that upgrades it in place (``mlflow db upgrade``).
+    Never migrated here: the store may be shared with clients of the older MLflow. A new store
+    (no file, no tables yet) passes: MLflow creates it. Checked once per store and process.
+
+    MLflow has no public check: its own (``_verify_schema``) is private, and its SQL store
+    migrates a store on its own when a release adds tables (3.16 → 3.18 does). So the store's
+    revision (alembic's ``MigrationContext``) is compared with the head of the migrations MLflow
+    ships (alembic's ``ScriptDirectory``), those that ``mlflow db upgrade`` runs."""
+    _check_schema(uri or tracking_uri())
+
+
+@functools.cache
+def _check_schema(uri: str) -> None:
+    import shlex
+
+    import mlflow
+    import sqlalchemy
+    from alembic.migration import MigrationContext
+    from alembic.script import ScriptDirectory
+    from alembic.util import CommandError
+    from sqlalchemy.pool import NullPool
+
+    try:
+        url = sqlalchemy.engine.make_url(uri)
+    except sqlalchemy.exc.ArgumentError:
+        return  # not a database: a tracking server or a folder
+    if url.get_backend_name() not in SQL_BACKENDS:
+        return
+    if url.get_backend_name() == "sqlite":
+        path = Path(url.database or "")
+        if not url.database or not path.is_file() or path.stat().st_size == 0:
+            return
+    engine = sqlalchemy.create_engine(uri, poolclass=NullPool)
+    try:
+        with engine.connect() as connection:
+            revision = MigrationContext.configure(connection).get_current_revision()
+    finally:
+        engine.dispose()
+    if revision is None:
+        return  # no schema yet
+    scripts = ScriptDirectory(str(Path(mlflow.__file__).parent / "store" / "db_migrations"))
+    head = scripts.get_current_head()
+    if revision == head:
+        return
+    where = f"{redact(uri)}: schema revision {revision}"
+    try:
+        scripts.get_revision(revision)
+    except CommandError:
+        raise TrackingError(
+            f"{where} is unknown to MLflow {mlflow.__version__} (a newer MLflow wrote it) — "
+            "install the MLflow that wrote it, or set MLFLOW_TRACKING_URI to another store"
+        ) from None
+    command = f"{program('mlflow')} db upgrade {shlex.quote(redact(uri))}"
+    raise TrackingError(
+        f"{where} is of an older MLflow (MLflow {mlflow.__version__} needs {head}) — back it "
+        f"up, then upgrade it in place: {command}"
+    )
 
 
 def ensure_experiment(name: str) -> str:

@@ -106,6 +106,29 @@ def storage_error(url: str, error: BaseException) -> SweepError:
     return SweepError(f"hydra.sweeper.storage={redact(url)}: cannot open: {redact(first)}")
 
 
+def storage_outdated(url: str, current: str, head: str, known: bool) -> SweepError:
+    """One line for a study storage whose schema (revision ``current``) another Optuna wrote:
+    an older one's (``known``: a revision of this Optuna's migrations) names the command that
+    upgrades it in place, never run here (the storage may be shared with older sweeps)."""
+    import shlex
+
+    import optuna
+
+    from adapt.run.tracking import program
+
+    where = f"hydra.sweeper.storage={redact(url)}: schema revision {current}"
+    if not known:
+        return SweepError(
+            f"{where} is unknown to Optuna {optuna.__version__} (a newer Optuna wrote it) — "
+            "install the Optuna that wrote it, or name another storage"
+        )
+    command = f"{program('optuna')} storage upgrade --storage {shlex.quote(redact(url))}"
+    return SweepError(
+        f"{where} is of an older Optuna (Optuna {optuna.__version__} needs {head}) — back it "
+        f"up, then upgrade it in place: {command}"
+    )
+
+
 def study_name_for(job_cfg: DictConfig) -> str:
     """``<experiment_name>/<algorithm>[-<objective>]/<env>[-n<N>]``, e.g.
     ``<experiment>/adapt-consistent/deepsea-n5``: the two ADAPT objectives never share a study."""

@@ -16,7 +16,7 @@ from optuna.trial import TrialState
 
 from adapt.run.config import run_config
 from adapt.run.tracking import flatten, kill_running, redact, study_runs
-from adapt.sweeps.studies import SweepError
+from adapt.sweeps.studies import SweepError, storage_outdated
 from hydra_plugins.adapt_sweeper._owners import stale_reason
 
 log = logging.getLogger(__name__)
@@ -54,10 +54,21 @@ def study_config(job_cfg: DictConfig, swept: Iterable[str]) -> dict[str, str]:
 
 
 def open_storage(url: str) -> optuna.storages.RDBStorage:
+    """The storage at ``url``; one written by another Optuna is a SweepError naming the command
+    that upgrades it (:func:`adapt.sweeps.studies.storage_outdated`), never migrated here."""
     engine_kwargs: dict[str, Any] = {}
     if url.startswith("sqlite"):
         engine_kwargs["connect_args"] = {"timeout": 120}
-    return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
+    try:
+        return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
+    except RuntimeError:  # Optuna refuses a schema of another version; its versions say which
+        probe = optuna.storages.RDBStorage(
+            url, engine_kwargs, skip_compatibility_check=True, skip_table_creation=True
+        )
+        current, head = probe.get_current_version(), probe.get_head_version()
+        if current == head:
+            raise
+        raise storage_outdated(url, current, head, current in probe.get_all_versions()) from None
 
 
 def open_study(

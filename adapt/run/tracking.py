@@ -437,6 +437,9 @@ def _check_schema(uri: str) -> None:
     try:
         with engine.connect() as connection:
             revision = MigrationContext.configure(connection).get_current_revision()
+    except sqlalchemy.exc.SQLAlchemyError as error:  # unreachable, refused credentials
+        cause = store_fault(getattr(error, "orig", None) or error)
+        raise TrackingError(f"{redact(uri)}: {redact(cause)} — {store_advice(cause)}") from None
     finally:
         engine.dispose()
     if revision is None:

@@ -94,7 +94,9 @@ def _file_in_folder(url: str, path: Path) -> Path:
 def open_storage(url: str) -> BaseStorage:
     """The Optuna storage of a resolved ``url`` (:func:`resolve_storage`): a journal file's
     ``JournalStorage`` (a file it cannot open or create is a one-line SweepError), else an
-    ``RDBStorage`` (SQLite waits up to 120 s for a lock held by another sweep process)."""
+    ``RDBStorage`` (SQLite waits up to 120 s for a lock held by another sweep process); one
+    written by another Optuna is a SweepError naming the command that upgrades it
+    (:func:`storage_outdated`), never migrated here."""
     import optuna
 
     if is_journal(url):
@@ -107,7 +109,16 @@ def open_storage(url: str) -> BaseStorage:
     engine_kwargs: dict[str, Any] = {}
     if url.startswith("sqlite"):
         engine_kwargs["connect_args"] = {"timeout": 120}
-    return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
+    try:
+        return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
+    except RuntimeError:  # Optuna refuses a schema of another version; its versions say which
+        probe = optuna.storages.RDBStorage(
+            url, engine_kwargs, skip_compatibility_check=True, skip_table_creation=True
+        )
+        current, head = probe.get_current_version(), probe.get_head_version()
+        if current == head:
+            raise
+        raise storage_outdated(url, current, head, current in probe.get_all_versions()) from None
 
 
 @contextmanager
@@ -150,6 +161,29 @@ def storage_error(url: str, error: BaseException) -> SweepError:
     lines = [" ".join(line.split()) for line in reason.splitlines() if line.strip()]
     first = next((line for line in lines if "FATAL" in line), lines[0] if lines else "")
     return SweepError(f"hydra.sweeper.storage={redact(url)}: cannot open: {redact(first)}")
+
+
+def storage_outdated(url: str, current: str, head: str, known: bool) -> SweepError:
+    """One line for a study storage whose schema (revision ``current``) another Optuna wrote:
+    an older one's (``known``: a revision of this Optuna's migrations) names the command that
+    upgrades it in place, never run here (the storage may be shared with older sweeps)."""
+    import shlex
+
+    import optuna
+
+    from adapt.run.tracking import program
+
+    where = f"hydra.sweeper.storage={redact(url)}: schema revision {current}"
+    if not known:
+        return SweepError(
+            f"{where} is unknown to Optuna {optuna.__version__} (a newer Optuna wrote it) — "
+            "install the Optuna that wrote it, or name another storage"
+        )
+    command = f"{program('optuna')} storage upgrade --storage {shlex.quote(redact(url))}"
+    return SweepError(
+        f"{where} is of an older Optuna (Optuna {optuna.__version__} needs {head}) — back it "
+        f"up, then upgrade it in place: {command}"
+    )
 
 
 def study_name_for(job_cfg: DictConfig) -> str:

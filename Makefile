@@ -11,7 +11,7 @@ EXTRAS := $(VENV)/.extras
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := 1
 
-.PHONY: run test test-fast lint bench docs dag mlflow-ui mlflow-server postgres clean-venv
+.PHONY: run test test-fast lint bench docs dag mlflow-ui dashboard mlflow-server postgres clean-venv
 
 $(BIN)/activate: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -52,6 +52,18 @@ lint: $(EXTRAS)
 MLFLOW_PORT ?= 5000
 mlflow-ui: $(BIN)/activate
 	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(or $(ADAPT_HOME),$(CURDIR))/mlflow.db --host 127.0.0.1 --port $(MLFLOW_PORT)
+
+# optuna-dashboard on the sweeps' studies (docs/guide/sweeps.md, "Reviewing a study in
+# optuna-dashboard"): http://127.0.0.1:$(DASHBOARD_PORT). The storage is the sweeps' default
+# (adapt.sweeps.studies.resolve_storage: $ADAPT_SWEEP_STORAGE, else <home>/optuna.db), or
+# STORAGE=<any storage hydra.sweeper.storage takes>; tests/test_dashboard.py runs this target
+DASHBOARD_PORT ?= 8080
+STORAGE ?=
+DASHBOARD_STORAGE = $(BIN)/python -c 'import sys; sys.tracebacklimit = 0; \
+	from adapt.sweeps.studies import resolve_storage; print(resolve_storage(sys.argv[1] or None))'
+dashboard: $(BIN)/activate
+	@storage="$$($(DASHBOARD_STORAGE) '$(STORAGE)')" && \
+		exec $(BIN)/optuna-dashboard "$$storage" --host 127.0.0.1 --port $(DASHBOARD_PORT)
 
 # a real tracking server (SQLite backend, or MLFLOW_BACKEND=postgresql://... from `make postgres`,
 # + artifact folder under mlflow-server/); then

@@ -1,10 +1,13 @@
 """Compose and run configs in-process, as `python -m adapt.train` would; what the tests changed
-in the checkout."""
+in the checkout; Debian's headless chromium for the web UI tests (MLflow, optuna-dashboard)."""
 
 from __future__ import annotations
 
 import subprocess
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from hydra import compose, initialize_config_dir
@@ -13,9 +16,25 @@ from omegaconf import DictConfig
 from adapt.core.tabular import TabularModel
 from adapt.run.config import CONF_DIR
 
+if TYPE_CHECKING:
+    from playwright.sync_api import BrowserContext, Page
+
 ROOT = Path(__file__).resolve().parents[1]
 #: written by the tools themselves (bytecode, caches, the venv, the editable install)
 TOOLING = ("__pycache__", ".pytest_cache", ".ruff_cache", ".venv", "adapt.egg-info")
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+#: the UIs of a busy 2-core machine load slowly
+TIMEOUT_MS = 120_000
 
 
 def compose_train(*overrides: str) -> DictConfig:
@@ -55,3 +74,37 @@ def one_state_bandit() -> TabularModel:
         np.array([[1.0, 0.0]]),
         np.array([1.0]),
     )
+
+
+@contextmanager
+def chromium(profile: Path) -> Iterator[BrowserContext]:
+    """Debian's headless chromium driven by Playwright (``.ci/run`` installs it; no
+    ``playwright install``) on the fresh profile folder ``profile``: a new user's browser."""
+    assert CHROMIUM.is_file(), "no /usr/bin/chromium: apt-get install -y chromium chromium-driver"
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        context = playwright.chromium.launch_persistent_context(
+            str(profile),
+            executable_path=str(CHROMIUM),
+            args=CHROMIUM_ARGS,
+            headless=True,
+            viewport={"width": 1600, "height": 1000},
+        )
+        context.set_default_timeout(TIMEOUT_MS)
+        try:
+            yield context
+        finally:
+            context.close()
+
+
+def open_page(
+    browser: BrowserContext, address: str, page_path: str, shots: Path, name: str, ready: str
+) -> Page:
+    """A new tab on ``page_path``, once the text ``ready`` shows; its screenshot ``name``."""
+    page = browser.new_page()
+    page.goto(f"{address}/{page_path}")
+    page.get_by_text(ready, exact=True).first.wait_for()
+    page.wait_for_timeout(2000)  # the rest of the page settles
+    page.screenshot(path=str(shots / f"{name}.png"))
+    return page

@@ -17,23 +17,11 @@ from mlflow.tracking import MlflowClient
 
 from adapt.local_servers import free_port, http_ok, start_process, wait_for
 from adapt.run import tracking
+from tests.helpers import chromium, open_page
 from tests.test_sweep import TINY
 
 pytestmark = pytest.mark.slow
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
-#: the UI of a busy 2-core machine loads slowly
-TIMEOUT_MS = 120_000
 CLI_RUN = ["env=deepsea", "n=3", "total_timesteps=600", "progress=false"]
 SWEEP_STUDY = "fig4_15/adapt-consistent/deepsea-n3"
 
@@ -112,38 +100,13 @@ def ui(store: Store) -> Iterator[str]:
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator:
     """A fresh chromium profile (nothing chosen in the UI yet, as a new user's browser)."""
-    assert CHROMIUM.is_file(), "no /usr/bin/chromium: apt-get install -y chromium chromium-driver"
-    from playwright.sync_api import sync_playwright
-
-    profile = tmp_path_factory.mktemp("chromium-profile")
-    with sync_playwright() as playwright:
-        context = playwright.chromium.launch_persistent_context(
-            str(profile),
-            executable_path=str(CHROMIUM),
-            args=CHROMIUM_ARGS,
-            headless=True,
-            viewport={"width": 1600, "height": 1000},
-        )
-        context.set_default_timeout(TIMEOUT_MS)
-        try:
-            yield context
-        finally:
-            context.close()
+    with chromium(tmp_path_factory.mktemp("chromium-profile")) as context:
+        yield context
 
 
 @pytest.fixture(scope="module")
 def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return tmp_path_factory.mktemp("mlflow-ui-screenshots")
-
-
-def _open(browser, address: str, page_path: str, shots: Path, name: str, ready: str):  # noqa: ANN001, ANN202
-    """A new tab on ``page_path``, once the text ``ready`` shows; its screenshot ``name``."""
-    page = browser.new_page()
-    page.goto(f"{address}/{page_path}")
-    page.get_by_text(ready, exact=True).first.wait_for()
-    page.wait_for_timeout(2000)  # the rest of the page settles
-    page.screenshot(path=str(shots / f"{name}.png"))
-    return page
 
 
 def _headers(page) -> list[str]:  # noqa: ANN001
@@ -177,7 +140,7 @@ def test_a_fresh_browser_without_the_workflow_query_opens_the_genai_overview(
     """What MLflow 3.16.1 does with the experiment kind tag alone (tracking.EXPERIMENT_KIND):
     the workflow type of a fresh browser (GenAI) wins, hence tracking.WORKFLOW_QUERY."""
     experiment = store.experiment_id("adapt/deepsea")
-    page = _open(browser, ui, f"#/experiments/{experiment}", shots, "0-no-query", "Overview")
+    page = open_page(browser, ui, f"#/experiments/{experiment}", shots, "0-no-query", "Overview")
     page.wait_for_url("**/overview**")
     page.get_by_text("Latency", exact=True).first.wait_for()  # the GenAI overview's charts
     page.wait_for_timeout(2000)
@@ -189,7 +152,7 @@ def test_the_printed_page_opens_on_the_training_runs_with_the_metric_columns(
     store: Store, ui: str, browser, shots: Path
 ) -> None:
     experiment = store.experiment_id("adapt/deepsea")
-    page = _open(
+    page = open_page(
         browser,
         ui,
         tracking.experiment_page(experiment),
@@ -218,7 +181,7 @@ def test_sweep_trials_show_their_seed_means_beside_the_objective(
     assert name == (
         f"t0 b{first.data.params['algorithm.batch_size']} e{first.data.params['algorithm.epochs']}"
     )
-    page = _open(
+    page = open_page(
         browser,
         ui,
         tracking.experiment_page(store.experiment_id("fig4_15"), "adapt-trials"),
@@ -247,7 +210,7 @@ def test_the_parent_run_shows_the_interactive_contour(
     listed = {a.path for a in MlflowClient(store.uri).list_artifacts(parent.info.run_id)}
     assert html in listed and html.replace(".html", ".png") in listed
     experiment = store.experiment_id("fig4_15")
-    page = _open(
+    page = open_page(
         browser,
         ui,
         f"#/experiments/{experiment}/runs/{parent.info.run_id}/artifacts/{html}"
@@ -270,7 +233,9 @@ def test_the_sidebar_choice_model_training_is_kept_for_plain_links(
     """Runs after the pages above (it changes the profile): choosing *Model training* in the
     sidebar once (the browser's local storage) opens plain experiment links on their runs."""
     experiment = store.experiment_id("adapt/deepsea")
-    page = _open(browser, ui, f"#/experiments/{experiment}", shots, "4-before-choice", "Overview")
+    page = open_page(
+        browser, ui, f"#/experiments/{experiment}", shots, "4-before-choice", "Overview"
+    )
     page.wait_for_url("**/overview**")
     page.get_by_text("Latency", exact=True).first.wait_for()
     got_it = page.get_by_role("button", name="Got it")  # the overview's first-visit popover
@@ -280,7 +245,7 @@ def test_the_sidebar_choice_model_training_is_kept_for_plain_links(
     page.get_by_text("Model training", exact=True).first.click()
     page.wait_for_url("**/runs**")
     page.close()
-    page = _open(
+    page = open_page(
         browser, ui, f"#/experiments/{experiment}", shots, "4-after-choice", "adapt/deepsea"
     )
     page.wait_for_url("**/runs**")

@@ -156,7 +156,7 @@ def test_a_component_bump_changes_only_the_entries_of_the_groups_using_it(
         assert index.stale_stages(before, after) == stages, component
         for stage in stages:
             kind, key = stage.split("@")
-            assert after[kind][key]["version"].endswith(f"+{component}=2")
+            assert f"{component}=2" in after[kind][key]["version"].split("+")[1:]
             moved = {k for k in before[kind][key] if after[kind][key][k] != before[kind][key][k]}
             # the jobs stay (a study's identity holds its version: its hash moves with it)
             assert moved == ({"version"} if kind == "run" else {"version", "studies"}), stage
@@ -167,6 +167,5 @@ def test_a_component_bump_changes_only_the_entries_of_the_groups_using_it(
         *(f"run@{g}" for g in sorted(SOME_GROUPS)),
         f"sweep@{SOME_CONTOUR}",
     ]
-    assert {e["version"] for e in [*everything["run"].values(), *everything["sweep"].values()]} == {
-        "2"
-    }
+    entries = [*everything["run"].values(), *everything["sweep"].values()]
+    assert {e["version"].split("+")[0] for e in entries} == {"2"}  # the core's; components follow

@@ -19,6 +19,8 @@ from adapt.run.config import CONF_DIR
 if TYPE_CHECKING:
     from playwright.sync_api import BrowserContext, Page
 
+    from adapt.local_servers import Process
+
 ROOT = Path(__file__).resolve().parents[1]
 #: written by the tools themselves (bytecode, caches, the venv, the editable install)
 TOOLING = ("__pycache__", ".pytest_cache", ".ruff_cache", ".venv", "adapt.egg-info")
@@ -74,6 +76,27 @@ def one_state_bandit() -> TabularModel:
         np.array([[1.0, 0.0]]),
         np.array([1.0]),
     )
+
+
+@contextmanager
+def serving(
+    command: list[str], log: Path, env: dict, health: str, cwd: Path | None = None
+) -> Iterator[Process]:
+    """A local web server (``command``, output into ``log``) while its ``health`` URL answers
+    200 (up to 240 s); stopped with its whole process group afterwards."""
+    from adapt.local_servers import http_ok, start_process, wait_for
+
+    process = start_process(command, log, env, cwd=cwd)
+
+    def healthy() -> bool:
+        assert process.alive(), process.tail()
+        return http_ok(health)
+
+    try:
+        wait_for(healthy, 240, health)
+        yield process
+    finally:
+        process.stop(timeout=20)
 
 
 @contextmanager

@@ -15,8 +15,8 @@ import optuna
 import psutil
 import pytest
 
-from adapt.local_servers import Process, free_port, http_ok, start_process, wait_for
-from tests.helpers import ROOT, chromium, open_page
+from adapt.local_servers import Process, free_port, wait_for
+from tests.helpers import ROOT, chromium, open_page, serving
 from tests.test_sweep import Sweep
 
 pytestmark = pytest.mark.slow
@@ -76,19 +76,11 @@ def dashboard(sweep: Sweep) -> Iterator[str]:
     port = free_port()
     # HOME: gunicorn's control socket (~/.gunicorn/) in the test's folder, not the user's
     env = {**sweep.env, "HOME": str(sweep.folder)}
-    process = start_process(make_dashboard(port), sweep.folder / "dashboard.log", env)
     address = f"http://127.0.0.1:{port}"
-
-    def healthy() -> bool:
-        assert process.alive(), process.tail()
-        return http_ok(f"{address}/api/studies")
-
-    try:
-        wait_for(healthy, 240, "optuna-dashboard /api/studies")
+    log = sweep.folder / "dashboard.log"
+    with serving(make_dashboard(port), log, env, f"{address}/api/studies") as process:
         yield address
-    finally:
-        process.stop(timeout=20)
-        wait_for(lambda: group_gone(process), 20, "make dashboard's processes to stop")
+    wait_for(lambda: group_gone(process), 20, "make dashboard's processes to stop")
 
 
 @pytest.fixture(scope="module")

@@ -6,6 +6,7 @@ temporary folder (``<basetemp>/mlflow-ui*/``)."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -15,9 +16,9 @@ from pathlib import Path
 import pytest
 from mlflow.tracking import MlflowClient
 
-from adapt.local_servers import free_port, http_ok, start_process, wait_for
+from adapt.local_servers import free_port
 from adapt.run import tracking
-from tests.helpers import chromium, open_page
+from tests.helpers import chromium, open_page, serving
 from tests.test_sweep import TINY
 
 pytestmark = pytest.mark.slow
@@ -83,18 +84,10 @@ def ui(store: Store) -> Iterator[str]:
     mlflow = str(Path(sys.executable).with_name("mlflow"))
     command = [mlflow, "ui", "--backend-store-uri", store.uri, "--host", "127.0.0.1"]
     command += ["--port", str(port), "--workers", "1"]
-    process = start_process(command, store.folder / "ui.log", store.env, cwd=store.folder)
     address = f"http://127.0.0.1:{port}"
-
-    def healthy() -> bool:
-        assert process.alive(), process.tail()
-        return http_ok(f"{address}/health")
-
-    try:
-        wait_for(healthy, 240, "mlflow ui /health")
+    log = store.folder / "ui.log"
+    with serving(command, log, store.env, f"{address}/health", cwd=store.folder):
         yield address
-    finally:
-        process.stop(timeout=20)
 
 
 @pytest.fixture(scope="module")
@@ -129,6 +122,15 @@ def _row(page, name: str) -> str:  # noqa: ANN001
     return text
 
 
+def wait_for_genai_overview(page) -> None:  # noqa: ANN001
+    """The GenAI overview: its URL (MLflow 3.18 names the workflow type in it) and its first
+    panel (3.16 drew latency charts there, 3.18 a "send your first trace" guide)."""
+    page.wait_for_url("**/overview**")
+    if "workflowType=" in page.url:
+        assert "workflowType=genai" in page.url, page.url
+    page.get_by_text(re.compile(r"^(Latency|Send your first trace.*)$")).first.wait_for()
+
+
 def test_default_experiment_is_one_per_env(store: Store) -> None:
     names = {e.name for e in MlflowClient(store.uri).search_experiments()}
     assert {"adapt/deepsea", "fig4_15"} <= names and "adapt" not in names
@@ -137,12 +139,12 @@ def test_default_experiment_is_one_per_env(store: Store) -> None:
 def test_a_fresh_browser_without_the_workflow_query_opens_the_genai_overview(
     store: Store, ui: str, browser, shots: Path
 ) -> None:
-    """What MLflow 3.16.1 does with the experiment kind tag alone (tracking.EXPERIMENT_KIND):
-    the workflow type of a fresh browser (GenAI) wins, hence tracking.WORKFLOW_QUERY."""
+    """What MLflow (3.16.1 to 3.18.2) does with the experiment kind tag alone
+    (tracking.EXPERIMENT_KIND): the workflow type of a fresh browser (GenAI) wins, hence
+    tracking.WORKFLOW_QUERY."""
     experiment = store.experiment_id("adapt/deepsea")
     page = open_page(browser, ui, f"#/experiments/{experiment}", shots, "0-no-query", "Overview")
-    page.wait_for_url("**/overview**")
-    page.get_by_text("Latency", exact=True).first.wait_for()  # the GenAI overview's charts
+    wait_for_genai_overview(page)
     page.wait_for_timeout(2000)
     page.screenshot(path=str(shots / "0-no-query.png"))
     page.close()
@@ -236,8 +238,7 @@ def test_the_sidebar_choice_model_training_is_kept_for_plain_links(
     page = open_page(
         browser, ui, f"#/experiments/{experiment}", shots, "4-before-choice", "Overview"
     )
-    page.wait_for_url("**/overview**")
-    page.get_by_text("Latency", exact=True).first.wait_for()
+    wait_for_genai_overview(page)
     got_it = page.get_by_role("button", name="Got it")  # the overview's first-visit popover
     if got_it.count():
         got_it.first.click()

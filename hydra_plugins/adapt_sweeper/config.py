@@ -121,7 +121,8 @@ class AdaptOptunaSweeperConf:
     # the thesis maximises the average reward
     direction: str = field(default="maximize", metadata=rule(one_of(("maximize", "minimize"))))
 
-    # SQLAlchemy URL; null: $ADAPT_SWEEP_STORAGE or sqlite:///<home>/optuna.db
+    # SQLAlchemy URL or an Optuna journal file (a path ending in .log); null:
+    # $ADAPT_SWEEP_STORAGE or sqlite:///<home>/optuna.db
     # (adapt.run.tracking.home)
     storage: str | None = None
 

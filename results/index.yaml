@@ -466,9 +466,9 @@ run:
     - torch.optim.Adam
 sweep:
   fig4_09:
-    studies: 3dab147084b5ae35
+    studies: a7e0f6e2bdeb4b05
     count: 3
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.algorithms.counting.Counting
@@ -477,9 +477,9 @@ sweep:
     - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
     - torch.optim.Adam
   fig4_14: &id001
-    studies: 44e4da31443ba949
+    studies: f0fd068a9a049fcd
     count: 5
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.algorithms.counting.Counting
@@ -489,9 +489,9 @@ sweep:
     - torch.optim.Adam
   fig4_15: *id001
   fig4_16: &id002
-    studies: 61aebe22c29adbda
+    studies: 0e6bc66aa5904331
     count: 5
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.algorithms.counting.Counting
@@ -501,9 +501,9 @@ sweep:
     - torch.optim.Adam
   fig4_17: *id002
   fig4_18: &id003
-    studies: 167660f3e7be2c4c
+    studies: f21e18f52655c974
     count: 5
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.algorithms.counting.Counting
@@ -512,9 +512,9 @@ sweep:
     - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
     - torch.optim.Adam
   fig4_19: &id004
-    studies: 36427c5856a82572
+    studies: 663e1fdc1c7f08f1
     count: 5
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.algorithms.counting.Counting
@@ -523,9 +523,9 @@ sweep:
     - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
     - torch.optim.Adam
   fig4_20: &id005
-    studies: 1202bfd89bed7706
+    studies: f8429bc2948dcfee
     count: 5
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.algorithms.counting.Counting
@@ -534,9 +534,9 @@ sweep:
     - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
     - torch.optim.Adam
   fig4_21: &id006
-    studies: dfbc8c0ab285c9ea
+    studies: 7750bc261e6210e3
     count: 5
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.algorithms.counting.Counting
@@ -549,9 +549,9 @@ sweep:
   fig4_24: *id005
   fig4_25: *id006
   fig4_29:
-    studies: ad4ca37c1ec8145a
+    studies: b20b973b7ccb45d9
     count: 3
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.exploration.NoExploration
@@ -559,9 +559,9 @@ sweep:
     - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
     - torch.optim.Adam
   fig4_30:
-    studies: d1f807ab9adef92f
+    studies: bba235f5503aea68
     count: 3
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.exploration.NoExploration
@@ -569,9 +569,9 @@ sweep:
     - hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper
     - torch.optim.Adam
   fig4_39:
-    studies: 490ccc6bc109532f
+    studies: ebfa226f95dd98be
     count: 2
-    version: '1'
+    version: 1+hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper=2
     components:
     - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.exploration.NoExploration

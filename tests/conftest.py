@@ -17,6 +17,24 @@ os.environ.setdefault("DVC_NO_ANALYTICS", "1")
 torch.set_num_threads(1)
 
 
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator:
+    """A fresh headless chromium profile per test module (nothing chosen in any UI yet, as a new
+    user's browser); tests/helpers.py's :func:`~tests.helpers.chromium`."""
+    from tests.helpers import chromium
+
+    with chromium(tmp_path_factory.mktemp("chromium-profile")) as context:
+        yield context
+
+
+@pytest.fixture(scope="module")
+def shots(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The module's screenshot folder, ``<basetemp>/<module>-screenshots*/`` (test_mlflow_ui:
+    ``mlflow-ui-screenshots``), kept for a person to look at."""
+    name = request.module.__name__.rsplit(".", 1)[-1].removeprefix("test_").replace("_", "-")
+    return tmp_path_factory.mktemp(f"{name}-screenshots")
+
+
 @pytest.fixture(scope="session")
 def tracking_uri(tmp_path_factory: pytest.TempPathFactory) -> str:
     uri = f"sqlite:///{tmp_path_factory.mktemp('mlflow') / 'mlflow.db'}"
@@ -42,8 +60,6 @@ def _checkout_untouched(workdir: Path) -> Iterator[None]:
 
 
 @pytest.fixture(autouse=True)
-def _isolated_tracking(
-    tracking_uri: str, workdir: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def _isolated_tracking(tracking_uri: str, workdir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("MLFLOW_TRACKING_URI", tracking_uri)
     monkeypatch.chdir(workdir)  # Hydra's outputs/ and multirun/ of in-process runs

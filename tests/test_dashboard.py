@@ -16,7 +16,7 @@ import psutil
 import pytest
 
 from adapt.local_servers import Process, free_port, wait_for
-from tests.helpers import ROOT, chromium, open_page, serving
+from tests.helpers import ROOT, open_page, serving
 from tests.test_sweep import Sweep
 
 pytestmark = pytest.mark.slow
@@ -81,17 +81,6 @@ def dashboard(sweep: Sweep) -> Iterator[str]:
     with serving(make_dashboard(port), log, env, f"{address}/api/studies") as process:
         yield address
     wait_for(lambda: group_gone(process), 20, "make dashboard's processes to stop")
-
-
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator:
-    with chromium(tmp_path_factory.mktemp("chromium-profile")) as context:
-        yield context
-
-
-@pytest.fixture(scope="module")
-def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("dashboard-screenshots")
 
 
 @pytest.fixture(scope="module")

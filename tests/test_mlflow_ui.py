@@ -18,7 +18,7 @@ from mlflow.tracking import MlflowClient
 
 from adapt.local_servers import free_port
 from adapt.run import tracking
-from tests.helpers import chromium, open_page, serving
+from tests.helpers import open_page, serving
 from tests.test_sweep import TINY
 
 pytestmark = pytest.mark.slow
@@ -88,18 +88,6 @@ def ui(store: Store) -> Iterator[str]:
     log = store.folder / "ui.log"
     with serving(command, log, store.env, f"{address}/health", cwd=store.folder):
         yield address
-
-
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator:
-    """A fresh chromium profile (nothing chosen in the UI yet, as a new user's browser)."""
-    with chromium(tmp_path_factory.mktemp("chromium-profile")) as context:
-        yield context
-
-
-@pytest.fixture(scope="module")
-def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("mlflow-ui-screenshots")
 
 
 def _headers(page) -> list[str]:  # noqa: ANN001

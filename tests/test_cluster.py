@@ -142,6 +142,11 @@ def cluster():
                 "RAY_AUTH_TOKEN_PATH": str(token),
                 "MLFLOW_TRACKING_USERNAME": user,
                 "MLFLOW_TRACKING_PASSWORD": password,
+                # its patience with the store: here two sweeps, their Ray workers, PostgreSQL
+                # and MLflow 3.18's basic-auth server share 2 cores; at a load of 6-8 the
+                # server's answers stalled past the 15-s default and every trial of a sweep
+                # ended FAIL (StoreUnreachable) before the kill test could kill it
+                "ADAPT_TRACKING_DRAIN_SECONDS": "120",
             },
         )
         stack.append(lambda: head.stop(timeout=60, group=False))

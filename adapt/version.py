@@ -24,6 +24,19 @@ RESULTS_VERSION: dict[str, int] = {
 }
 
 
+#: config keys added after results were computed, each with the (flattened) value at which it
+#: reproduces them: a job's identity (``pipelines.spec.job_key``, the index's study configs)
+#: leaves such a key out at that value, so adding it with that default stales no result. A
+#: key's entry is added with the key; ``tests/test_goldens.py`` runs every golden at it.
+NEUTRAL_VALUES: dict[str, str] = {}
+
+
+def identity(params: Mapping[str, str], neutral: Mapping[str, str] = NEUTRAL_VALUES) -> dict:
+    """A flattened resolved config without the keys at their neutral value (:data:`NEUTRAL_VALUES`):
+    what decides a job's results, beside its results version."""
+    return {key: value for key, value in params.items() if neutral.get(key) != value}
+
+
 def job_version(params: Mapping[str, str], versions: Mapping[str, int] = RESULTS_VERSION) -> str:
     """The results version of a job from its flattened resolved config: ``"1"``, or with the
     components it uses that have their own entry, ``"1+adapt.core.features.rff.…=2"``."""

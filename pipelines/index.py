@@ -41,7 +41,7 @@ from adapt.run.config import CONF_DIR, run_config  # also registers the resolver
 from adapt.run.tracking import flatten
 from adapt.sweeps.contour import Panel, panels_for
 from adapt.sweeps.studies import hydra_quoted
-from adapt.version import job_version
+from adapt.version import identity, job_version
 from pipelines.spec import (
     PROJECT_ROOT,
     GroupFile,
@@ -148,7 +148,7 @@ def study_identities(
             body.pop("hydra")
         params = {
             k: v
-            for k, v in flatten(OmegaConf.to_container(body, resolve=True)).items()
+            for k, v in identity(flatten(OmegaConf.to_container(body, resolve=True))).items()
             if k not in NEUTRAL
         }
         every = {**params, **flatten(sweeper, "hydra.sweeper.")}

@@ -30,6 +30,7 @@ from omegaconf import OmegaConf
 import adapt.core.envs  # noqa: F401  (env registration, used by resolvers)
 from adapt.run.config import CONF_DIR, PIPELINE_KEY, run_config  # also registers the resolvers
 from adapt.run.tracking import flatten
+from adapt.version import identity
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 PARAMS_FILE = PROJECT_ROOT / "params.yaml"
@@ -148,8 +149,9 @@ def load_group_files(names: list[str] | None = None) -> dict[str, GroupFile]:
 
 
 def job_key(params: dict[str, str]) -> str:
-    """A short stable id of a resolved, flattened config."""
-    blob = json.dumps(params, sort_keys=True, separators=(",", ":"))
+    """A short stable id of a resolved, flattened config (without its keys at their neutral value,
+    :func:`adapt.version.identity`)."""
+    blob = json.dumps(identity(params), sort_keys=True, separators=(",", ":"))
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
 

@@ -178,3 +178,20 @@ def test_a_changed_number_inside_a_core_computation_fails_its_golden(name, monke
     for stage in stale:
         kind, key = stage.split("@")
         assert algorithm in index[kind][key]["components"], stage
+
+
+# --- identity: keys added later at a value that reproduces the results ----------------------
+
+
+def test_a_key_at_its_neutral_value_is_left_out_of_a_jobs_identity() -> None:
+    from pipelines.spec import job_key
+
+    params = {"env.id": "adapt/DeepSea-v0", "seed": "0"}
+    neutral = {"env.deterministic": "True"}
+    assert version.identity({**params, "env.deterministic": "True"}, neutral) == params
+    assert version.identity({**params, "env.deterministic": "False"}, neutral) == {
+        **params, "env.deterministic": "False"}
+    assert version.identity(params, neutral) == params
+    for key, value in version.NEUTRAL_VALUES.items():  # the committed entries
+        assert job_key({**params, key: value}) == job_key(params)
+        assert job_key({**params, key: value + "x"}) != job_key(params)

@@ -30,11 +30,30 @@ RESULTS_VERSION: dict[str, int] = {
 #: key's entry is added with the key; ``tests/test_goldens.py`` runs every golden at it.
 NEUTRAL_VALUES: dict[str, str] = {}
 
+#: as :data:`NEUTRAL_VALUES`, for a key added later to one component's config only (a class the
+#: configs name, as in :data:`RESULTS_VERSION`) while another component's jobs already had it:
+#: left out at its neutral value of the jobs that name the component only, since the others'
+#: results were computed, and identified, with the key.
+COMPONENT_NEUTRAL_VALUES: dict[str, dict[str, str]] = {
+    # ADAPT's natural steps (issue 33; Counting's since issue 14): null, the optimizer's steps
+    "adapt.core.algorithms.adapt.ADAPT": {"algorithm.natural_step": "None"},
+}
 
-def identity(params: Mapping[str, str], neutral: Mapping[str, str] = NEUTRAL_VALUES) -> dict:
-    """A flattened resolved config without the keys at their neutral value (:data:`NEUTRAL_VALUES`):
-    what decides a job's results, beside its results version."""
-    return {key: value for key, value in params.items() if neutral.get(key) != value}
+
+def identity(
+    params: Mapping[str, str],
+    neutral: Mapping[str, str] = NEUTRAL_VALUES,
+    component_neutral: Mapping[str, Mapping[str, str]] = COMPONENT_NEUTRAL_VALUES,
+) -> dict:
+    """A flattened resolved config without the keys at their neutral value (:data:`NEUTRAL_VALUES`,
+    and :data:`COMPONENT_NEUTRAL_VALUES` of the components it names): what decides a job's
+    results, beside its results version."""
+    used = {str(value) for value in params.values()}
+    left_out = dict(neutral)
+    for component, values in component_neutral.items():
+        if component in used:
+            left_out.update(values)
+    return {key: value for key, value in params.items() if left_out.get(key) != value}
 
 
 def job_version(params: Mapping[str, str], versions: Mapping[str, int] = RESULTS_VERSION) -> str:

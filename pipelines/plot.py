@@ -48,6 +48,9 @@ LABEL_COLOURS = {
     "adapt-consistent-posterior": "navy",
     "adapt-printed-bonus": "gold",
     "adapt-printed-posterior": "peru",
+    "adapt-consistent-natural": "cornflowerblue",
+    "adapt-consistent-bonus-natural": "crimson",
+    "adapt-consistent-posterior-natural": "slateblue",
 }
 LINESTYLES = ("-", ":", "-.", (0, (1, 3)))
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")

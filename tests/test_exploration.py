@@ -157,8 +157,13 @@ def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int, *
 
 @pytest.mark.parametrize(
     ("algorithm", "seed", "size", "kwargs"),
-    [(Counting, 0, 8, {}), (ADAPT, 1, 8, {}), (Counting, 2, 10, {"natural_step": 1.0})],
-    ids=["counting", "adapt", "counting-natural"],
+    [
+        (Counting, 0, 8, {}),
+        (ADAPT, 1, 8, {}),
+        (Counting, 2, 10, {"natural_step": 1.0}),
+        (ADAPT, 2, 10, {"natural_step": 1.0}),
+    ],
+    ids=["counting", "adapt", "counting-natural", "adapt-natural"],
 )
 def test_explorer_solves_deep_sea_and_none_does_not(algorithm, seed, size, kwargs) -> None:
     """N = 8 (10 with natural steps), 300 episodes: with the bonus, bsuite's criterion is met and
@@ -184,6 +189,119 @@ def test_a_natural_step_moves_every_logit_by_eta_times_its_advantage() -> None:
     np.testing.assert_allclose(
         policy.table().detach().numpy()[0], np.exp([0.2, -0.2]) / np.exp([0.2, -0.2]).sum()
     )
+
+
+def _one_natural_step(algorithm, seed: int, **kwargs) -> tuple[np.ndarray, TransitionCounts]:
+    """One batch of 20 episodes of Deep Sea N = 6 under the uniform initial policy (the same
+    transitions for the same seed), its model with the count bonus, one natural step (η = 3,
+    τ = 0.5): the logits after it and the counts of the data."""
+    torch.manual_seed(seed)
+    env = gym.make("adapt/DeepSea-v0", size=6)
+    features = OneHotFeatures(env.observation_space, env.action_space)
+    agent = algorithm(
+        env, features, partial(torch.optim.Adam, lr=0.3), batch_size=120, epochs=1, gamma=0.99,
+        temperature=0.5, seed=seed, exploration=Bonus(0.005), natural_step=3.0, **kwargs,
+    )
+    agent.learn(120)
+    return agent.policy.theta.detach().numpy().copy(), agent.dataset.counts()
+
+
+def test_adapts_natural_step_is_countings_as_the_ridge_vanishes() -> None:
+    """Same data, same initial policy: ADAPT's natural step (ridge fit, consistent J) moves the
+    logits as Counting's does (α = 0) up to O(λ): denominators N(s, a) + λ against N(s, a).
+    The largest gap is below λ at every λ (measured: 0.18·λ at λ = 1e-2, 1e-4, 1e-8), so it
+    shrinks with λ; at λ = 0.01 it is visible (> 1e-4: ADAPT's own model, not Counting's)."""
+    counting, counts = _one_natural_step(Counting, seed=3)
+    assert np.abs(counting).max() > 0.01  # the step moved the logits
+    gaps = []
+    for ridge in (1e-2, 1e-4, 1e-8):
+        theta, adapt_counts = _one_natural_step(ADAPT, seed=3, ridge=ridge)
+        np.testing.assert_array_equal(adapt_counts.n_sa, counts.n_sa)  # the same data
+        np.testing.assert_array_equal(adapt_counts.count, counts.count)
+        gaps.append(np.abs(theta - counting).max())
+        assert gaps[-1] < ridge
+    assert gaps[0] > 1e-4 and gaps[0] > gaps[1] > gaps[2]
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"objective": "printed"},
+        {"features": "dense"},
+        {"features": "rff"},
+    ],
+    ids=["printed", "dense", "rff"],
+)
+def test_adapts_natural_step_takes_the_consistent_tabular_fit_only(kwargs) -> None:
+    """The natural step is the advantages of a tabular model: the printed J, the dense K×K fit
+    and RFF features have none; each combination is refused by one line naming the fix."""
+    from adapt.core.features.rff import RandomFourierFeatures
+
+    env = gym.make("adapt/DeepSea-v0", size=4)
+    features = {
+        "dense": OneHotFeatures(env.observation_space, env.action_space, dense=True),
+        "rff": RandomFourierFeatures(env.observation_space, env.action_space, 8),
+    }.get(kwargs.pop("features", None), OneHotFeatures(env.observation_space, env.action_space))
+    with pytest.raises(ValueError, match=r"algorithm.natural_step needs algorithm.objective="
+                       r"consistent with features=onehot \(features.dense=false\)") as error:
+        ADAPT(env, features, partial(torch.optim.Adam), batch_size=4, epochs=1, gamma=0.9,
+              temperature=1.0, natural_step=1.0, **kwargs)
+    assert "\n" not in str(error.value)
+
+
+class _Batches(TrainingCallback):
+    """What the agent reports per batch: the returns of its episodes, its checkpoints (with the
+    logits of ``policy`` there), its objective values."""
+
+    def __init__(self, policy: SoftmaxPolicy) -> None:
+        self.policy = policy
+        self.episodes: list[tuple[int, int]] = []  # (step, episodes that ended)
+        self.checkpoints: list[int] = []
+        self.thetas: list[np.ndarray] = []
+        self.objectives = 0
+
+    def on_episodes(self, step: int, returns: list[float]) -> None:
+        self.episodes.append((step, len(returns)))
+
+    def on_checkpoint(self, step: int, final: bool = False) -> None:
+        self.checkpoints.append(step)
+        self.thetas.append(self.policy.theta.detach().numpy().copy())
+
+    def on_objective(self, value: float) -> None:
+        self.objectives += 1
+
+
+class _FitsRecorded(ADAPT):
+    """ADAPT that records the episodes and transitions of each model it fits."""
+
+    def fit(self, dataset):
+        counts = dataset.counts()
+        self.fitted_on = [*getattr(self, "fitted_on", []), (counts.start_counts.sum(),
+                                                            counts.n_sa.sum())]
+        return super().fit(dataset)
+
+
+def test_per_episode_updates_refit_on_every_episode_so_far() -> None:
+    """Deep Sea N = 6, whose episodes all last N steps, with ``batch_size = N``: 30 batches of
+    one episode each, each followed by a fit on all k episodes so far (k·N transitions) and
+    ``epochs`` natural steps; the policy moves after every episode."""
+    size, episodes, epochs = 6, 30, 2
+    env = gym.make("adapt/DeepSea-v0", size=size)
+    features = OneHotFeatures(env.observation_space, env.action_space)
+    agent = _FitsRecorded(
+        env, features, partial(torch.optim.Adam), batch_size=size, epochs=epochs, gamma=0.99,
+        temperature=1.0, seed=0, exploration=Bonus(0.005), natural_step=1.0,
+    )
+    callback = _Batches(agent.policy)
+    agent.learn(episodes * size, callback)
+    steps = [size * k for k in range(1, episodes + 1)]
+    assert agent.num_batches == episodes and agent.num_timesteps == episodes * size
+    assert callback.episodes == [(step, 1) for step in steps]
+    assert callback.checkpoints == steps
+    assert callback.objectives == episodes * epochs
+    assert agent.fitted_on == [(k, k * size) for k in range(1, episodes + 1)]
+    thetas = callback.thetas
+    assert all(np.abs(b - a).max() > 0 for a, b in zip(thetas, thetas[1:], strict=False))
 
 
 def test_bsuite_scoring_on_synthetic_logs() -> None:

@@ -143,6 +143,20 @@ def test_titles_come_from_the_group_files() -> None:
     assert names.run_names(compose_train("env=frozenlake")).env_text == "Frozen Lake n=4"
 
 
+def test_adapt_with_natural_steps_is_named_like_countings() -> None:
+    """``algorithm.natural_step`` adds ``-natural`` to ADAPT's label as to Counting's; the printed
+    J takes no natural steps (``ADAPT.natural_objectives``), so it has no such label."""
+    cfg = compose_train("experiment=bsuite_deep_sea", "algorithm=adapt", "n=20",
+                        "algorithm.natural_step=10")
+    assert names.run_names(cfg).run_name == "adapt-consistent-bonus-natural/deepsea-n20/seed0"
+    assert names.run_names(cfg).label.legend == "ADAPT (consistent J, bonus, natural steps)"
+    natural = {key for key in names.labels() if key.startswith("adapt-") and "natural" in key}
+    assert natural == {"adapt-consistent-natural", "adapt-consistent-bonus-natural",
+                       "adapt-consistent-posterior-natural"}
+    plain = names.run_names(compose_train("experiment=bsuite_deep_sea", "algorithm=adapt"))
+    assert plain.label.key == "adapt-consistent-bonus"
+
+
 def test_a_config_without_names_is_named_by_its_classes() -> None:
     """A user's group files need not declare ``names``: the algorithm is named by its class, the
     env by its id (``module:EnvId`` → ``EnvId``) or its constructor; with neither, a KeyError."""

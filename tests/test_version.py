@@ -195,3 +195,25 @@ def test_a_key_at_its_neutral_value_is_left_out_of_a_jobs_identity() -> None:
     for key, value in version.NEUTRAL_VALUES.items():  # the committed entries
         assert job_key({**params, key: value}) == job_key(params)
         assert job_key({**params, key: value + "x"}) != job_key(params)
+
+
+def test_a_components_key_at_its_neutral_value_is_left_out_of_that_components_jobs_only() -> None:
+    """ADAPT's ``algorithm.natural_step`` (issue 33) is left out at ``None`` of ADAPT's jobs,
+    which never had it, and kept in Counting's, whose results were identified with it."""
+    from pipelines.spec import job_key
+
+    adapt = {"algorithm._target_": "adapt.core.algorithms.adapt.ADAPT", "seed": "0"}
+    counting = {"algorithm._target_": "adapt.core.algorithms.counting.Counting", "seed": "0"}
+    scoped = {"adapt.core.algorithms.adapt.ADAPT": {"algorithm.natural_step": "None"}}
+    assert version.identity({**adapt, "algorithm.natural_step": "None"}, {}, scoped) == adapt
+    assert version.identity({**adapt, "algorithm.natural_step": "10"}, {}, scoped) == {
+        **adapt, "algorithm.natural_step": "10"}
+    assert version.identity({**counting, "algorithm.natural_step": "None"}, {}, scoped) == {
+        **counting, "algorithm.natural_step": "None"}
+    for component, values in version.COMPONENT_NEUTRAL_VALUES.items():  # the committed entries
+        params = {"algorithm._target_": component, "seed": "0"}
+        for key, value in values.items():
+            assert job_key({**params, key: value}) == job_key(params)
+            assert job_key({**params, key: value + "x"}) != job_key(params)
+            if component not in counting.values():
+                assert job_key({**counting, key: value}) != job_key(counting)

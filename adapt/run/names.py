@@ -188,6 +188,12 @@ def _objectives(target: str) -> tuple[str | None, ...]:
     return typing.get_args(hints["objective"]) if "objective" in hints else (None,)
 
 
+def _natural_objectives(target: str) -> tuple[str | None, ...]:
+    """The objectives that take natural steps: the class's ``natural_objectives`` (ADAPT:
+    the consistent J only), else all of :func:`_objectives`."""
+    return getattr(get_class(target), "natural_objectives", None) or _objectives(target)
+
+
 @cache
 def labels() -> dict[str, Label]:
     """Every label an algorithm config can give a run (``label`` column → :class:`Label`)."""
@@ -197,10 +203,13 @@ def labels() -> dict[str, Label]:
         variants = [False, True] if "perfect_model" in cfg.algorithm else [False]
         explorations = _options("exploration") if "exploration" in cfg.algorithm else [None]
         steps = [False, True] if "natural_step" in cfg.algorithm else [False]
+        natural_objectives = _natural_objectives(cfg.algorithm._target_)
         for objective in _objectives(cfg.algorithm._target_):
             for truemodel, exploration, natural in itertools.product(variants, explorations, steps):
                 if truemodel and (natural or exploration not in (None, "none")):
                     continue  # the true model is not explored
+                if natural and objective not in natural_objectives:
+                    continue  # e.g. ADAPT's printed J: no natural steps
                 overrides = [f"algorithm={option}", f"algorithm.perfect_model={truemodel}"]
                 overrides = overrides if "perfect_model" in cfg.algorithm else overrides[:1]
                 if objective:

@@ -154,6 +154,11 @@ class ModelBasedPolicyGradient(Agent):
         reset_optimizer: start every batch's epochs with a fresh optimizer state (Adam's
             moments), so a model that changed is followed at full step size; ``False``: one
             state for the whole run (the thesis).
+        natural_step: η of a natural policy gradient step per epoch instead of a step of
+            ``optimizer`` on ∇J: the logits move by η·A(s, a), the fitted model's advantages
+            (:func:`natural_ascend`; beyond the thesis, issue 14). It needs an objective with
+            ``advantages`` (:class:`adapt.core.objectives.TabularReturn`), which ``fit`` then
+            returns; ``None``: the optimizer (the thesis).
     """
 
     def __init__(
@@ -174,11 +179,13 @@ class ModelBasedPolicyGradient(Agent):
         absorbing_terminal: bool = True,
         exploration: Exploration | None = None,
         reset_optimizer: bool = False,
+        natural_step: Annotated[float, number(0.0, low_open=True)] | None = None,
     ) -> None:
         self.env = env
         self.exploration = exploration or NoExploration()
         self.exploration.reset(seed)
         self.reset_optimizer = reset_optimizer
+        self.natural_step = natural_step
         self.features = features
         self.batch_size = batch_size
         self.epochs = epochs
@@ -195,7 +202,8 @@ class ModelBasedPolicyGradient(Agent):
 
     @abstractmethod
     def fit(self, dataset) -> Objective:
-        """The model of the data so far (``features.dataset``), as the objective J(π) to ascend."""
+        """The model of the data so far (``features.dataset``), as the objective J(π) to ascend
+        (with natural steps, a :class:`TabularReturn`)."""
 
     def action_probabilities(self, obs: np.ndarray) -> np.ndarray:
         with torch.no_grad():
@@ -216,6 +224,8 @@ class ModelBasedPolicyGradient(Agent):
         self.num_batches += 1
 
     def _ascend(self, objective: Objective) -> float:
+        if self.natural_step is not None:
+            return natural_ascend(self.policy, objective, self.natural_step)
         return ascend(self.optimizer, lambda: objective(self.policy), self.policy.parameters())
 
     def learn(

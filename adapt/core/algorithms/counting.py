@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from adapt.core import objectives
-from adapt.core.algorithms.base import ModelBasedPolicyGradient, Objective, natural_ascend
+from adapt.core.algorithms.base import ModelBasedPolicyGradient, Objective
 from adapt.core.checks import Annotated, number
 from adapt.core.tabular import TabularModel
 
@@ -19,10 +19,8 @@ class Counting(ModelBasedPolicyGradient):
             them); ``False``: α once.
         perfect_model: optimise on the env's true model instead of counts ("perfect model",
             thesis §4.1); the data are still collected and logged.
-        natural_step: η of a natural policy gradient step per epoch instead of a step of
-            ``optimizer`` on ∇J: the logits move by η·A(s, a), the fitted model's advantages
-            (:func:`adapt.core.algorithms.base.natural_ascend`; beyond the thesis, issue 14);
-            ``None``: the optimizer (the thesis).
+        (``natural_step``: see :class:`ModelBasedPolicyGradient`; the objective is a
+        :class:`~adapt.core.objectives.TabularReturn`, so any model takes natural steps.)
     """
 
     def __init__(
@@ -31,7 +29,6 @@ class Counting(ModelBasedPolicyGradient):
         pseudo_count: Annotated[float, number(0.0)] = 0.0,
         pseudo_count_per_batch: bool = False,
         perfect_model: bool = False,
-        natural_step: Annotated[float, number(0.0, low_open=True)] | None = None,
         **kwargs,
     ) -> None:
         super().__init__(*args, **kwargs)
@@ -40,7 +37,6 @@ class Counting(ModelBasedPolicyGradient):
         self.pseudo_count = pseudo_count
         self.pseudo_count_per_batch = pseudo_count_per_batch
         self.true_model = TabularModel.from_env(self.env) if perfect_model else None
-        self.natural_step = natural_step
 
     def effective_pseudo_count(self) -> float:
         """The α of the model fitted now: ``pseudo_count``, times the batches if per batch."""
@@ -54,8 +50,3 @@ class Counting(ModelBasedPolicyGradient):
             model = TabularModel.from_counts(counts, pseudo_count=self.effective_pseudo_count())
             model = self.exploration.tabular(model, counts, self.gamma)
         return objectives.TabularReturn(model, self.gamma)
-
-    def _ascend(self, objective: objectives.TabularReturn) -> float:
-        if self.natural_step is None:
-            return super()._ascend(objective)
-        return natural_ascend(self.policy, objective, self.natural_step)

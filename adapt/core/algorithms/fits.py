@@ -29,9 +29,15 @@ def fit_ridge(
 ) -> RidgeFit:
     """ADAPT's model fitted on ``dataset`` (``features.dataset(...)``) [with ``exploration``'s
     term]: by counts for tabular features (unless ``features.dense``), else the K×K formulas."""
-    if features.tabular and not getattr(features, "dense", False):
+    if fits_by_counts(features):
         return TabularRidgeFit(dataset.counts(), ridge, gamma, exploration)
     return DenseRidgeFit(features, dataset.transitions(), ridge, gamma, exploration)
+
+
+def fits_by_counts(features: Features) -> bool:
+    """Whether :func:`fit_ridge` fits ``features`` by counts (:class:`TabularRidgeFit`): tabular
+    features, unless ``features.dense`` asks for the literal K×K formulas."""
+    return features.tabular and not getattr(features, "dense", False)
 
 
 class RidgeFit(ABC):
@@ -124,3 +130,9 @@ class TabularRidgeFit(RidgeFit):
 
     def consistent(self, policy: Policy) -> Tensor:
         return objectives.tabular_return(self.model, policy.table(), self.gamma)
+
+    @property
+    def consistent_return(self) -> objectives.TabularReturn:
+        """:meth:`consistent` as a :class:`~adapt.core.objectives.TabularReturn` (the same J),
+        whose advantages give ADAPT's natural steps."""
+        return objectives.TabularReturn(self.model, self.gamma)

@@ -28,7 +28,9 @@ RESULTS_VERSION: dict[str, int] = {
 #: reproduces them: a job's identity (``pipelines.spec.job_key``, the index's study configs)
 #: leaves such a key out at that value, so adding it with that default stales no result. A
 #: key's entry is added with the key; ``tests/test_goldens.py`` runs every golden at it.
-NEUTRAL_VALUES: dict[str, str] = {}
+NEUTRAL_VALUES: dict[str, str] = {
+    "env.deterministic": "True",  # Deep Sea's stochastic mode (bsuite's deep_sea_stochastic)
+}
 
 
 def identity(params: Mapping[str, str], neutral: Mapping[str, str] = NEUTRAL_VALUES) -> dict:

@@ -1,13 +1,17 @@
 """bsuite's deep_sea scoring of the bsuite run groups (their presets: ``episodes: true``), with
-bsuite's own code (issue 14), from their committed episode tables only (no MLflow store needed).
+bsuite's own code (issue 14), from their committed episode tables only (no MLflow store needed);
+``--analysis bsuite.experiments.deep_sea_stochastic.analysis`` scores deep_sea_stochastic's.
 
 Each group's training episodes are in ``results/episodes/<group>.csv.gz``
 (``pipelines.episodes``, written from the runs' MLflow artifacts by dvc.yaml's
 ``episodes@<group>``); rlberry's agents write the same columns (``pipelines/rlberry_peers.py``).
 :func:`bsuite_log` turns them into bsuite's log (``episode``, ``total_bad_episodes``,
-``size``: the columns ``analysis._check_data`` requires) with bsuite's bad-episode rule
-(:func:`adapt.core.envs.deepsea.bsuite_bad_episodes`), and :func:`solutions` / :func:`scores` call
-``bsuite.experiments.deep_sea.analysis.find_solution`` and ``.score``: the criterion is bsuite's,
+``size``: the columns ``analysis._check_data`` requires) with the bad-episode flags the env
+reported (the tables' ``bad`` column: the stochastic Deep Sea) or, without them, bsuite's
+bad-episode rule on the returns (:func:`adapt.core.envs.deepsea.bsuite_bad_episodes`, the
+deterministic one), and :func:`solutions` / :func:`scores` call the analysis module's
+``find_solution`` and ``score`` (``bsuite.experiments.deep_sea.analysis``, or
+``deep_sea_stochastic.analysis``: threshold 0.8 from episode 100 on): the criterion is bsuite's,
 not re-implemented.
 
 A run group cut short (fewer episodes a run than bsuite's 10,000, to fit the machine) is
@@ -24,11 +28,15 @@ and the score are the same unless the crossing falls within the last 20% before 
     # results/episodes/*.csv.gz and results/bsuite/rlberry_*.csv.gz
     # -> results/bsuite/solutions.csv and scores.csv
     python -m pipelines.bsuite
+    # a stochastic group's table, scored by deep_sea_stochastic's analysis, into another folder
+    python -m pipelines.bsuite results/episodes/bsuite_deep_sea_stochastic.csv.gz \
+        --analysis bsuite.experiments.deep_sea_stochastic.analysis --out results/bsuite_stochastic
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -37,19 +45,31 @@ import numpy as np
 import pandas as pd
 
 from adapt.core.envs.deepsea import bsuite_bad_episodes
-from pipelines.episodes import RUN, read_episodes
+from pipelines.episodes import BAD, RUN, read_episodes
 
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite"
 #: every episode table: our run groups' (dvc.yaml episodes@) and rlberry's peers'
 EPISODES = RESULTS.parent / "episodes"
 #: what identifies one run of bsuite's sweep besides its size
 RUN_KEYS = ["agent", "seed"]
+#: bsuite's analysis of its deep_sea experiment (the default of :func:`solutions`, :func:`scores`)
+DEEP_SEA = "bsuite.experiments.deep_sea.analysis"
 
 
-def bsuite_log(returns: Iterable[float], size: int, **ids) -> pd.DataFrame:
+def bsuite_log(
+    returns: Iterable[float], size: int, bad: Iterable[bool] | None = None, **ids
+) -> pd.DataFrame:
     """bsuite's deep_sea log of one run: one row per episode (1, 2, ...) with the running
-    ``total_bad_episodes`` (bsuite's ``DeepSea.bsuite_info``), ``size`` and the ``ids`` columns."""
-    bad = bsuite_bad_episodes(np.fromiter(returns, dtype=np.float64))
+    ``total_bad_episodes`` (bsuite's ``DeepSea.bsuite_info``), ``size`` and the ``ids`` columns.
+    The episodes' bad flags are ``bad`` where the env reported them, else read from the returns
+    (deterministic Deep Sea only, :func:`bsuite_bad_episodes`)."""
+    returns = np.fromiter(returns, dtype=np.float64)
+    if bad is None:
+        bad = bsuite_bad_episodes(returns)
+    else:
+        bad = np.fromiter(bad, dtype=bool)
+        if len(bad) != len(returns):
+            raise ValueError(f"{len(bad)} bad-episode flags for {len(returns)} episodes")
     log = pd.DataFrame(
         {
             "episode": np.arange(1, len(bad) + 1),
@@ -76,30 +96,38 @@ def _pandas_compat() -> Iterator[None]:
             del pd.Series.append
 
 
-def _analysis():
-    """bsuite's deep_sea analysis module. Importing it sets matplotlib's global style (plotnine's
-    ggplot rcParams: grey axes, 16-pt ticks, 12.8 x 8.8 in figures), which would change every
-    later figure of the process; the import runs inside ``rc_context``, which restores them."""
+def _analysis(module: str = DEEP_SEA):
+    """bsuite's analysis module ``module`` (deep_sea's or deep_sea_stochastic's). Importing it
+    sets matplotlib's global style (plotnine's ggplot rcParams: grey axes, 16-pt ticks,
+    12.8 x 8.8 in figures), which would change every later figure of the process; the import
+    runs inside ``rc_context``, which restores them."""
     import matplotlib
 
     with matplotlib.rc_context():
-        from bsuite.experiments.deep_sea import analysis
-    return analysis
+        return importlib.import_module(module)
 
 
-def solutions(logs: pd.DataFrame, sweep_vars: list[str] = RUN_KEYS) -> pd.DataFrame:
-    """bsuite's ``find_solution``: per run and size, the first ``episode`` whose running bad
-    fraction is below 0.9 (``solved``) or the last episode logged (unsolved)."""
-    analysis = _analysis()
+def solutions(
+    logs: pd.DataFrame, sweep_vars: list[str] = RUN_KEYS, analysis: str = DEEP_SEA
+) -> pd.DataFrame:
+    """bsuite's ``find_solution`` of ``analysis``: per run and size, the first ``episode`` whose
+    running bad fraction is below its threshold (deep_sea: 0.9; deep_sea_stochastic: 0.8, from
+    episode 100 on) (``solved``), or the last episode logged (unsolved)."""
+    module = _analysis(analysis)
     with _pandas_compat():
-        found = analysis.find_solution(logs, sweep_vars=sweep_vars, merge=False)
+        # deep_sea_stochastic's find_solution merges its rows with the log's columns (deep_sea's
+        # does with its default merge=True): only find_solution's own columns are kept
+        found = module.find_solution(logs, sweep_vars=sweep_vars)
+    keys = [*sweep_vars, "size"] if "size" not in sweep_vars else list(sweep_vars)
+    found = found[[*keys, "episode", "solved", "finished"]]
     return found.sort_values([*sweep_vars, "size"]).reset_index(drop=True)
 
 
-def scores(logs: pd.DataFrame) -> pd.DataFrame:
-    """bsuite's ``score`` of each (agent, seed): the fraction of its sizes solved before episode
-    2^N + 100. bsuite scores one run per size, so each seed's sweep is scored on its own."""
-    analysis = _analysis()
+def scores(logs: pd.DataFrame, analysis: str = DEEP_SEA) -> pd.DataFrame:
+    """bsuite's ``score`` (of ``analysis``) of each (agent, seed): the fraction of its sizes
+    solved before episode 2^N + 100. bsuite scores one run per size, so each seed's sweep is
+    scored on its own."""
+    analysis = _analysis(analysis)
     rows = []
     with _pandas_compat():
         for (agent, seed), log in logs.groupby(RUN_KEYS):
@@ -115,7 +143,9 @@ def bsuite_logs(episodes: pd.DataFrame) -> pd.DataFrame:
     logs = []
     for values, run in episodes.groupby(keys):
         ids = dict(zip(keys, values, strict=True))
-        logs.append(bsuite_log(run.sort_values("episode")["return"], ids.pop("size"), **ids,
+        run = run.sort_values("episode")
+        bad = run[BAD].astype(bool) if BAD in run and run[BAD].notna().all() else None
+        logs.append(bsuite_log(run["return"], ids.pop("size"), bad, **ids,
                                wall_seconds=float(run["wall_seconds"].iloc[0])))
     return pd.concat(logs, ignore_index=True)
 
@@ -156,29 +186,31 @@ def censored(logs: pd.DataFrame, found: pd.DataFrame) -> tuple[pd.DataFrame, pd.
     return logs.assign(agent=rename(logs)), found.assign(agent=rename(found))
 
 
-def sweep_sizes() -> set[int]:
-    """The sizes of bsuite's deep_sea experiment (``bsuite.experiments.deep_sea.sweep``:
-    N = 10, 12, ..., 50), the only ones its score counts."""
-    from bsuite.experiments.deep_sea import sweep
-
+def sweep_sizes(analysis: str = DEEP_SEA) -> set[int]:
+    """The sizes of the bsuite experiment of ``analysis`` (its ``sweep`` module; deep_sea's and
+    deep_sea_stochastic's: N = 10, 12, ..., 50), the only ones its score counts."""
+    sweep = importlib.import_module(analysis.rpartition(".")[0] + ".sweep")
     return {int(setting["size"]) for setting in sweep.SETTINGS}
 
 
-def export(tables: Iterable[Path], folder: Path = RESULTS) -> dict[str, pd.DataFrame]:
+def export(
+    tables: Iterable[Path], folder: Path = RESULTS, analysis: str = DEEP_SEA
+) -> dict[str, pd.DataFrame]:
     """Write ``solutions.csv`` (per agent, seed, size: bsuite's episode and solved flag, wall
     seconds) and ``scores.csv`` (bsuite's score per agent and seed) to ``folder`` from episode
     tables (``pipelines.episodes``: our run groups' and rlberry's peers'); a table cut short is
     a censored agent of its own (:func:`censored`). Runs at sizes outside bsuite's sweep
     (:func:`sweep_sizes`, e.g. N = 100) are found the same way but go to
-    ``solutions_unscored.csv`` and into no score."""
+    ``solutions_unscored.csv`` and into no score. ``analysis``: bsuite's analysis module."""
     parts = [read_episodes(path).assign(table=i) for i, path in enumerate(tables)]
     logs = bsuite_logs(pd.concat([p for p in parts if len(p)], ignore_index=True))
     walls = logs.groupby(["table", *RUN])["wall_seconds"].first().reset_index()
-    found = solutions(logs.drop(columns="wall_seconds"), ["table", *RUN_KEYS])
+    found = solutions(logs.drop(columns="wall_seconds"), ["table", *RUN_KEYS], analysis)
     logs, found = censored(logs, found.merge(walls, on=["table", *RUN]))
     found = found.drop(columns="table").sort_values(RUN).reset_index(drop=True)
-    scored_sizes = sweep_sizes()
-    scored = scores(logs[logs["size"].isin(scored_sizes)].drop(columns=["wall_seconds", "table"]))
+    scored_sizes = sweep_sizes(analysis)
+    scored = scores(logs[logs["size"].isin(scored_sizes)].drop(columns=["wall_seconds", "table"]),
+                    analysis)
     in_sweep = found["size"].isin(scored_sizes)
     tables = {"solutions": found[in_sweep], "unscored": found[~in_sweep], "scores": scored}
     folder.mkdir(parents=True, exist_ok=True)
@@ -193,6 +225,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("tables", type=Path, nargs="*",
                         help="episode tables (pipelines.episodes); default: "
                              "results/episodes/*.csv.gz, then results/bsuite/rlberry_*.csv.gz")
+    parser.add_argument("--analysis", default=DEEP_SEA,
+                        help=f"bsuite's analysis module (default {DEEP_SEA}; the stochastic "
+                             "experiment's: bsuite.experiments.deep_sea_stochastic.analysis)")
+    parser.add_argument("--out", type=Path, default=RESULTS,
+                        help="folder of solutions.csv, scores.csv (default results/bsuite)")
     args = parser.parse_args(argv)
     args.tables = args.tables or [
         *sorted(EPISODES.glob("*.csv.gz")), *sorted(RESULTS.glob("rlberry_*.csv.gz"))
@@ -200,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     missing = [str(path) for path in args.tables if not path.is_file()]
     if missing:
         raise SystemExit(f"no such episode table: {', '.join(missing)}")
-    tables = export(args.tables, RESULTS)
+    tables = export(args.tables, args.out, args.analysis)
     print(tables["scores"].groupby("agent")["score"].agg(["mean", "min", "max", "count"]))
     return 0
 

@@ -10,8 +10,11 @@ scores, figures and report are redrawn on a clone that has no MLflow store.
 
 The table is the episode table (:data:`EPISODE_COLUMNS`) run-length encoded: one row per
 stretch of consecutive episodes of a run with the same return (``episode``: its first,
-``episodes``: how many). An agent that has settled on a path repeats its return exactly, so
-10,000 episodes take a few dozen rows; :func:`expand` gives back every episode, bit for bit.
+``episodes``: how many). Runs on an env that reports bsuite's bad episodes (the stochastic Deep
+Sea, ``info["bad_episode"]``: their returns cannot tell) have a column ``bad`` (0/1) too, and a
+stretch also ends where it changes; other tables have none. An agent that has settled on a path
+repeats its return exactly, so 10,000 episodes take a few dozen rows; :func:`expand` gives back
+every episode, bit for bit.
 
     python -m pipelines.episodes <group>                  # results/episodes/<group>.csv.gz
     python -m pipelines.episodes <group> --out t.csv.gz   # elsewhere
@@ -35,6 +38,16 @@ RUN = ["agent", "seed", "size"]
 EPISODE_COLUMNS = [*RUN, "episode", "return", "wall_seconds"]
 #: its run-length encoding: ``episodes`` consecutive episodes from ``episode`` on, one return
 COMPACT_COLUMNS = [*RUN, "episode", "episodes", "return", "wall_seconds"]
+#: the optional column of an episode table: bsuite's bad-episode flag, where the env reported it
+BAD = "bad"
+
+
+def _with_bad(columns: list[str], table: pd.DataFrame) -> list[str]:
+    """``columns``, and :data:`BAD` after ``return`` where ``table`` has it."""
+    if BAD not in table.columns:
+        return columns
+    at = columns.index("return") + 1
+    return [*columns[:at], BAD, *columns[at:]]
 
 
 def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
@@ -49,15 +62,23 @@ def mlflow_episodes(runs: Iterable[Mapping], download) -> pd.DataFrame:
     tables = []
     for run in latest.values():
         episodes = pd.read_csv(download(run["run_id"]))
-        tables.append(pd.DataFrame({
+        table = pd.DataFrame({
             "agent": run["tags"]["label"],
             "seed": int(run["params"]["seed"]),
             "size": int(run["params"]["n"]),
             "episode": np.arange(1, len(episodes) + 1),
             "return": episodes["return"].to_numpy(),
             "wall_seconds": (run["end_time"] - run["start_time"]) / 1000.0,
-        }))
-    return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=EPISODE_COLUMNS)
+        })
+        if BAD in episodes.columns:
+            table.insert(5, BAD, episodes[BAD].to_numpy(dtype=np.int64))
+        tables.append(table)
+    if not tables:
+        return pd.DataFrame(columns=EPISODE_COLUMNS)
+    flagged = {BAD in table.columns for table in tables}
+    if len(flagged) > 1:
+        raise ValueError("some runs report bad episodes and some do not: one env per run group")
+    return pd.concat(tables, ignore_index=True)
 
 
 def tracked_episodes(experiment: str, cache: Path) -> pd.DataFrame:
@@ -81,31 +102,37 @@ def compact(table: pd.DataFrame) -> pd.DataFrame:
     run or the return changes."""
     table = table.sort_values([*RUN, "episode"]).reset_index(drop=True)
     if table.empty:
-        return pd.DataFrame(columns=COMPACT_COLUMNS)
+        return pd.DataFrame(columns=_with_bad(COMPACT_COLUMNS, table))
     keys = table[RUN]
     new_run = (keys != keys.shift()).any(axis=1).to_numpy()
     returns = table["return"].to_numpy(dtype=np.float64)
     starts = new_run | np.r_[True, returns[1:] != returns[:-1]]
+    if BAD in table.columns:
+        bad = table[BAD].to_numpy()
+        starts |= np.r_[True, bad[1:] != bad[:-1]]
     first = np.flatnonzero(starts)
-    rows = table.iloc[first][[*RUN, "episode", "return", "wall_seconds"]].reset_index(drop=True)
+    kept = _with_bad([*RUN, "episode", "return", "wall_seconds"], table)
+    rows = table.iloc[first][kept].reset_index(drop=True)
     rows.insert(4, "episodes", np.diff(np.r_[first, len(table)]))
-    return rows[COMPACT_COLUMNS]
+    return rows[_with_bad(COMPACT_COLUMNS, table)]
 
 
 def expand(rows: pd.DataFrame) -> pd.DataFrame:
     """The episode table a run-length encoded one (:func:`compact`) stands for."""
     counts = rows["episodes"].to_numpy(dtype=np.int64)
-    table = rows.loc[rows.index.repeat(counts), [*RUN, "return", "wall_seconds"]]
+    table = rows.loc[rows.index.repeat(counts), _with_bad([*RUN, "return", "wall_seconds"], rows)]
     offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
     table.insert(3, "episode", np.repeat(rows["episode"].to_numpy(np.int64), counts) + offsets)
-    return table.reset_index(drop=True)[EPISODE_COLUMNS]
+    return table.reset_index(drop=True)[_with_bad(EPISODE_COLUMNS, rows)]
 
 
 def read_episodes(path: Path) -> pd.DataFrame:
     """An episode table from a file: run-length encoded (``episodes`` column) or one row per
-    episode (rlberry's, :data:`EPISODE_COLUMNS`)."""
+    episode (rlberry's, :data:`EPISODE_COLUMNS`); with its ``bad`` column where it has one."""
     table = pd.read_csv(path)
-    return expand(table) if "episodes" in table.columns else table[EPISODE_COLUMNS]
+    if "episodes" in table.columns:
+        return expand(table)
+    return table[_with_bad(EPISODE_COLUMNS, table)]
 
 
 def write_episodes(experiment: str, out: Path) -> pd.DataFrame:

@@ -36,7 +36,7 @@ eval:
   max_steps: 500
   every_epochs: 10   # exploitation-only: sampled eval/return every this many epochs
   seed: 1000000      # evaluation episodes use seeds eval.seed + seed*eval.episodes + i
-  stop_when: null    # a _target_ judging the training returns so far: true ends the run early
+  stop_when: null    # a _target_ judging the training returns (and bad-episode flags) so far: true ends the run early
 
 hydra:
   job:

@@ -152,14 +152,23 @@ def _draw(cumulative: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
 
 class _Collector:
     """What both collectors share: ``episode_returns``, the returns of the episodes that ended
-    (terminated, truncated or capped) inside the batches since the last pop; a batch's cut
-    episode has none."""
+    (terminated, truncated or capped) inside the batches since the last pop (a batch's cut
+    episode has none), and ``episode_bad``, their bad-episode flags where the env tells them
+    (``TabularEnv.bad_actions``, ``info["bad_episode"]``)."""
 
     episode_returns: list[float]
+    episode_bad: list[bool | None]
 
     def pop_episode_returns(self) -> list[float]:
-        returns, self.episode_returns = self.episode_returns, []
-        return returns
+        return self.pop_episodes()[0]
+
+    def pop_episodes(self) -> tuple[list[float], list[bool] | None]:
+        """The returns of the episodes since the last pop and their bad-episode flags (``None``
+        unless the env told the flag of every one)."""
+        returns, flags = self.episode_returns, self.episode_bad
+        self.episode_returns, self.episode_bad = [], []
+        known = len(flags) == len(returns) and all(flag is not None for flag in flags)
+        return returns, [bool(flag) for flag in flags] if known else None
 
     @staticmethod
     def _check(n_steps: int) -> None:
@@ -200,6 +209,7 @@ class RolloutCollector(_Collector):
         self._length = 0
         self._return = 0.0
         self.episode_returns = []
+        self.episode_bad = []
 
     def _ends(self, terminated: bool, truncated: bool) -> bool:
         if self.max_episode_steps is None:
@@ -217,12 +227,13 @@ class RolloutCollector(_Collector):
                 self._seed, self._length, self._return = None, 0, 0.0
             probs = action_probabilities(np.asarray(self._obs)[None])
             action = int(_draw(_cumulative(probs), np.array([u]))[0])
-            next_obs, reward, terminated, truncated, _ = self.env.step(action)
+            next_obs, reward, terminated, truncated, info = self.env.step(action)
             steps.append((self._obs, action, reward, next_obs, terminated, self._length == 0))
             self._length += 1
             self._return += float(reward)
             if self._ends(terminated, truncated):
                 self.episode_returns.append(self._return)
+                self.episode_bad.append(info.get("bad_episode"))
                 self._obs = None
             else:
                 self._obs = next_obs
@@ -242,7 +253,8 @@ class OutcomeTable:
     """An env's toy_text table ``P[s][a] = [(p, s', r, terminated), …]`` as padded arrays.
 
     Row ``s * |A| + a`` lists the outcomes of (s, a): cumulative probabilities (padded with
-    1.0), next states, rewards and termination flags.
+    1.0), next states, rewards and termination flags; ``noise_std`` and ``bad`` (per row, or
+    ``None``) are the env's ``reward_noise_std`` and ``bad_actions`` (``TabularEnv``).
     """
 
     n_states: int
@@ -252,6 +264,8 @@ class OutcomeTable:
     reward: np.ndarray
     terminated: np.ndarray
     initial_cumulative: np.ndarray
+    noise_std: np.ndarray | None = None
+    bad: np.ndarray | None = None
 
     @classmethod
     def from_env(cls, env: gym.Env) -> OutcomeTable | None:
@@ -276,6 +290,8 @@ class OutcomeTable:
         last = counts.reshape(-1) - 1
         cumulative[np.arange(len(last)), last] = 1.0  # rounding never falls off the end
         cumulative[np.arange(width)[None, :] > last[:, None]] = np.inf  # padding: never drawn
+        noise_std = getattr(base, "reward_noise_std", None)
+        bad = getattr(base, "bad_actions", None)
         return cls(
             n_states,
             n_actions,
@@ -284,6 +300,8 @@ class OutcomeTable:
             reward,
             terminated,
             _cumulative(np.asarray(initial, dtype=np.float64)),
+            None if noise_std is None else np.asarray(noise_std, dtype=np.float64).reshape(-1),
+            None if bad is None else np.asarray(bad, dtype=bool).reshape(-1),
         )
 
 
@@ -296,7 +314,9 @@ class TabularVectorCollector(_Collector):
     with its own draws, and taken in order. Episodes end as in :class:`RolloutCollector`, the
     env's time limit being its ``TimeLimit`` wrappers'. The policy is the table
     ``action_probabilities(all states)``, fixed during a batch. ``n_envs`` is the number of
-    episodes of the first round, before any episode length has been seen.
+    episodes of the first round, before any episode length has been seen. Reward noise
+    (``OutcomeTable.noise_std``) is drawn for every step after its outcome; an episode is bad
+    when it takes a pair of ``OutcomeTable.bad``.
     """
 
     def __init__(
@@ -315,6 +335,7 @@ class TabularVectorCollector(_Collector):
         self.limit = _time_limit(env) if max_episode_steps is None else max_episode_steps
         self._mean_length: float | None = None
         self.episode_returns = []
+        self.episode_bad = []
 
     def collect(self, n_steps: int, action_probabilities: ActionProbabilities) -> Transitions:
         self._check(n_steps)
@@ -352,6 +373,8 @@ class TabularVectorCollector(_Collector):
             rows = s * table.n_actions + _draw(policy[s], self.rng.random(active.size))
             k = _draw(table.cumulative[rows], self.rng.random(active.size))
             next_states, reward = table.next_state[rows, k], table.reward[rows, k]
+            if table.noise_std is not None:
+                reward = reward + table.noise_std[rows] * self.rng.standard_normal(active.size)
             terminated = table.terminated[rows, k]
             steps.append((active, length[active], rows, reward, next_states, terminated))
             states[active] = next_states
@@ -370,6 +393,9 @@ class TabularVectorCollector(_Collector):
         complete = ended & (before + length <= n_steps)
         returns = np.bincount(episode, weights=rewards, minlength=width)
         self.episode_returns.extend(returns[complete].tolist())
+        if table.bad is not None:
+            bad = np.bincount(episode, weights=table.bad[rows], minlength=width) > 0
+            self.episode_bad.extend(bad[complete].tolist())
         if ended.any():
             self._mean_length = float(length[ended].mean())
         obs, actions = np.divmod(rows, table.n_actions)

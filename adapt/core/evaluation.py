@@ -96,10 +96,19 @@ class Evaluator:
 EPISODES_ARTIFACT = "episodes.csv"
 
 
-def write_episodes(returns: list[float], path: Path) -> Path:
-    """``episode,return`` rows (episode 1, 2, ...) of the training episodes, in order."""
-    rows = "".join(f"{i},{r!r}\n" for i, r in enumerate(returns, start=1))
-    path.write_text("episode,return\n" + rows)
+def write_episodes(returns: list[float], path: Path, bad: list[bool] | None = None) -> Path:
+    """``episode,return`` rows (episode 1, 2, ...) of the training episodes, in order, with a
+    column ``bad`` (0/1, bsuite's bad episodes) where their flags are given."""
+    if bad is None:
+        rows = "".join(f"{i},{r!r}\n" for i, r in enumerate(returns, start=1))
+        path.write_text("episode,return\n" + rows)
+        return path
+    if len(bad) != len(returns):
+        raise ValueError(f"{len(bad)} bad-episode flags for {len(returns)} episodes")
+    rows = "".join(
+        f"{i},{r!r},{int(b)}\n" for i, (r, b) in enumerate(zip(returns, bad, strict=True), 1)
+    )
+    path.write_text("episode,return,bad\n" + rows)
     return path
 
 
@@ -108,7 +117,9 @@ class RunMonitor(TrainingCallback):
 
     ``log`` receives ``(key, value, step)``; exploitation-only runs evaluate the sampled
     return every ``every_epochs`` epochs and the exact return every epoch. Every training
-    episode's return is kept (``episode_returns``); ``stop_when`` ends training early.
+    episode's return is kept (``episode_returns``), and its bad-episode flag where the agent
+    reports it (``episode_bad``, :meth:`bad_episodes`); ``stop_when(returns, bad)`` ends
+    training early (``bad``: :meth:`bad_episodes`).
     """
 
     def __init__(
@@ -119,7 +130,7 @@ class RunMonitor(TrainingCallback):
         every_epochs: int = 10,
         progress: bool = True,
         description: str = "",
-        stop_when: Callable[[list[float]], bool] | None = None,
+        stop_when: Callable[[list[float], list[bool] | None], bool] | None = None,
     ) -> None:
         self.stop_when = stop_when
         self._stop = False
@@ -132,6 +143,7 @@ class RunMonitor(TrainingCallback):
         self.env_steps = 0
         self.train_return: float | None = None
         self.episode_returns: list[float] = []  # every training episode's, in order
+        self.episode_bad: list[bool] = []  # their bad-episode flags, where reported
         self.history: list[dict[str, float]] = []
         self.bar = tqdm(
             desc=description,
@@ -144,13 +156,21 @@ class RunMonitor(TrainingCallback):
         self.log("train/objective", value, self.epoch)
         self.epoch += 1
 
+    def on_bad_episodes(self, bad: list[bool]) -> None:
+        self.episode_bad.extend(bool(b) for b in bad)
+
     def on_episodes(self, step: int, returns: list[float]) -> None:
         self.episode_returns.extend(float(r) for r in returns)
         if returns:
             self.train_return = float(np.mean(returns))
             self.log("train/episode_return", self.train_return, step)
             if self.stop_when is not None and not self._stop:  # asked once per batch of episodes
-                self._stop = bool(self.stop_when(self.episode_returns))
+                self._stop = bool(self.stop_when(self.episode_returns, self.bad_episodes()))
+
+    def bad_episodes(self) -> list[bool] | None:
+        """Every training episode's bad-episode flag (``on_bad_episodes``), in order; ``None``
+        unless the agent reported the flag of every episode so far."""
+        return self.episode_bad if len(self.episode_bad) == len(self.episode_returns) else None
 
     def on_checkpoint(self, step: int, final: bool = False) -> None:
         sampled = not self.per_epoch or final or step % self.every_epochs == 0
@@ -165,10 +185,10 @@ class RunMonitor(TrainingCallback):
             self.log("time/steps_per_second", step / max(elapsed, 1e-9), step)
 
     def should_stop(self) -> bool:
-        """Whether ``stop_when(training episode returns so far)`` held, e.g. bsuite's deep_sea
-        criterion met (:class:`adapt.core.envs.deepsea.BsuiteSolved`); never without one. It is
-        judged when episodes arrive (:meth:`on_episodes`: once per batch or checkpoint), not at
-        each call (SB3 asks every env step); a criterion met stays met."""
+        """Whether ``stop_when(training episode returns so far, their flags)`` held, e.g.
+        bsuite's deep_sea criterion met (:class:`adapt.core.envs.deepsea.BsuiteSolved`); never
+        without one. It is judged when episodes arrive (:meth:`on_episodes`: once per batch or
+        checkpoint), not at each call (SB3 asks every env step); a criterion met stays met."""
         return self._stop
 
     def on_progress(self, done: int, total: int) -> None:

@@ -38,7 +38,7 @@ class Run:
     env: gym.Env
     agent: Agent
     evaluator: Evaluator
-    stop_when: Callable[[list[float]], bool] | None
+    stop_when: Callable[[list[float], list[bool] | None], bool] | None
 
     def monitor(self, log: Log, description: str = "") -> RunMonitor:
         """A monitor of this run's agent that evaluates at its checkpoints and logs to ``log``."""
@@ -158,7 +158,7 @@ def _log_artifacts(
         tracked.log_artifact(config_path)
         if monitor.episode_returns:
             episodes_path = Path(folder) / EPISODES_ARTIFACT
-            write_episodes(monitor.episode_returns, episodes_path)
+            write_episodes(monitor.episode_returns, episodes_path, monitor.bad_episodes())
             tracked.log_artifact(episodes_path)
         if monitor.history:
             x_label = "epoch" if run.agent.per_epoch else "env steps"

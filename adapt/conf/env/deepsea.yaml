@@ -14,3 +14,4 @@ env:
   randomize_actions: true
   mapping_seed: 42  # bsuite's deep_sea experiment
   move_cost: 0.01
+  deterministic: true   # false: bsuite's deep_sea_stochastic (right fails w.p. 1/N, N(0,1) end-cell noise)

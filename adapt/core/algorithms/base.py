@@ -36,6 +36,11 @@ class TrainingCallback:
 
     def on_episodes(self, step: int, returns: list[float]) -> None: ...
 
+    def on_bad_episodes(self, bad: list[bool]) -> None:
+        """The bad-episode flags of the episodes the next ``on_episodes`` reports, called just
+        before it where the env tells them (``info["bad_episode"]``: bsuite's stochastic Deep
+        Sea, whose returns cannot tell)."""
+
     def on_checkpoint(self, step: int, final: bool = False) -> None: ...
 
     def on_progress(self, done: int, total: int) -> None: ...
@@ -55,7 +60,8 @@ class Agent(ABC):
     takes its config's keys and, of what the run builds, those it names: ``env`` (the training
     env), ``features``, ``optimizer`` (a partial ``torch.optim`` class) and ``seed``.
     ``learn`` calls the :class:`TrainingCallback` it is given, if it takes one:
-    ``on_episodes`` with the returns of finished training episodes, ``on_checkpoint(step)``
+    ``on_episodes`` with the returns of finished training episodes (and, before it,
+    ``on_bad_episodes`` with their flags where the env reports them), ``on_checkpoint(step)``
     where the run evaluates the greedy policy (without any, the run evaluates once, after
     ``learn``), ``should_stop()`` between batches.
     """
@@ -215,6 +221,12 @@ class ModelBasedPolicyGradient(Agent):
         self.num_timesteps += n_steps
         self.num_batches += 1
 
+    def _report_episodes(self, callback: TrainingCallback, step: int) -> None:
+        returns, bad = self.collector.pop_episodes()
+        if bad is not None:
+            callback.on_bad_episodes(bad)
+        callback.on_episodes(step, returns)
+
     def _ascend(self, objective: Objective) -> float:
         return ascend(self.optimizer, lambda: objective(self.policy), self.policy.parameters())
 
@@ -224,7 +236,7 @@ class ModelBasedPolicyGradient(Agent):
         callback = callback or TrainingCallback()
         if self.offline:
             self._collect(total_timesteps)
-            callback.on_episodes(0, self.collector.pop_episode_returns())
+            self._report_episodes(callback, 0)
             objective = self.fit(self.dataset)
             for epoch in range(1, self.epochs + 1):
                 callback.on_objective(self._ascend(objective))
@@ -233,7 +245,7 @@ class ModelBasedPolicyGradient(Agent):
             return self
         while self.num_timesteps < total_timesteps and not callback.should_stop():
             self._collect(min(self.batch_size, total_timesteps - self.num_timesteps))
-            callback.on_episodes(self.num_timesteps, self.collector.pop_episode_returns())
+            self._report_episodes(callback, self.num_timesteps)
             objective = self.fit(self.dataset)
             if self.reset_optimizer:
                 self.optimizer.state.clear()

@@ -119,24 +119,34 @@ class Reinforce(Agent):
         callback = callback or TrainingCallback()
         sampler = self._sampler()
         returns: list[float] = []
+        bad: list[bool] | None = []  # their flags, where the env reports every one
         next_checkpoint = (self.num_timesteps // self.eval_every + 1) * self.eval_every
         while self.num_timesteps < total_timesteps:
             self._episode.append(self.collector.collect(1, sampler))
             self.num_timesteps += 1
-            finished = self.collector.pop_episode_returns()
+            finished, flags = self.collector.pop_episodes()
             if finished:
                 returns.extend(finished)
+                bad = None if bad is None or flags is None else bad + flags
                 callback.on_objective(self.update(Transitions.join(self._episode)))
                 self._episode = []
                 self.num_episodes += 1
                 sampler = self._sampler()
             if next_checkpoint <= self.num_timesteps < total_timesteps:
-                callback.on_episodes(self.num_timesteps, returns)
-                returns = []
+                _report_episodes(callback, self.num_timesteps, returns, bad)
+                returns, bad = [], []
                 callback.on_checkpoint(self.num_timesteps)
                 callback.on_progress(self.num_timesteps, total_timesteps)
                 next_checkpoint += self.eval_every
-        callback.on_episodes(self.num_timesteps, returns)
+        _report_episodes(callback, self.num_timesteps, returns, bad)
         callback.on_checkpoint(self.num_timesteps, final=True)
         callback.on_progress(self.num_timesteps, total_timesteps)
         return self
+
+
+def _report_episodes(
+    callback: TrainingCallback, step: int, returns: list[float], bad: list[bool] | None
+) -> None:
+    if bad is not None:
+        callback.on_bad_episodes(bad)
+    callback.on_episodes(step, returns)

@@ -23,7 +23,9 @@ class _Hooks(BaseCallback):
 
     ``on_checkpoint(k·eval_every)`` whenever ``num_timesteps`` crosses a multiple of
     ``eval_every`` below ``total``; the returns of the training episodes finished since the last
-    checkpoint (Monitor's ``info["episode"]["r"]``) are passed to ``on_episodes`` just before.
+    checkpoint (Monitor's ``info["episode"]["r"]``) are passed to ``on_episodes`` just before,
+    and their bad-episode flags (``info["bad_episode"]``), where the env reports every one, to
+    ``on_bad_episodes`` before that.
     """
 
     def __init__(self, hooks: TrainingCallback, eval_every: int, total: int) -> None:
@@ -32,19 +34,23 @@ class _Hooks(BaseCallback):
         self.eval_every = eval_every
         self.total = total
         self.returns: list[float] = []
+        self.bad: list[bool | None] = []
         self.next_checkpoint = eval_every
 
     def _on_training_start(self) -> None:
         self.next_checkpoint = (self.num_timesteps // self.eval_every + 1) * self.eval_every
 
     def flush_returns(self) -> None:
+        if self.bad and all(flag is not None for flag in self.bad):
+            self.hooks.on_bad_episodes([bool(flag) for flag in self.bad])
         self.hooks.on_episodes(min(self.num_timesteps, self.total), self.returns)
-        self.returns = []
+        self.returns, self.bad = [], []
 
     def _on_step(self) -> bool:
         for info in self.locals.get("infos", ()):
             if "episode" in info:
                 self.returns.append(float(info["episode"]["r"]))
+                self.bad.append(info.get("bad_episode"))
         if self.next_checkpoint <= self.num_timesteps and self.next_checkpoint < self.total:
             self.flush_returns()
             while self.next_checkpoint <= self.num_timesteps and self.next_checkpoint < self.total:

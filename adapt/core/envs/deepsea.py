@@ -1,4 +1,5 @@
-"""Deep Sea exploration: bsuite's ``deep_sea`` (deterministic), and the thesis code's variant."""
+"""Deep Sea exploration: bsuite's ``deep_sea`` and ``deep_sea_stochastic``, and the thesis
+code's variant."""
 
 from __future__ import annotations
 
@@ -24,8 +25,9 @@ def bsuite_action_mapping(size: int, randomize_actions: bool, mapping_seed: int)
 
 class _DeepSeaBase(TabularEnv):
     """An N x N grid, start (0, 0), one row down per step, left or right; the table ``P`` is
-    built from :meth:`_move`, which the variants define, with their smallest ``size`` and
-    whether the action mapping is random unless told (``randomize_actions=None``)."""
+    built from :meth:`_outcomes` (by default the one outcome of :meth:`_move`, which the
+    variants define), with their smallest ``size`` and whether the action mapping is random
+    unless told (``randomize_actions=None``)."""
 
     min_size: ClassVar[int]
     randomize_by_default: ClassVar[bool]
@@ -55,7 +57,7 @@ class _DeepSeaBase(TabularEnv):
             for col in range(n):
                 right_action = int(self.action_mapping[row, col])
                 self.P[row * n + col] = {
-                    a: [(1.0, *self._move(row, col, a == right_action))] for a in range(2)
+                    a: self._outcomes(row, col, a == right_action) for a in range(2)
                 }
         self.observation_space = spaces.Discrete(n_states)
         self.action_space = spaces.Discrete(2)
@@ -70,6 +72,10 @@ class _DeepSeaBase(TabularEnv):
         """``(next_state, reward, terminated)`` of moving right (or left) from ``(row, col)``."""
         raise NotImplementedError
 
+    def _outcomes(self, row: int, col: int, right: bool) -> list[tuple[float, int, float, bool]]:
+        """``P[s][a]`` of acting right (or left) in ``(row, col)``: the one move, surely."""
+        return [(1.0, *self._move(row, col, right))]
+
     def _next_col(self, col: int, right: bool) -> int:
         return min(col + 1, self.size - 1) if right else max(col - 1, 0)
 
@@ -77,7 +83,8 @@ class _DeepSeaBase(TabularEnv):
 class DeepSeaEnv(_DeepSeaBase):
     """
     An N x N grid in which the agent descends one row per step and must go right at every step
-    to find the only positive reward: bsuite's `deep_sea`, deterministic version.
+    to find the only positive reward: bsuite's `deep_sea`, and with `deterministic=False`
+    bsuite's `deep_sea_stochastic`.
 
     ## Description
     The agent starts in the top-left cell (row 0, column 0) and moves down one row at every step,
@@ -87,8 +94,14 @@ class DeepSeaEnv(_DeepSeaBase):
     last column, which can only happen in the bottom row after going right at every step. A
     policy that acts uniformly at random therefore finds the bonus with probability `2**-N`.
     Dynamics, rewards and action mapping are those of bsuite 0.3.6's
-    `bsuite.environments.deep_sea.DeepSea(size, deterministic=True, ...)` (Osband et al., 2020);
-    thesis §4.2.1. bsuite's `deep_sea` experiment uses `mapping_seed=42`, sizes 10, 12, ..., 50.
+    `bsuite.environments.deep_sea.DeepSea(size, deterministic, ...)` (Osband et al., 2020);
+    thesis §4.2.1. bsuite's `deep_sea` and `deep_sea_stochastic` experiments use
+    `mapping_seed=42`, sizes 10, 12, ..., 50.
+
+    With `deterministic=False` (bsuite's "windy" version) a right move fails with probability
+    `1/N`, leaving the column unchanged (the move cost is still paid), and acting in either end
+    cell of the bottom row, `(N - 1, 0)` or `(N - 1, N - 1)`, adds N(0, 1) noise to the reward.
+    Going right at every step then finds the bonus with probability `(1 - 1/N)**(N - 1)`.
 
     ## Action Space
     `Discrete(2)`. In every cell one action index means "right" and the other "left":
@@ -98,7 +111,8 @@ class DeepSeaEnv(_DeepSeaBase):
     resets and episode seeds; with `randomize_actions=False` (bsuite's debug mode) action 1 is
     right everywhere.
 
-    - right: column + 1 (clipped at `N - 1`)
+    - right: column + 1 (clipped at `N - 1`); with `deterministic=False` only with probability
+      `1 - 1/N`, else the column stays
     - left: column - 1 (clipped at 0)
 
     ## Observation Space
@@ -110,11 +124,17 @@ class DeepSeaEnv(_DeepSeaBase):
     Cell 0 (row 0, column 0), deterministically.
 
     ## Rewards
-    - right: `-move_cost / N`, plus +1 if the agent was in the last column (`col == N - 1`)
+    - right: `-move_cost / N`, plus +1 if the agent was in the last column (`col == N - 1`);
+      the +1 is decided before the move, so it is paid even when the move fails
     - left: 0
+    - `deterministic=False`: plus N(0, 1) noise for either action in `(N - 1, 0)` and
+      `(N - 1, N - 1)`, drawn from `np_random` in `step`
 
-    Going right at every step is the only optimal policy, with return `1 - move_cost`
-    (0.99 by default).
+    Deterministic: going right at every step is the only optimal policy, with return
+    `1 - move_cost` (0.99 by default). Stochastic: its expected return is
+    `(1 - 1/N)**(N - 1) - move_cost` (bsuite's `optimal_return`); the optimum of the expected
+    return (dynamic programming on `P`) is slightly higher, for once a right move has failed
+    the bonus is out of reach and left moves are free.
 
     ## Episode End
     - Termination: after exactly `N` steps (the action taken in row `N - 1`).
@@ -124,23 +144,53 @@ class DeepSeaEnv(_DeepSeaBase):
     ```python
     import gymnasium as gym
     gym.make("adapt/DeepSea-v0", size=10, randomize_actions=True, mapping_seed=42,
-             move_cost=0.01)
+             move_cost=0.01, deterministic=True)
     ```
-    `move_cost` is bsuite's `unscaled_move_cost`.
+    `move_cost` is bsuite's `unscaled_move_cost`; `deterministic=False` is bsuite's
+    `deep_sea_stochastic` (its `seed`, for transitions and noise, is `reset(seed=...)` here).
 
     The true model is exposed as in toy_text: `P[s][a]` is a list of
     `(probability, next_state, reward, terminated)` and `initial_state_distrib` the start
-    distribution; `step` samples from `P`.
+    distribution; `step` samples from `P`. `P` holds the expected reward (the noise has mean
+    0); with `deterministic=False` the noise is `reward_noise_std[s, a]` (1 in the two noisy
+    cells, else 0), and the bad episodes of bsuite (the agent goes left on the diagonal,
+    `row == col`, bsuite's `total_bad_episodes`; a failed right move is not one) are
+    `bad_actions[s, a]`, reported in every step's `info["bad_episode"]` (whether the episode
+    is bad so far; on the terminating step, whether it was). Deterministic, the return tells
+    it (:func:`bsuite_bad_episodes`) and neither table exists (`None`).
 
     ## Version History
     * v0: Initial version
     * v0 (revised): the action mapping is drawn with bsuite's generator
       (`RandomState(mapping_seed).binomial`, previously `default_rng(mapping_seed).integers`),
       and the default `mapping_seed` is 42 (was 0), so the mapping equals bsuite's.
+    * v0 (revised): `deterministic=False`, bsuite's `deep_sea_stochastic`; the deterministic
+      default is unchanged.
     """
 
     min_size = 1
     randomize_by_default = True
+
+    def __init__(
+        self,
+        size: int = 10,
+        randomize_actions: bool | None = None,
+        mapping_seed: int = 42,
+        move_cost: float = 0.01,
+        render_mode: str | None = None,
+        deterministic: bool = True,
+    ) -> None:
+        self.deterministic = bool(deterministic)
+        super().__init__(size, randomize_actions, mapping_seed, move_cost, render_mode)
+        if self.deterministic:
+            return
+        n = self.size
+        self.reward_noise_std = np.zeros((n * n, 2))
+        self.reward_noise_std[[(n - 1) * n, n * n - 1]] = 1.0  # the bottom row's end cells
+        self.bad_actions = np.zeros((n * n, 2), dtype=bool)
+        diagonal = np.arange(n)
+        left = 1 - self.action_mapping[diagonal, diagonal]
+        self.bad_actions[diagonal * n + diagonal, left] = True
 
     @property
     def episode_steps(self) -> int:
@@ -156,6 +206,19 @@ class DeepSeaEnv(_DeepSeaBase):
         terminated = row == n - 1
         new_row = row if terminated else row + 1
         return new_row * n + self._next_col(col, right), reward, terminated
+
+    def _outcomes(self, row: int, col: int, right: bool) -> list[tuple[float, int, float, bool]]:
+        """Stochastic: a right move fails with probability 1/N (the column stays; reward and
+        termination as for the move, bsuite computing both before it)."""
+        moved = self._move(row, col, right)
+        if self.deterministic or not right:
+            return [(1.0, *moved)]
+        n = self.size
+        state, reward, terminated = moved
+        stayed = (state - self._next_col(col, right) + col, reward, terminated)
+        if stayed[0] == state:  # last column: both outcomes are the same cell
+            return [(1.0, *moved)]
+        return [(1.0 - 1.0 / n, *moved), (1.0 / n, *stayed)]
 
 
 class DeepSeaThesisCodeEnv(_DeepSeaBase):
@@ -247,7 +310,8 @@ class DeepSeaThesisCodeEnv(_DeepSeaBase):
 
 
 def bsuite_bad_episodes(returns: np.ndarray) -> np.ndarray:
-    """bsuite's "bad episode" flag of each episode of :class:`DeepSeaEnv`, from its return.
+    """bsuite's "bad episode" flag of each episode of the deterministic :class:`DeepSeaEnv`,
+    from its return (the stochastic one reports it: ``info["bad_episode"]``).
 
     bsuite 0.3.6 (``bsuite/environments/deep_sea.py``, ``DeepSea._step``) marks an episode bad
     when the agent goes left while ``row == column`` (it leaves the diagonal) and counts those
@@ -263,16 +327,36 @@ def bsuite_bad_episodes(returns: np.ndarray) -> np.ndarray:
 class BsuiteSolved:
     """bsuite's deep_sea criterion met: the running fraction of bad episodes
     ``total_bad_episodes / episode`` has fallen below ``threshold`` (0.9) at some episode
-    (``bsuite/experiments/deep_sea/analysis.py``, ``find_solution``). As ``eval.stop_when``
-    (the bsuite presets, ``_bsuite.yaml``) a run ends once solved: bsuite's score and its
+    ``>= min_episode`` (``bsuite/experiments/deep_sea/analysis.py``, ``find_solution``;
+    deep_sea_stochastic's: ``threshold=0.8, min_episode=100``). As ``eval.stop_when`` (the
+    bsuite presets, ``_bsuite.yaml``) a run ends once solved: bsuite's score and its
     episode-to-solve depend only on that first episode, and unsolved runs still use the whole
-    budget. ``pipelines/bsuite.py`` scores the logs with bsuite's own code."""
+    budget. ``pipelines/bsuite.py`` scores the logs with bsuite's own code.
 
-    def __init__(self, threshold: float = 0.9) -> None:
+    It is called with the training returns so far and, where the env reports them
+    (``info["bad_episode"]``, the stochastic Deep Sea), their bad-episode flags; without flags
+    it reads them from the returns (:func:`bsuite_bad_episodes`), which only the deterministic
+    Deep Sea allows: ``from_returns=False`` makes their absence an error instead."""
+
+    def __init__(
+        self, threshold: float = 0.9, min_episode: int = 1, from_returns: bool = True
+    ) -> None:
+        if min_episode < 1:
+            raise ValueError(f"min_episode must be >= 1, got {min_episode}")
         self.threshold = threshold
+        self.min_episode = int(min_episode)
+        self.from_returns = from_returns
 
-    def __call__(self, returns: list[float]) -> bool:
-        if not returns:
+    def __call__(self, returns: list[float], bad: list[bool] | None = None) -> bool:
+        if bad is None:
+            if not self.from_returns:
+                raise ValueError(
+                    "BsuiteSolved(from_returns=False) needs every training episode's bad flag "
+                    "(the env's info['bad_episode']); the agent reports none: report them with "
+                    "TrainingCallback.on_bad_episodes"
+                )
+            bad = bsuite_bad_episodes(np.asarray(returns))
+        if len(bad) == 0:
             return False
-        bad = np.cumsum(bsuite_bad_episodes(np.asarray(returns)))
-        return bool((bad / np.arange(1, len(bad) + 1) < self.threshold).any())
+        fraction = np.cumsum(np.asarray(bad, dtype=bool)) / np.arange(1, len(bad) + 1)
+        return bool((fraction[self.min_episode - 1 :] < self.threshold).any())

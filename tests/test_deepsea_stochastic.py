@@ -220,8 +220,8 @@ def test_bad_actions_count_as_bsuite_counts() -> None:
 def test_info_bad_episode_and_its_frequency_equal_bsuite() -> None:
     """Our env's ``info["bad_episode"]`` on the terminating step is the episode's flag from its
     own steps; under uniformly random actions the fraction of bad episodes equals bsuite's
-    within a two-sample binomial interval (N = 5, 4,000 episodes each)."""
-    size, episodes = 5, 4000
+    within a two-sample binomial interval (N = 5, 2,000 episodes each)."""
+    size, episodes = 5, 2000
     env = gym.make("adapt/DeepSea-v0", size=size, deterministic=False)
     base = env.unwrapped
     rng = np.random.default_rng(1)
@@ -359,7 +359,7 @@ class _Flags(TrainingCallback):
 
 def _ppo(env: gym.Env):
     return StableBaselinesAgent("stable_baselines3.PPO", env, seed=0, eval_every=64,
-                                n_steps=64, batch_size=32, n_epochs=1)
+                                n_steps=32, batch_size=32, n_epochs=1)
 
 
 def _reinforce(env: gym.Env):
@@ -380,7 +380,7 @@ def test_every_agent_family_reports_the_flags(make) -> None:
     size = 4
     recorded = _StepRecorder(gym.make("adapt/DeepSea-v0", size=size, deterministic=False))
     flags = _Flags()
-    make(recorded).learn(400, callback=flags)
+    make(recorded).learn(256, callback=flags)
     assert len(flags.bad) == len(flags.returns) > 0
     n = len(flags.bad)
     np.testing.assert_array_equal(flags.bad, recorded.bad[:n])

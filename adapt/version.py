@@ -27,18 +27,20 @@ RESULTS_VERSION: dict[str, int] = {
 #: config keys added after results were computed, each with the (flattened) value at which it
 #: reproduces them: a job's identity (``pipelines.spec.job_key``, the index's study configs)
 #: leaves such a key out at that value, so adding it with that default stales no result. A
-#: key's entry is added with the key; ``tests/test_goldens.py`` runs every golden at it.
-NEUTRAL_VALUES: dict[str, str] = {
-    "env.deterministic": "True",  # Deep Sea's stochastic mode (bsuite's deep_sea_stochastic)
-}
+#: key's entry is added with the key; ``tests/test_goldens.py`` re-runs, with the key set to
+#: it, every golden recorded without the key (the class's default must be that value).
+NEUTRAL_VALUES: dict[str, str] = {}
 
-#: as :data:`NEUTRAL_VALUES`, for a key added later to one component's config only (a class the
-#: configs name, as in :data:`RESULTS_VERSION`) while another component's jobs already had it:
-#: left out at its neutral value of the jobs that name the component only, since the others'
-#: results were computed, and identified, with the key.
+#: as :data:`NEUTRAL_VALUES`, for a key added later to one component's config only (a class or
+#: an env id the configs name, as in :data:`RESULTS_VERSION`), e.g. while another component's
+#: jobs already had it: left out at its neutral value of the jobs that name the component only.
 COMPONENT_NEUTRAL_VALUES: dict[str, dict[str, str]] = {
     # ADAPT's natural steps (issue 33; Counting's since issue 14): null, the optimizer's steps
     "adapt.core.algorithms.adapt.ADAPT": {"algorithm.natural_step": "None"},
+    # Deep Sea's stochastic mode (bsuite's deep_sea_stochastic, issue 33); the thesis code's
+    # variant (protocol=thesis_code) inherits the key and has the deterministic mode only
+    "adapt/DeepSea-v0": {"env.deterministic": "True"},
+    "adapt/DeepSeaThesisCode-v0": {"env.deterministic": "True"},
 }
 
 

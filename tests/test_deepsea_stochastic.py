@@ -405,3 +405,12 @@ class _StepRecorder(gym.Wrapper):
         if terminated or truncated:
             self.bad.append(self._bad)
         return obs, reward, terminated, truncated, info
+
+
+def test_the_thesis_codes_deep_sea_takes_the_key_but_has_no_stochastic_mode() -> None:
+    import gymnasium as gym
+
+    env = gym.make("adapt/DeepSeaThesisCode-v0", size=5, deterministic=True).unwrapped
+    assert env.reward_noise_std is None and env.bad_actions is None
+    with pytest.raises(ValueError, match="no stochastic mode"):
+        gym.make("adapt/DeepSeaThesisCode-v0", size=5, deterministic=False)

@@ -192,9 +192,16 @@ def test_a_key_at_its_neutral_value_is_left_out_of_a_jobs_identity() -> None:
     assert version.identity({**params, "env.deterministic": "False"}, neutral) == {
         **params, "env.deterministic": "False"}
     assert version.identity(params, neutral) == params
-    for key, value in version.NEUTRAL_VALUES.items():  # the committed entries
-        assert job_key({**params, key: value}) == job_key(params)
-        assert job_key({**params, key: value + "x"}) != job_key(params)
+    committed = [({}, k, v) for k, v in version.NEUTRAL_VALUES.items()] + [
+        ({"component": c}, k, v)
+        for c, values in version.COMPONENT_NEUTRAL_VALUES.items()
+        for k, v in values.items()
+    ]
+    assert committed
+    for named, key, value in committed:  # the committed entries
+        base = {**params, **named}
+        assert job_key({**base, key: value}) == job_key(base)
+        assert job_key({**base, key: value + "x"}) != job_key(base)
 
 
 def test_a_components_key_at_its_neutral_value_is_left_out_of_that_components_jobs_only() -> None:

@@ -284,8 +284,10 @@ class DeepSeaThesisCodeEnv(_DeepSeaBase):
     gym.make("adapt/DeepSeaThesisCode-v0", size=10, randomize_actions=False, mapping_seed=42,
              move_cost=0.01)
     ```
-    `size` is the code's `N` and must be >= 2 (for N = 1 the start cell is already in the bottom
-    row). The true model is exposed as in toy_text (`P`, `initial_state_distrib`).
+    `deterministic` must stay `True` (the code's only mode; the key comes with
+    `conf/env/deepsea.yaml`). `size` is the code's `N` and must be >= 2 (for N = 1 the start
+    cell is already in the bottom row). The true model is exposed as in toy_text (`P`,
+    `initial_state_distrib`).
 
     ## Version History
     * v0: Initial version
@@ -293,6 +295,22 @@ class DeepSeaThesisCodeEnv(_DeepSeaBase):
 
     min_size = 2
     randomize_by_default = False
+
+    def __init__(
+        self,
+        size: int = 10,
+        randomize_actions: bool | None = None,
+        mapping_seed: int = 42,
+        move_cost: float = 0.01,
+        render_mode: str | None = None,
+        deterministic: bool = True,
+    ) -> None:
+        if not deterministic:
+            raise ValueError(
+                "env.deterministic=false: the thesis code's Deep Sea has no stochastic mode "
+                "(bsuite's deep_sea_stochastic is adapt/DeepSea-v0's; drop protocol=thesis_code)"
+            )
+        super().__init__(size, randomize_actions, mapping_seed, move_cost, render_mode)
 
     @property
     def episode_steps(self) -> int:

@@ -541,3 +541,25 @@ def test_a_censored_peer_is_a_lower_bound_in_its_agents_column() -> None:
     (line,) = beyond.versus_lines(found)
     assert "no worse at 2 sizes (12, 14); worse at 10; undecided at none" in line
     assert "cut at 1,000 episodes where it has no whole-budget run" in line
+
+
+def test_the_adapt_natural_preset_solves_deep_sea_within_3n_episodes() -> None:
+    """experiment=bsuite_deep_sea_adapt_natural (ADAPT: ridge fit, consistent J, count bonus,
+    natural steps, an update after every episode; benchmarks/exploration.md, phase 6) at N = 8, a
+    size bsuite does not score, seed 0: bsuite's find_solution meets its criterion within 3·N = 24
+    episodes, the run stops there (the preset's stop), and the greedy policy's exact return is the
+    optimum 0.99."""
+    from adapt.run.build import build
+
+    cfg = compose_train("experiment=bsuite_deep_sea_adapt_natural", "n=8", "seed=0")
+    assert cfg.algorithm._target_ == "adapt.core.algorithms.adapt.ADAPT"
+    assert cfg.algorithm.objective == "consistent" and cfg.algorithm.batch_size == 8
+    assert cfg.algorithm.exploration._target_ == "adapt.core.exploration.Bonus"
+    run = build(cfg)
+    monitor = run.learn(run.monitor(lambda key, value, step: None))
+    returns = monitor.episode_returns
+    (found,) = solutions(bsuite_log(returns, 8, agent="x", seed=0)).itertuples()
+    assert found.solved and found.episode <= 3 * 8
+    assert len(returns) == found.episode  # stopped once solved
+    assert run.evaluator.optimal_return == pytest.approx(0.99)
+    assert monitor.history[-1]["eval/exact_return"] == pytest.approx(0.99)

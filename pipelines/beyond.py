@@ -30,6 +30,7 @@ TITLES = {
     "counting-bonus-natural": "Counting + bonus, natural steps (ours)",
     "counting-bonus": "Counting + bonus, Adam (ours)",
     "adapt-consistent-bonus": "ADAPT + bonus (ours)",
+    "adapt-consistent-bonus-natural": "ADAPT + bonus + natural steps, per episode (ours)",
     "counting": "Counting (thesis)",
     "adapt-consistent": "ADAPT (thesis, consistent J)",
     "ppo": "PPO (SB3 defaults)",
@@ -41,7 +42,10 @@ TITLES = {
 #: the bsuite stage's tables (results/bsuite/<name>.csv) that :func:`section` reads
 TABLES = ("solutions", "scores", "solutions_unscored")
 #: our explorers, and the peers "no worse than" is measured against (issue 14's goal)
-EXPLORERS = ("counting-bonus-natural", "counting-bonus", "adapt-consistent-bonus")
+EXPLORERS = (
+    "adapt-consistent-bonus-natural", "counting-bonus-natural", "counting-bonus",
+    "adapt-consistent-bonus",
+)
 PEERS = ("rlberry-ucbvi", "rlberry-psrl")
 
 

@@ -18,3 +18,9 @@ algorithm:
   natural_step: 30
   batch_size: ${n}     # one episode: Deep Sea's episodes all last N steps
   epochs: 10
+
+# How the DVC pipeline runs and draws this group (CONTRIBUTING.md, "Run groups"); not run config.
+pipeline:
+  sweeps:
+  - ''
+  smoke: seed=0 n=10,12

@@ -5,6 +5,7 @@ run_groups:
 - bsuite_deep_sea
 - bsuite_deep_sea_adapt
 - bsuite_deep_sea_adapt_bonus
+- bsuite_deep_sea_adapt_natural
 - bsuite_deep_sea_counting
 - bsuite_deep_sea_n100
 - bsuite_deep_sea_ppo_1000
@@ -52,6 +53,7 @@ episode_groups:
 - bsuite_deep_sea
 - bsuite_deep_sea_adapt
 - bsuite_deep_sea_adapt_bonus
+- bsuite_deep_sea_adapt_natural
 - bsuite_deep_sea_counting
 - bsuite_deep_sea_n100
 - bsuite_deep_sea_ppo_1000
@@ -194,6 +196,16 @@ run:
     - torch.optim.Adam
   bsuite_deep_sea_adapt_bonus:
     jobs: 2d0dad21fbe110a4
+    count: 105
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_adapt_natural:
+    jobs: 90242dc77d06cdb1
     count: 105
     version: '1'
     components:

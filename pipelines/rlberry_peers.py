@@ -13,6 +13,16 @@ project's venv:
         --seeds 0 1 2 --out results/bsuite/rlberry_ucbvi.csv
     gzip results/bsuite/rlberry_ucbvi.csv   # a table of pipelines.bsuite (dvc.yaml)
 
+The peers' scan (issue 33; the same sizes bsuite does not score as our explorers' scan,
+benchmarks/exploration.md): every combination of ``--grid`` over ``--param``, one summary row
+a run in ``results/bsuite/scans/rlberry_<agent>.csv``; PSRL with ``--unit-rewards`` (rewards
+mapped affinely into [0, 1], :func:`unit_map`, so its Beta-Bernoulli model is valid):
+
+    /work/rlberry-venv/bin/python pipelines/rlberry_peers.py scan --agent ucbvi \\
+        --param real_time_dp=true --grid bonus_scale_factor=0,0.005,0.05,1 --sizes 15 25 41
+    /work/rlberry-venv/bin/python pipelines/rlberry_peers.py run --agent ucbvi --label tuned \\
+        --param real_time_dp=true bonus_scale_factor=<chosen>   # rlberry_ucbvi_tuned.csv
+
 The table becomes an rlberry ``FiniteMDP`` (every transition of the table; a terminal outcome
 goes to one extra absorbing state of reward 0). Each agent plans over horizon N (γ = 1, the
 agents' finite-horizon setting) and learns in chunks of 10 episodes (``fit(10)``); the returns

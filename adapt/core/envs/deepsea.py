@@ -31,6 +31,8 @@ class _DeepSeaBase(TabularEnv):
 
     min_size: ClassVar[int]
     randomize_by_default: ClassVar[bool]
+    #: whether ``deterministic=False`` has a meaning (:meth:`_stochastic_tables`)
+    stochastic_mode: ClassVar[bool] = False
 
     def __init__(
         self,
@@ -39,7 +41,14 @@ class _DeepSeaBase(TabularEnv):
         mapping_seed: int = 42,
         move_cost: float = 0.01,
         render_mode: str | None = None,
+        deterministic: bool = True,
     ) -> None:
+        if not deterministic and not self.stochastic_mode:
+            raise ValueError(
+                f"env.deterministic=false: {type(self).__name__} has no stochastic mode (bsuite's "
+                "deep_sea_stochastic is adapt/DeepSea-v0's; drop protocol=thesis_code)"
+            )
+        self.deterministic = bool(deterministic)
         if size < self.min_size:
             raise ValueError(f"size must be >= {self.min_size}, got {size}")
         if randomize_actions is None:
@@ -62,6 +71,12 @@ class _DeepSeaBase(TabularEnv):
         self.observation_space = spaces.Discrete(n_states)
         self.action_space = spaces.Discrete(2)
         self.s = 0
+        if not self.deterministic:
+            self._stochastic_tables()
+
+    def _stochastic_tables(self) -> None:
+        """Set the reward noise and bad-action tables of the stochastic mode (TabularEnv)."""
+        raise NotImplementedError
 
     @property
     def episode_steps(self) -> int:
@@ -170,20 +185,9 @@ class DeepSeaEnv(_DeepSeaBase):
 
     min_size = 1
     randomize_by_default = True
+    stochastic_mode = True
 
-    def __init__(
-        self,
-        size: int = 10,
-        randomize_actions: bool | None = None,
-        mapping_seed: int = 42,
-        move_cost: float = 0.01,
-        render_mode: str | None = None,
-        deterministic: bool = True,
-    ) -> None:
-        self.deterministic = bool(deterministic)
-        super().__init__(size, randomize_actions, mapping_seed, move_cost, render_mode)
-        if self.deterministic:
-            return
+    def _stochastic_tables(self) -> None:
         n = self.size
         self.reward_noise_std = np.zeros((n * n, 2))
         self.reward_noise_std[[(n - 1) * n, n * n - 1]] = 1.0  # the bottom row's end cells
@@ -295,22 +299,6 @@ class DeepSeaThesisCodeEnv(_DeepSeaBase):
 
     min_size = 2
     randomize_by_default = False
-
-    def __init__(
-        self,
-        size: int = 10,
-        randomize_actions: bool | None = None,
-        mapping_seed: int = 42,
-        move_cost: float = 0.01,
-        render_mode: str | None = None,
-        deterministic: bool = True,
-    ) -> None:
-        if not deterministic:
-            raise ValueError(
-                "env.deterministic=false: the thesis code's Deep Sea has no stochastic mode "
-                "(bsuite's deep_sea_stochastic is adapt/DeepSea-v0's; drop protocol=thesis_code)"
-            )
-        super().__init__(size, randomize_actions, mapping_seed, move_cost, render_mode)
 
     @property
     def episode_steps(self) -> int:

@@ -89,7 +89,7 @@ def test_the_bsuite_stage_scores_every_episode_table_it_depends_on(monkeypatch) 
     assert stage["cmd"].split()[-1] == "pipelines.bsuite"  # no table arguments: its defaults
     read: list = []
 
-    def scored(tables, folder):
+    def scored(tables, folder, *args, **kwargs):
         read.extend(tables)
         return {"scores": pd.DataFrame({"agent": ["a"], "score": [1.0]})}
 

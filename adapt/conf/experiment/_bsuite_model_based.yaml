@@ -5,8 +5,8 @@
 # run's episodes.csv artifact (pipelines/episodes.py). The ADAPT-family explorers by default
 # (Counting, exploration=bonus). Shared by the run groups of the ADAPT family on bsuite's sweep
 # (the bsuite presets that extend it: Counting-bonus with natural steps or Adam,
-# ADAPT-bonus, ADAPT-bonus with natural steps after every episode (bsuite_deep_sea_adapt_natural,
-# phase 6 of the scan), Counting and ADAPT without exploration, N = 100); PPO's: _bsuite.yaml. Add
+# ADAPT-bonus, ADAPT-bonus with natural steps after every episode (phase 6 of the scan),
+# Counting and ADAPT without exploration, N = 100); PPO's: _bsuite.yaml. Add
 # hydra/launcher=joblib hydra.launcher.n_jobs=2 for two workers. rlberry's UCBVI and PSRL:
 # pipelines/rlberry_peers.py, in a venv of their own (README there).
 # Batches of 10 episodes, 10 epochs of Adam (lr 0.3, eps 1e-30: a step of ~lr on every logit

@@ -1,5 +1,5 @@
 # @package _global_
-# bsuite's deep_sea_stochastic experiment (issue 33): the Deep Sea of bsuite_deep_sea.yaml with
+# bsuite's deep_sea_stochastic experiment (issue 33): the Deep Sea of bsuite's deep_sea preset with
 # env.deterministic=false -- a right move fails with probability 1/N, N(0, 1) reward noise in the
 # bottom row's two end cells -- on the same sweep (N = 10, 12, ..., 50, mapping_seed 42, 10,000
 # episodes, 5 seeds), run by the explorer that solves the deterministic sweep (Counting with the

@@ -10,7 +10,7 @@
 #   plot@<figure>  figures/<figure>.png/.pdf from its group's curves.csv.gz only.
 #   sweep@<figure> the Optuna studies of a contour figure's panels, into results/<figure>/trials.csv;
 #   contour@<figure> the figure from that table only.
-#   episodes@<group>, bsuite, beyond: bsuite's deep_sea analysis (issue 14, beyond the thesis).
+#   episodes@<group>, bsuite, beyond: bsuite's deep_sea and deep_sea_stochastic analyses (issues 14, 33).
 #   report         reports/claims.md from every table.
 # The experiment stages (run, sweep, episodes) depend on their entries of the index, never on the
 # text of the code: a change that keeps the golden runs' numbers re-runs nothing.
@@ -144,8 +144,11 @@ stages:
         - results/episodes/${item}.csv.gz:
             cache: false
 
-  bsuite:
+  bsuite:   # each bsuite experiment of the index scores its groups: deep_sea, deep_sea_stochastic
     cmd: sh pipelines/py -m pipelines.bsuite
+    params:
+      - results/index.yaml:
+          - bsuite_experiments
     deps:
       - results/episodes
       - results/bsuite/rlberry_ucbvi.csv.gz
@@ -165,6 +168,12 @@ stages:
           cache: false
       - results/bsuite/solutions_unscored.csv:   # sizes outside bsuite's sweep (N = 100)
           cache: false
+      - results/bsuite/deep_sea_stochastic/solutions.csv:
+          cache: false
+      - results/bsuite/deep_sea_stochastic/scores.csv:
+          cache: false
+      - results/bsuite/deep_sea_stochastic/solutions_unscored.csv:
+          cache: false
 
   beyond:
     cmd: sh pipelines/py -m pipelines.beyond
@@ -172,6 +181,9 @@ stages:
       - results/bsuite/solutions.csv
       - results/bsuite/scores.csv
       - results/bsuite/solutions_unscored.csv
+      - results/bsuite/deep_sea_stochastic/solutions.csv
+      - results/bsuite/deep_sea_stochastic/scores.csv
+      - results/bsuite/deep_sea_stochastic/solutions_unscored.csv
       - pipelines/py
       - pipelines/beyond.py
       - pipelines/bsuite.py
@@ -187,6 +199,14 @@ stages:
       - figures/bsuite_deep_sea_time.png:
           cache: false
       - figures/bsuite_deep_sea_time.pdf:
+          cache: false
+      - figures/bsuite_deep_sea_stochastic_episodes.png:
+          cache: false
+      - figures/bsuite_deep_sea_stochastic_episodes.pdf:
+          cache: false
+      - figures/bsuite_deep_sea_stochastic_time.png:
+          cache: false
+      - figures/bsuite_deep_sea_stochastic_time.pdf:
           cache: false
       - reports/beyond.md:
           cache: false

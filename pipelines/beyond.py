@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipelines.bsuite import RESULTS, base, censored_at
+from pipelines.bsuite import RESULTS, base, censored_at, experiment_folder
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 FIGURES = PROJECT_ROOT / "figures"
@@ -35,7 +35,38 @@ TITLES = {
     "adapt-consistent": "ADAPT (thesis, consistent J)",
     "ppo": "PPO (SB3 defaults)",
     "rlberry-ucbvi": "UCBVI (rlberry-scool)",
+    "rlberry-ucbvi-tuned": "UCBVI tuned (rlberry-scool; real_time_dp, bonus_scale_factor=0)",
     "rlberry-psrl": "PSRL (rlberry-research)",
+}
+
+
+#: the report's section of each bsuite experiment: its heading, what it is and how it scores
+#: (the text before its tables) and the threshold of bsuite's criterion (its figures:
+#: :func:`figure_prefix`)
+EXPERIMENTS = {
+    "deep_sea": {
+        "heading": SECTION,
+        "about": (
+            "bsuite's deep_sea experiment: N = 10, 12, ..., 50, mapping_seed 42, at most 10,000 "
+            "episodes per run; scored by `bsuite.experiments.deep_sea.analysis.score` (a size "
+            "counts when the running fraction of bad episodes falls below 0.9 before episode "
+            "2^N + 100) on each seed's sweep; episodes to solve from bsuite's `find_solution`."),
+        "threshold": 0.9,
+    },
+    "deep_sea_stochastic": {
+        "heading": "## Beyond the thesis: bsuite's deep_sea_stochastic, scored by bsuite",
+        "about": (
+            "bsuite's deep_sea_stochastic experiment: the sizes, mapping and budget of deep_sea, "
+            "with `env.deterministic=false` (a right move fails with probability 1/N; N(0, 1) "
+            "noise on the rewards of the bottom row's two end cells). A bad episode is a left "
+            "move on the diagonal, as the env reports it (noisy returns cannot tell). Scored by "
+            "`bsuite.experiments.deep_sea_stochastic.analysis.score` (a size counts when the "
+            "running fraction of bad episodes is below 0.8 at an episode >= 100, before "
+            "episode 2^N + 100) on each seed's sweep; episodes to solve from its "
+            "`find_solution` (so never fewer than 100). Our explorers here update after every "
+            "episode (batch_size = N; benchmarks/exploration.md, phase 8)."),
+        "threshold": 0.8,
+    },
 }
 
 
@@ -46,7 +77,13 @@ EXPLORERS = (
     "adapt-consistent-bonus-natural", "counting-bonus-natural", "counting-bonus",
     "adapt-consistent-bonus",
 )
-PEERS = ("rlberry-ucbvi", "rlberry-psrl")
+PEERS = ("rlberry-ucbvi", "rlberry-ucbvi-tuned", "rlberry-psrl")
+
+
+def figure_prefix(experiment: str) -> str:
+    """``bsuite_<experiment>``: the names of bsuite's ``experiment``'s figures before ``_episodes``
+    and ``_time``."""
+    return f"bsuite_{experiment}"
 
 
 def title(agent: str) -> str:
@@ -169,7 +206,7 @@ def versus_lines(solutions: pd.DataFrame) -> list[str]:
                 f"- {title(ours)} vs {title(peer)}{note}: no worse at {len(v['no worse'])} "
                 f"sizes ({_sizes(v['no worse'])}); worse at {_sizes(v['worse'])}; "
                 f"undecided at {_sizes(v['undecided'])}.")
-    return lines
+    return lines or ["No peer has run this experiment (rlberry's: pipelines/rlberry_peers.py)."]
 
 
 def unscored_lines(unscored: pd.DataFrame) -> list[str]:
@@ -208,9 +245,13 @@ def _cell(value) -> str:
     return str(value)
 
 
-def section(solutions: pd.DataFrame, scores: pd.DataFrame, unscored: pd.DataFrame) -> str:
-    """The report section "Beyond the thesis: exploring Deep Sea" as markdown; ``unscored``:
-    the runs at sizes outside bsuite's sweep (:func:`unscored_lines`)."""
+def section(solutions: pd.DataFrame, scores: pd.DataFrame, unscored: pd.DataFrame,
+            experiment: str = "deep_sea") -> str:
+    """The report section of bsuite's ``experiment`` (:data:`EXPERIMENTS`; deep_sea's: "Beyond
+    the thesis: exploring Deep Sea") as markdown; ``unscored``: the runs at sizes outside
+    bsuite's sweep (:func:`unscored_lines`)."""
+    about = EXPERIMENTS[experiment]
+    figures = figure_prefix(experiment)
     head = summary(solutions, scores)
     shown = pd.DataFrame(
         {
@@ -236,16 +277,14 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame, unscored: pd.DataFram
             "total wall s": head["total_wall_seconds"].round(0),
         }
     )
+    folder = experiment_folder(experiment).relative_to(PROJECT_ROOT)
     lines = [
-        SECTION,
+        about["heading"],
         "",
-        "bsuite's deep_sea experiment: N = 10, 12, ..., 50, mapping_seed 42, at most 10,000 "
-        "episodes per run; scored by `bsuite.experiments.deep_sea.analysis.score` (a size counts "
-        "when the running fraction of bad episodes falls below 0.9 before episode 2^N + 100) on "
-        "each seed's sweep; episodes to solve from bsuite's `find_solution`. Runs stop once "
+        about["about"] + " Runs stop once "
         "solved (the score depends on no later episode); an unsolved run used the whole budget. "
-        "Tables: results/bsuite/; figures: figures/bsuite_deep_sea_episodes.png, "
-        "figures/bsuite_deep_sea_time.png. A seed's score is bsuite's over the sizes that seed "
+        f"Tables: {folder}/; figures: figures/{figures}_episodes.png, "
+        f"figures/{figures}_time.png. A seed's score is bsuite's over the sizes that seed "
         "has run: 21 for the whole sweep, fewer where the sweep was cut short (stated per row). "
         "An agent \"cut at K episodes\" ran at most K episodes a run, to fit the machine: an "
         "unsolved run of it says only that its episodes to solve exceed K, and its score counts "
@@ -272,7 +311,8 @@ def section(solutions: pd.DataFrame, scores: pd.DataFrame, unscored: pd.DataFram
     return "\n".join(lines)
 
 
-def draw(solutions: pd.DataFrame) -> list[Path]:
+def draw(solutions: pd.DataFrame, experiment: str = "deep_sea") -> list[Path]:
+    """The episodes-to-solve and wall-time figures of bsuite's ``experiment``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -307,12 +347,13 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     ax.set_yscale("log")
     ax.set_ylim(5, 3e4)
     ax.set_xlabel("Deep Sea size N")
-    ax.set_ylabel("episodes until < 90% bad episodes (bsuite)")
-    ax.set_title("bsuite deep_sea: episodes to solve\n"
+    about = EXPERIMENTS[experiment]
+    ax.set_ylabel(f"episodes until < {about['threshold']:.0%} bad episodes (bsuite)")
+    ax.set_title(f"bsuite {experiment}: episodes to solve\n"
                  "(x: not solved in 10,000; ^: not solved in a run cut short, a lower bound)",
                  fontsize=10)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
-    files += save(fig, "bsuite_deep_sea_episodes", FIGURES)
+    files += save(fig, f"{figure_prefix(experiment)}_episodes", FIGURES)
 
     fig, ax = plt.subplots(figsize=(7.5, 6.0), layout="constrained")
     for i, agent in enumerate(agents):
@@ -328,11 +369,11 @@ def draw(solutions: pd.DataFrame) -> list[Path]:
     ax.set_yscale("log")
     ax.set_xlabel("Deep Sea size N")
     ax.set_ylabel("wall seconds per run (median over seeds)")
-    ax.set_title("bsuite deep_sea: wall time per run (until solved or 10,000 episodes)\n"
+    ax.set_title(f"bsuite {experiment}: wall time per run (until solved or 10,000 episodes)\n"
                  "(^ dashed: runs cut short at K episodes, less than the whole budget's time)",
                  fontsize=10)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
-    files += save(fig, "bsuite_deep_sea_time", FIGURES)
+    files += save(fig, f"{figure_prefix(experiment)}_time", FIGURES)
     return files
 
 
@@ -342,14 +383,27 @@ def read_tables(folder: Path = RESULTS) -> tuple[pd.DataFrame, pd.DataFrame, pd.
     return tuple(pd.read_csv(folder / f"{name}.csv") for name in TABLES)
 
 
+def scored_experiments(results: Path = RESULTS) -> dict[str, Path]:
+    """Each bsuite experiment of :data:`EXPERIMENTS` -> the folder of its tables, with
+    ``results`` as deep_sea's (``pipelines.bsuite.experiment_folder``); an experiment other
+    than deep_sea only where the bsuite stage has scored a group of it."""
+    folders = {e: results / experiment_folder(e).relative_to(RESULTS) for e in EXPERIMENTS}
+    return {e: f for e, f in folders.items() if e == "deep_sea" or (f / "scores.csv").is_file()}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--results", type=Path, default=RESULTS)
+    parser.add_argument("--results", type=Path, default=RESULTS,
+                        help="folder of deep_sea's tables (default results/bsuite); each other "
+                             "experiment's are in its folder below it")
     args = parser.parse_args(argv)
-    solutions, scores, unscored = read_tables(args.results)
-    draw(solutions)
+    sections = []
+    for experiment, folder in scored_experiments(args.results).items():
+        solutions, scores, unscored = read_tables(folder)
+        draw(solutions, experiment)
+        sections.append(section(solutions, scores, unscored, experiment))
     REPORT.parent.mkdir(parents=True, exist_ok=True)
-    REPORT.write_text(section(solutions, scores, unscored))
+    REPORT.write_text("\n".join(sections))
     print(REPORT.read_text())
     return 0
 

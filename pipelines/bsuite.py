@@ -1,6 +1,7 @@
-"""bsuite's deep_sea scoring of the bsuite run groups (their presets: ``episodes: true``), with
-bsuite's own code (issue 14), from their committed episode tables only (no MLflow store needed);
-``--analysis bsuite.experiments.deep_sea_stochastic.analysis`` scores deep_sea_stochastic's.
+"""bsuite's scoring of the bsuite run groups (their presets: ``episodes: true``), with bsuite's
+own code (issue 14), from their committed episode tables only (no MLflow store needed): each
+group by the analysis of its bsuite experiment (``pipeline.bsuite``: deep_sea by default,
+deep_sea_stochastic for the stochastic Deep Sea; issue 33).
 
 Each group's training episodes are in ``results/episodes/<group>.csv.gz``
 (``pipelines.episodes``, written from the runs' MLflow artifacts by dvc.yaml's
@@ -25,12 +26,13 @@ logarithmically spaced episodes only (1, ..., 10, 12, 14, 17, 20, 25, ...), so b
 episode-to-solve is the first logged episode at or after ours (at most ~20% later); sizes solved
 and the score are the same unless the crossing falls within the last 20% before 2^N + 100.
 
-    # results/episodes/*.csv.gz and results/bsuite/rlberry_*.csv.gz
-    # -> results/bsuite/solutions.csv and scores.csv
+    # each bsuite experiment of the index (its groups' results/episodes/<group>.csv.gz and
+    # rlberry's tables): deep_sea -> results/bsuite/solutions.csv and scores.csv,
+    # deep_sea_stochastic -> results/bsuite/deep_sea_stochastic/ (presets' pipeline.bsuite)
     python -m pipelines.bsuite
-    # a stochastic group's table, scored by deep_sea_stochastic's analysis, into another folder
-    python -m pipelines.bsuite results/episodes/bsuite_deep_sea_stochastic.csv.gz \
-        --analysis bsuite.experiments.deep_sea_stochastic.analysis --out results/bsuite_stochastic
+    # one table, scored by deep_sea_stochastic's analysis, into a folder of its own
+    python -m pipelines.bsuite results/episodes/<group>.csv.gz \
+        --analysis bsuite.experiments.deep_sea_stochastic.analysis --out <folder>
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from adapt.core.envs.deepsea import bsuite_bad_episodes
 from pipelines.episodes import BAD, RUN, read_episodes
@@ -50,10 +53,32 @@ from pipelines.episodes import BAD, RUN, read_episodes
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite"
 #: every episode table: our run groups' (dvc.yaml episodes@) and rlberry's peers'
 EPISODES = RESULTS.parent / "episodes"
+#: the index (``pipelines.index``): which run groups each bsuite experiment scores
+INDEX = RESULTS.parent / "index.yaml"
 #: what identifies one run of bsuite's sweep besides its size
 RUN_KEYS = ["agent", "seed"]
 #: bsuite's analysis of its deep_sea experiment (the default of :func:`solutions`, :func:`scores`)
 DEEP_SEA = "bsuite.experiments.deep_sea.analysis"
+
+
+def analysis_module(experiment: str) -> str:
+    """bsuite's analysis module of its experiment ``experiment`` (a preset's ``pipeline.bsuite``:
+    ``deep_sea``, ``deep_sea_stochastic``)."""
+    return f"bsuite.experiments.{experiment}.analysis"
+
+
+def experiment_folder(experiment: str) -> Path:
+    """Where the tables of bsuite's ``experiment`` are: ``results/bsuite/`` for deep_sea (its
+    scores, and rlberry's episode tables ``rlberry_*.csv.gz``), ``results/bsuite/<experiment>/``
+    for the others."""
+    return RESULTS if experiment == "deep_sea" else RESULTS / experiment
+
+
+def experiment_tables(experiment: str, groups: Iterable[str]) -> list[Path]:
+    """The episode tables bsuite's ``experiment`` scores: its run groups' (``results/episodes/``,
+    the index's ``bsuite_experiments``), then rlberry's in its folder."""
+    return [*(EPISODES / f"{group}.csv.gz" for group in sorted(groups)),
+            *sorted(experiment_folder(experiment).glob("rlberry_*.csv.gz"))]
 
 
 def bsuite_log(
@@ -223,22 +248,30 @@ def export(
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("tables", type=Path, nargs="*",
-                        help="episode tables (pipelines.episodes); default: "
-                             "results/episodes/*.csv.gz, then results/bsuite/rlberry_*.csv.gz")
+                        help="episode tables (pipelines.episodes); default: each bsuite "
+                             "experiment of results/index.yaml (bsuite_experiments) scores its "
+                             "groups' results/episodes/<group>.csv.gz, then rlberry's tables")
     parser.add_argument("--analysis", default=DEEP_SEA,
-                        help=f"bsuite's analysis module (default {DEEP_SEA}; the stochastic "
-                             "experiment's: bsuite.experiments.deep_sea_stochastic.analysis)")
+                        help=f"with tables: bsuite's analysis module (default {DEEP_SEA}; the "
+                             "stochastic experiment's: "
+                             "bsuite.experiments.deep_sea_stochastic.analysis)")
     parser.add_argument("--out", type=Path, default=RESULTS,
-                        help="folder of solutions.csv, scores.csv (default results/bsuite)")
+                        help="with tables: folder of solutions.csv, scores.csv "
+                             "(default results/bsuite)")
     args = parser.parse_args(argv)
-    args.tables = args.tables or [
-        *sorted(EPISODES.glob("*.csv.gz")), *sorted(RESULTS.glob("rlberry_*.csv.gz"))
-    ]
-    missing = [str(path) for path in args.tables if not path.is_file()]
+    if args.tables:
+        jobs = [(args.tables, args.out, args.analysis)]
+    else:
+        experiments = yaml.safe_load(INDEX.read_text())["bsuite_experiments"]
+        jobs = [(experiment_tables(experiment, groups), experiment_folder(experiment),
+                 analysis_module(experiment)) for experiment, groups in experiments.items()]
+    missing = [str(path) for tables, _, _ in jobs for path in tables if not path.is_file()]
     if missing:
         raise SystemExit(f"no such episode table: {', '.join(missing)}")
-    tables = export(args.tables, args.out, args.analysis)
-    print(tables["scores"].groupby("agent")["score"].agg(["mean", "min", "max", "count"]))
+    for tables, out, analysis in jobs:
+        scored = export(tables, out, analysis)
+        print(f"{analysis} -> {out}")
+        print(scored["scores"].groupby("agent")["score"].agg(["mean", "min", "max", "count"]))
     return 0
 
 

@@ -184,6 +184,17 @@ def _study_entries(figure: str, panels: list[str], files: dict[str, GroupFile], 
     }
 
 
+def _bsuite_experiments(files: dict[str, GroupFile], groups: list[str]) -> dict[str, list[str]]:
+    """bsuite experiment (``deep_sea``, ``deep_sea_stochastic``) -> the run groups whose episode
+    tables it scores (``GroupFile.bsuite_experiment``; ``pipelines/bsuite.py``)."""
+    experiments: dict[str, list[str]] = {}
+    for group in groups:
+        experiment = files[group].bsuite_experiment
+        if experiment is not None:
+            experiments.setdefault(experiment, []).append(group)
+    return dict(sorted(experiments.items()))
+
+
 def build_index(profile: str | None = None, progress=None) -> dict[str, Any]:
     """The index for ``profile`` (default: params.yaml's)."""
     profile = profile or current_profile()
@@ -213,6 +224,7 @@ def build_index(profile: str | None = None, progress=None) -> dict[str, Any]:
         "run_groups": run_groups,
         "table_groups": sorted(set(figures.values())),
         "episode_groups": [g for g in run_groups if files[g].pipeline.get("episodes")],
+        "bsuite_experiments": _bsuite_experiments(files, run_groups),
         "figures": dict(sorted(figures.items())),
         "contours": {f: {"a": p[0], "b": p[-1], "panels": p} for f, p in sorted(panels.items())},
         "run": run,

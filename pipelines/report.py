@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipelines.beyond import SECTION, TABLES, read_tables, section
+from pipelines.beyond import SECTION, TABLES, read_tables, scored_experiments, section
 from pipelines.claims.rules import NOT_RUN
 from pipelines.claims.statistics import objective_differences
 from pipelines.claims.tables import OBJECTIVES, Tables, protocols
@@ -328,7 +328,8 @@ def render(tables: Tables, profile: str, overrides: Mapping[str, list[str]]) -> 
 
 def beyond_section(folder: Path) -> list[str]:
     """Issue 14's section "beyond the thesis" (:func:`pipelines.beyond.section`) from the bsuite
-    deep_sea tables (DVC stage ``bsuite``); a line saying so where they are absent."""
+    deep_sea tables (DVC stage ``bsuite``), a line saying so where they are absent; then the
+    section of each other bsuite experiment scored (deep_sea_stochastic's, issue 33)."""
     missing = [f"{folder.name}/{name}.csv" for name in TABLES
                if not (folder / f"{name}.csv").exists()]
     if missing:
@@ -338,7 +339,11 @@ def beyond_section(folder: Path) -> list[str]:
             f"Not run: no {', '.join(missing)} (DVC stages run@, episodes@ and bsuite).",
             "",
         ]
-    return section(*read_tables(folder)).splitlines()
+    lines = section(*read_tables(folder)).splitlines()
+    for experiment, tables in scored_experiments(folder).items():
+        if experiment != "deep_sea":
+            lines += ["", *section(*read_tables(tables), experiment).splitlines()]
+    return lines
 
 
 def profile_overrides(index: dict) -> dict[str, list[str]]:

@@ -118,6 +118,15 @@ class GroupFile:
         return dict(self.pipeline.get("claims") or {})
 
     @property
+    def bsuite_experiment(self) -> str | None:
+        """The bsuite experiment that scores this group's episode table (``pipeline.episodes``):
+        ``pipeline.bsuite``, by default ``deep_sea`` (``pipelines/bsuite.py``); ``None`` for a
+        group that exports no episodes."""
+        if not self.pipeline.get("episodes"):
+            return None
+        return str(self.pipeline.get("bsuite") or "deep_sea")
+
+    @property
     def is_run_group(self) -> bool:
         return bool(self.sweeps)
 

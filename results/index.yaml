@@ -6,10 +6,13 @@ run_groups:
 - bsuite_deep_sea_adapt
 - bsuite_deep_sea_adapt_bonus
 - bsuite_deep_sea_adapt_natural
+- bsuite_deep_sea_adapt_natural_n100
 - bsuite_deep_sea_counting
 - bsuite_deep_sea_n100
 - bsuite_deep_sea_ppo_1000
 - bsuite_deep_sea_ppo_n10_26
+- bsuite_deep_sea_stochastic
+- bsuite_deep_sea_stochastic_adapt
 - fig4_01
 - fig4_02
 - fig4_03
@@ -54,10 +57,27 @@ episode_groups:
 - bsuite_deep_sea_adapt
 - bsuite_deep_sea_adapt_bonus
 - bsuite_deep_sea_adapt_natural
+- bsuite_deep_sea_adapt_natural_n100
 - bsuite_deep_sea_counting
 - bsuite_deep_sea_n100
 - bsuite_deep_sea_ppo_1000
 - bsuite_deep_sea_ppo_n10_26
+- bsuite_deep_sea_stochastic
+- bsuite_deep_sea_stochastic_adapt
+bsuite_experiments:
+  deep_sea:
+  - bsuite_deep_sea
+  - bsuite_deep_sea_adapt
+  - bsuite_deep_sea_adapt_bonus
+  - bsuite_deep_sea_adapt_natural
+  - bsuite_deep_sea_adapt_natural_n100
+  - bsuite_deep_sea_counting
+  - bsuite_deep_sea_n100
+  - bsuite_deep_sea_ppo_1000
+  - bsuite_deep_sea_ppo_n10_26
+  deep_sea_stochastic:
+  - bsuite_deep_sea_stochastic
+  - bsuite_deep_sea_stochastic_adapt
 figures:
   fig4_01: fig4_01
   fig4_02: fig4_02
@@ -214,6 +234,16 @@ run:
     - adapt.core.exploration.Bonus
     - adapt.core.features.onehot.OneHotFeatures
     - torch.optim.Adam
+  bsuite_deep_sea_adapt_natural_n100:
+    jobs: b433cb49c1832e4e
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
   bsuite_deep_sea_counting:
     jobs: af722920dbc4cad7
     count: 105
@@ -253,6 +283,26 @@ run:
     - adapt.core.envs.deepsea.BsuiteSolved
     - adapt.core.features.onehot.OneHotFeatures
     - stable_baselines3.PPO
+    - torch.optim.Adam
+  bsuite_deep_sea_stochastic:
+    jobs: 562e8e6476d2ec2a
+    count: 105
+    version: '1'
+    components:
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_stochastic_adapt:
+    jobs: 6df98d68ea5ae362
+    count: 105
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
     - torch.optim.Adam
   fig4_01:
     jobs: ea531fcd856e1794

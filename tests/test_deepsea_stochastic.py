@@ -414,3 +414,60 @@ def test_the_thesis_codes_deep_sea_takes_the_key_but_has_no_stochastic_mode() ->
     assert env.reward_noise_std is None and env.bad_actions is None
     with pytest.raises(ValueError, match="no stochastic mode"):
         gym.make("adapt/DeepSeaThesisCode-v0", size=5, deterministic=False)
+
+
+def test_each_bsuite_experiment_scores_its_own_groups(monkeypatch) -> None:
+    """The index names the bsuite experiment of every episode group (``pipeline.bsuite``,
+    deep_sea unless a preset says otherwise): the stochastic preset's is deep_sea_stochastic.
+    ``python -m pipelines.bsuite`` scores each experiment's groups (and its rlberry tables) with
+    that experiment's own analysis into its own folder, and no table twice."""
+    from pipelines import bsuite
+    from pipelines.index import load_index
+    from pipelines.spec import GroupFile
+
+    index = load_index()
+    experiments = index["bsuite_experiments"]
+    assert sorted(g for groups in experiments.values() for g in groups) == sorted(
+        index["episode_groups"])
+    stochastic_groups = ["bsuite_deep_sea_stochastic", "bsuite_deep_sea_stochastic_adapt"]
+    assert experiments["deep_sea_stochastic"] == stochastic_groups
+    group = GroupFile("g", {"sweeps": [""], "episodes": True}, "adapt/DeepSea-v0", 10, "counting")
+    assert group.bsuite_experiment == "deep_sea"
+    assert GroupFile("g", {"sweeps": [""]}, "adapt/DeepSea-v0", 10, "ppo").bsuite_experiment is None
+    calls = {}
+
+    def export(tables, folder, analysis):
+        calls[analysis] = (folder, list(tables))
+        return {"scores": pd.DataFrame({"agent": ["a"], "score": [1.0]})}
+
+    monkeypatch.setattr(bsuite, "export", export)
+    assert bsuite.main([]) == 0
+    stochastic = "bsuite.experiments.deep_sea_stochastic.analysis"
+    assert set(calls) == {bsuite.DEEP_SEA, stochastic}
+    folder, tables = calls[stochastic]
+    assert folder == bsuite.RESULTS / "deep_sea_stochastic"
+    assert tables[:2] == [bsuite.EPISODES / f"{group}.csv.gz" for group in stochastic_groups]
+    assert all(t.parent == folder for t in tables[2:])  # its peers' tables, beside its scores
+    folder, deep_sea_tables = calls[bsuite.DEEP_SEA]
+    assert folder == bsuite.RESULTS
+    assert not set(tables) & set(deep_sea_tables)
+
+
+def test_the_report_has_a_section_per_bsuite_experiment() -> None:
+    """By hand: two runs of one agent at N = 10 (solved at 100 and 140) under deep_sea_stochastic
+    give its own heading, its analysis and threshold, its figures and tables' folder."""
+    from pipelines import beyond
+
+    found = pd.DataFrame({"agent": "counting-bonus-natural", "seed": [0, 1], "size": 10,
+                          "episode": [100, 140], "solved": True, "finished": True,
+                          "wall_seconds": [2.0, 4.0]})
+    scores = pd.DataFrame({"agent": "counting-bonus-natural", "seed": [0, 1], "score": 1.0,
+                           "sizes": 1})
+    text = beyond.section(found, scores, found.iloc[:0], "deep_sea_stochastic")
+    assert text.startswith("## Beyond the thesis: bsuite's deep_sea_stochastic, scored by bsuite")
+    assert "`bsuite.experiments.deep_sea_stochastic.analysis.score`" in text
+    assert "below 0.8 at an episode >= 100" in text
+    assert "Tables: results/bsuite/deep_sea_stochastic/" in text
+    assert "figures/bsuite_deep_sea_stochastic_episodes.png" in text
+    assert "| 10 | 120 |" in text  # the per-size median of 100 and 140
+    assert beyond.section(found, scores, found.iloc[:0]).startswith(beyond.SECTION)

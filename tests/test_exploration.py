@@ -563,3 +563,25 @@ def test_the_adapt_natural_preset_solves_deep_sea_within_3n_episodes() -> None:
     assert len(returns) == found.episode  # stopped once solved
     assert run.evaluator.optimal_return == pytest.approx(0.99)
     assert monitor.history[-1]["eval/exact_return"] == pytest.approx(0.99)
+
+
+def test_the_adapt_natural_groups_run_one_explorer() -> None:
+    """ADAPT's N = 100 group runs the explorer of its bsuite-sizes group (their shared base), at
+    N = 100 only; and bsuite's stochastic presets keep that base's ADAPT settings but their own
+    step (phase 8 of benchmarks/exploration.md)."""
+    from omegaconf import OmegaConf
+
+    def plain(*overrides: str) -> dict:
+        cfg = OmegaConf.to_container(compose_train(*overrides), resolve=True)
+        cfg.pop("experiment_name"), cfg.pop("pipeline")  # the pipeline block is not run config
+        return cfg
+
+    assert plain("experiment=bsuite_deep_sea_adapt_natural_n100") == plain(
+        "experiment=bsuite_deep_sea_adapt_natural", "n=100")
+    stochastic = compose_train("experiment=bsuite_deep_sea_stochastic_adapt", "n=12")
+    assert stochastic.algorithm._target_ == "adapt.core.algorithms.adapt.ADAPT"
+    assert (stochastic.algorithm.natural_step, stochastic.algorithm.batch_size) == (10, 12)
+    assert stochastic.env.deterministic is False and stochastic.eval.stop_when.threshold == 0.8
+    counting = compose_train("experiment=bsuite_deep_sea_stochastic", "n=12")
+    assert counting.algorithm._target_ == "adapt.core.algorithms.counting.Counting"
+    assert (counting.algorithm.natural_step, counting.algorithm.batch_size) == (10, 12)

@@ -23,6 +23,7 @@ every episode, bit for bit.
 from __future__ import annotations
 
 import argparse
+import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
@@ -139,7 +140,10 @@ def write_episodes(experiment: str, out: Path) -> pd.DataFrame:
     """Write the compact episode table of ``experiment``'s runs to ``out`` (gzip'd without a time
     stamp, :data:`pipelines.export.GZIP`: the same table is the same bytes)."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    table = tracked_episodes(experiment, out.parent / "artifacts")
+    # the downloads go to a folder of their own, never beside the table: results/episodes/ is a
+    # dependency of the bsuite stage, and a leftover there would change its hash on this machine
+    with tempfile.TemporaryDirectory(prefix="adapt-episodes-") as cache:
+        table = tracked_episodes(experiment, Path(cache))
     if table.empty:
         raise ValueError(f"{experiment}: no finished runs in the tracking store")
     rows = compact(table)

@@ -323,15 +323,17 @@ def test_episode_tables_carry_the_flags(tmp_path) -> None:
 
 @pytest.mark.slow  # a Hydra composition and a short Counting run (~10 s on a loaded machine)
 def test_stochastic_preset_runs_with_flags() -> None:
-    """``experiment=bsuite_deep_sea_stochastic`` at a small size: every training episode's
-    flag reaches the monitor, and the run stops by deep_sea_stochastic's criterion."""
+    """``experiment=bsuite_deep_sea_stochastic`` at a small size bsuite does not score (N = 8,
+    seed 0): every training episode's flag reaches the monitor, and the run stops by
+    deep_sea_stochastic's criterion. (At N = 6, seed 0, the preset's explorer never solves:
+    benchmarks/exploration.md, phase 8.)"""
     from adapt.run.build import build
     from adapt.run.config import check_command
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        cfg = check_command(["experiment=bsuite_deep_sea_stochastic", "n=6",
-                             "total_timesteps=3000"])
+        cfg = check_command(["experiment=bsuite_deep_sea_stochastic", "n=8",
+                             "total_timesteps=4000"])
     assert cfg.env.deterministic is False and cfg.eval.stop_when.threshold == 0.8
     run = build(cfg)
     monitor = run.monitor(lambda *_: None)

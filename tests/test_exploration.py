@@ -503,6 +503,9 @@ def test_a_bsuite_group_run_becomes_its_committed_episode_table(preset, tmp_path
     agent = "adapt-consistent" if preset.endswith("adapt") else "counting"
     assert table[["agent", "seed", "size"]].drop_duplicates().values.tolist() == [[agent, 3, 4]]
     assert table["episode"].tolist() == list(range(1, 61))
+    # nothing beside the table: results/episodes/ is the bsuite stage's dependency, whose hash a
+    # leftover download folder would change on this machine only
+    assert not (tmp_path / "artifacts").exists()
     with pytest.raises(SystemExit, match="no-such-group: no finished runs"):
         episodes.main(["no-such-group", "--out", str(tmp_path / "none.csv.gz")])
 

@@ -155,6 +155,7 @@ stages:
       - results/bsuite/rlberry_psrl.csv.gz
       - results/bsuite/rlberry_ucbvi_1000.csv.gz
       - results/bsuite/rlberry_psrl_1000.csv.gz
+      - results/bsuite/rlberry_ucbvi_tuned.csv.gz   # the scan's choice (benchmarks/exploration.md, phase 7)
       - adapt/core/envs/deepsea.py
       - pipelines/py
       - pipelines/bsuite.py

@@ -110,7 +110,7 @@ def test_the_bsuite_stage_scores_every_episode_table_it_depends_on(monkeypatch) 
     assert sorted(t for t in read if t.startswith("results/episodes/")) == sorted(
         f"results/episodes/{group}.csv.gz" for group in groups
     ), "the folder holds exactly the episode groups' tables"
-    assert len([t for t in read if "rlberry_" in t]) == 4
+    assert len([t for t in read if "rlberry_" in t]) == 5  # UCBVI and PSRL, cut, UCBVI tuned
 
 
 #: what is not a source file: the pipeline's outputs, the lock, the README (its tables of

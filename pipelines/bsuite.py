@@ -57,14 +57,16 @@ EPISODES = RESULTS.parent / "episodes"
 INDEX = RESULTS.parent / "index.yaml"
 #: what identifies one run of bsuite's sweep besides its size
 RUN_KEYS = ["agent", "seed"]
-#: bsuite's analysis of its deep_sea experiment (the default of :func:`solutions`, :func:`scores`)
-DEEP_SEA = "bsuite.experiments.deep_sea.analysis"
 
 
 def analysis_module(experiment: str) -> str:
     """bsuite's analysis module of its experiment ``experiment`` (a preset's ``pipeline.bsuite``:
     ``deep_sea``, ``deep_sea_stochastic``)."""
     return f"bsuite.experiments.{experiment}.analysis"
+
+
+#: bsuite's analysis of its deep_sea experiment (the default of :func:`solutions`, :func:`scores`)
+DEEP_SEA = analysis_module("deep_sea")
 
 
 def experiment_folder(experiment: str) -> Path:

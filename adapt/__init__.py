@@ -7,4 +7,8 @@ envs, agents and presets live in their own package and config folder (Hydra's
 ``hydra.searchpath=[file://<dir>]``).
 """
 
+from adapt.cpu_dispatch import pin as _pin_cpu_dispatch
+
+_pin_cpu_dispatch()  # before anything loads numpy or torch: adapt/cpu_dispatch.py
+
 __version__ = "0.1.0"

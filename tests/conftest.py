@@ -7,6 +7,9 @@ import os
 from collections.abc import Iterator
 from pathlib import Path
 
+import adapt  # noqa: F401  (before numpy and torch load: adapt/cpu_dispatch.py)
+
+# isort: split
 import pytest
 import torch
 

@@ -832,6 +832,10 @@ def test_ray_launcher_presets_compose_with_the_join_fixes() -> None:
     assert env_vars.OMP_NUM_THREADS == "1" and cfg.threads == 1
     assert not {k for k in env_vars if "PASSWORD" in k or "USERNAME" in k}  # never via Ray
     assert cfg.hydra.launcher.ray.remote.num_cpus == 1
+    # a Ray worker loads numpy before adapt: it starts with the driver's CPU pins instead
+    from adapt.cpu_dispatch import PINS
+
+    assert {k: env_vars[k] for k in PINS} == {k: os.environ.get(k, v) for k, v in PINS.items()}
 
 
 def test_storage_urls_become_absolute(tmp_path, monkeypatch) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import importlib
 import itertools
+import os
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
@@ -983,3 +984,15 @@ def _tracking_uri() -> str:
 
 
 OmegaConf.register_new_resolver("adapt.tracking_uri", _tracking_uri, replace=True)
+
+
+def _cpu_pin(name: str) -> str:
+    """This process' value of one of :data:`adapt.cpu_dispatch.PINS` (``${adapt.cpu_pin:NAME}``:
+    remote launchers start their workers with it, since a Ray worker loads numpy before adapt),
+    else the pin itself: a cluster's workers run the AVX2 kernels even under a native driver."""
+    from adapt.cpu_dispatch import PINS
+
+    return os.environ.get(name, PINS[name])
+
+
+OmegaConf.register_new_resolver("adapt.cpu_pin", _cpu_pin, replace=True)

@@ -24,5 +24,10 @@ ray:
         ADAPT_HOME: ${oc.env:ADAPT_HOME,""}
         MLFLOW_DISABLE_TELEMETRY: "true"
         OMP_NUM_THREADS: "1"
+        # the driver's AVX2 kernels (adapt/cpu_dispatch.py): a Ray worker loads numpy itself,
+        # before any task imports adapt, so the pins must be in its environment from the start
+        ATEN_CPU_CAPABILITY: ${adapt.cpu_pin:ATEN_CPU_CAPABILITY}
+        NPY_DISABLE_CPU_FEATURES: ${adapt.cpu_pin:NPY_DISABLE_CPU_FEATURES}
+        OPENBLAS_CORETYPE: ${adapt.cpu_pin:OPENBLAS_CORETYPE}
   remote:
     num_cpus: 1   # a trial is single-threaded (root key threads=1)

@@ -391,19 +391,28 @@ def scored_experiments(results: Path = RESULTS) -> dict[str, Path]:
     return {e: f for e, f in folders.items() if e == "deep_sea" or (f / "scores.csv").is_file()}
 
 
+def scored_tables(results: Path = RESULTS) -> dict[str, tuple[pd.DataFrame, ...]]:
+    """Each experiment of :func:`scored_experiments` -> its tables (:func:`read_tables`)."""
+    return {e: read_tables(folder) for e, folder in scored_experiments(results).items()}
+
+
+def sections(tables: dict[str, tuple[pd.DataFrame, ...]]) -> str:
+    """The report sections of :func:`scored_tables`' experiments, deep_sea's first: what
+    reports/beyond.md holds and reports/claims.md ends with."""
+    return "\n".join(section(*frames, experiment) for experiment, frames in tables.items())
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--results", type=Path, default=RESULTS,
                         help="folder of deep_sea's tables (default results/bsuite); each other "
                              "experiment's are in its folder below it")
     args = parser.parse_args(argv)
-    sections = []
-    for experiment, folder in scored_experiments(args.results).items():
-        solutions, scores, unscored = read_tables(folder)
+    tables = scored_tables(args.results)
+    for experiment, (solutions, _, _) in tables.items():
         draw(solutions, experiment)
-        sections.append(section(solutions, scores, unscored, experiment))
     REPORT.parent.mkdir(parents=True, exist_ok=True)
-    REPORT.write_text("\n".join(sections))
+    REPORT.write_text(sections(tables))
     print(REPORT.read_text())
     return 0
 

@@ -43,7 +43,7 @@ from adapt.sweeps.contour import draw_contours, trials_table
 from adapt.sweeps.studies import open_storage
 from pipelines.index import compose_sweep, figure_studies, load_index
 from pipelines.plot import profile_note, save
-from pipelines.run import STATE, Command, run_commands
+from pipelines.run import STATE, Command, launcher_overrides, run_commands
 from pipelines.spec import PROJECT_ROOT, current_profile, load_group_files
 
 FIGURES = PROJECT_ROOT / "figures"
@@ -113,6 +113,11 @@ def main(argv: list[str] | None = None) -> int:
             log_figure(args.figure, [*files, trials], sorted(set(table["study"])), "", profile)
         return 0
     jobs = args.jobs or int(os.environ.get("ADAPT_PIPELINE_JOBS", os.cpu_count() or 1))
+    try:
+        launcher = launcher_overrides()
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     panels = index["contours"][args.figure]["panels"]
     version = index["sweep"][args.figure]["version"]
     store = storage(profile, version)
@@ -122,10 +127,12 @@ def main(argv: list[str] | None = None) -> int:
         arguments = list(panel.arguments)  # after "python -m adapt.train --multirun"
         if complete_trials(panel) >= wanted_trials(arguments):
             continue  # a finished study (e.g. the other figure of a pair ran it)
-        commands.append(Command(len(commands), arguments, []))
+        commands.append(Command(len(commands), arguments, [], launcher))
     folder = STATE / args.figure / "contour"
     log = lambda message: print(f"[{args.figure}] {message}", flush=True)  # noqa: E731
     log(f"profile {profile}: {len(studies)} studies, {len(commands)} to run (results {version})")
+    if launcher:  # each study waits on the cluster for its trials: all studies at once
+        jobs = max(1, len(commands))
     try:
         codes = run_commands(commands, jobs, folder, log)
     except KeyboardInterrupt:

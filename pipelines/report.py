@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipelines.beyond import SECTION, TABLES, read_tables, scored_experiments, section
+from pipelines.beyond import SECTION, TABLES, scored_tables, sections
 from pipelines.claims.rules import NOT_RUN
 from pipelines.claims.statistics import objective_differences
 from pipelines.claims.tables import OBJECTIVES, Tables, protocols
@@ -339,11 +339,7 @@ def beyond_section(folder: Path) -> list[str]:
             f"Not run: no {', '.join(missing)} (DVC stages run@, episodes@ and bsuite).",
             "",
         ]
-    lines = section(*read_tables(folder)).splitlines()
-    for experiment, tables in scored_experiments(folder).items():
-        if experiment != "deep_sea":
-            lines += ["", *section(*read_tables(tables), experiment).splitlines()]
-    return lines
+    return sections(scored_tables(folder)).splitlines()
 
 
 def profile_overrides(index: dict) -> dict[str, list[str]]:

@@ -29,9 +29,13 @@ import sys
 import threading
 import time
 from collections import defaultdict
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from hydra import compose, initialize_config_dir
+
+from adapt.run.config import CONF_DIR
 from adapt.version import job_version
 from pipelines.spec import PROJECT_ROOT, GroupSpec, Job, job_key
 
@@ -39,6 +43,29 @@ STATE = PROJECT_ROOT / "multirun" / "pipeline"
 TERMINAL_FAILURES = ("NumericalError",)
 #: the tag of every run: its job's results version (adapt.run.cli.describe)
 VERSION_TAG = "results.version"
+#: a Hydra launcher (``hydra/launcher=<name>``: ``ray_cluster``, ``ray``, ``joblib``, ``slurm``)
+#: that runs the experiment stages' jobs; unset, each stage runs them as local processes
+LAUNCHER_ENV = "ADAPT_PIPELINE_LAUNCHER"
+
+
+def launcher_overrides(environ: Mapping[str, str] = os.environ) -> list[str]:
+    """``["hydra/launcher=<name>"]`` for ``$ADAPT_PIPELINE_LAUNCHER=<name>``, ``[]`` when unset.
+    A name that is no option of Hydra's ``hydra/launcher`` group is a ValueError naming the
+    options, before any job starts."""
+    name = environ.get(LAUNCHER_ENV, "")
+    if not name:
+        return []
+    override = f"hydra/launcher={name}"
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        try:
+            compose("train", overrides=[override], return_hydra_config=True)
+        except Exception as error:  # Hydra's MissingConfigException lists the options
+            text = str(error).split("Available options in 'hydra/launcher':", 1)
+            listed = text[1].split("Config search path", 1)[0] if len(text) == 2 else ""
+            options = listed.split()
+            known = f"not a Hydra launcher (one of: {', '.join(options)})" if options else error
+            raise ValueError(f"{LAUNCHER_ENV}={name}: {known}") from None
+    return [override]
 
 
 def is_terminal_failure(run: dict) -> bool:
@@ -72,6 +99,12 @@ class Command:
     sweep: int
     arguments: list[str]
     jobs: list[Job]
+    #: ``hydra/launcher=<name>`` ($ADAPT_PIPELINE_LAUNCHER): the launcher runs the jobs
+    launcher: list[str] = field(default_factory=list)
+
+    @property
+    def label(self) -> str:
+        return f"{len(self.jobs)} runs, sweep {self.sweep}"
 
     @property
     def cost(self) -> float:
@@ -84,6 +117,7 @@ class Command:
             "adapt.train",
             "--multirun",
             *self.arguments,
+            *self.launcher,
             f"hydra.sweep.dir={output}",
         ]
 
@@ -121,14 +155,23 @@ def _chunks(items: list, parts: int) -> list[list]:
 TARGET_SECONDS = 40.0
 
 
-def plan_commands(spec: GroupSpec, todo: list[Job], parallel: int) -> list[Command]:
+def plan_commands(
+    spec: GroupSpec, todo: list[Job], parallel: int, launcher: list[str] | None = None
+) -> list[Command]:
     """Commands that run exactly the ``todo`` jobs, costliest first.
 
     A sweep none of whose jobs is done runs as its own multirun, split by seed into up to
     ``parallel`` commands of about :data:`TARGET_SECONDS` (and into at least ``parallel``
     commands over the group, so that every CPU works). A partly done sweep runs one multirun
-    per remaining combination, its overrides pinned and its missing seeds swept.
+    per remaining combination, its overrides pinned and its missing seeds swept. With a
+    ``launcher`` (:func:`pipelines.spec.launcher_overrides`) a whole sweep is one command: the
+    launcher spreads its jobs over the cluster.
     """
+    if launcher:
+        commands = plan_commands(spec, todo, 1)
+        for command in commands:
+            command.launcher = list(launcher)
+        return commands
     todo_keys = {job.key for job in todo}
     commands: list[Command] = []
     whole: dict[int, list[Job]] = {}
@@ -198,8 +241,9 @@ def _terminate_as_interrupt():
         signal.signal(signal.SIGTERM, previous)
 
 
-def run_commands(commands: list[Command], parallel: int, folder: Path, log) -> list[int]:
-    """Run the commands, at most ``parallel`` at a time (longest first); their exit codes.
+def run_commands(commands: list, parallel: int, folder: Path, log) -> list[int]:
+    """Run the commands (:class:`Command`, or anything with its ``argv(output)`` and ``label``),
+    at most ``parallel`` at a time, in order; their exit codes.
 
     Ctrl-C or SIGTERM stops the running commands (SIGTERM to each, then SIGKILL after a grace
     period) and re-raises KeyboardInterrupt."""
@@ -232,8 +276,8 @@ def run_commands(commands: list[Command], parallel: int, folder: Path, log) -> l
                     command = commands[index]
                     status = "ok" if process.returncode == 0 else f"exit {process.returncode}"
                     log(
-                        f"  command {index + 1}/{len(commands)} ({len(command.jobs)} runs, sweep "
-                        f"{command.sweep}) {status} in {time.monotonic() - started:.0f} s"
+                        f"  command {index + 1}/{len(commands)} ({command.label}) {status} in "
+                        f"{time.monotonic() - started:.0f} s"
                     )
                     if process.returncode != 0:
                         tail = (folder / f"cmd{index}.log").read_text().splitlines()[-15:]
@@ -285,12 +329,13 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         spec = GroupSpec.load(args.group, args.profile)
+        launcher = launcher_overrides()
     except ValueError as error:  # params.yaml (ParamsError), the group, the profile: one line
         print(f"error: {error}", file=sys.stderr)
         return 2
     if args.dry_run:
         for sweep in range(len(spec.sweeps)):
-            print(" ".join(spec.command(sweep)))
+            print(" ".join([*spec.command(sweep), *launcher]))
         return 0
     started = time.time()
     jobs = spec.jobs
@@ -303,13 +348,13 @@ def main(argv: list[str] | None = None) -> int:
             todo = [job for job in jobs if job.key not in chosen]
             if not todo:
                 break
-            commands = plan_commands(spec, todo, args.jobs)
-            estimate = sum(c.cost for c in commands) / max(1, min(args.jobs, len(commands)))
-            log(
-                f"round {round_}: {len(todo)} runs in {len(commands)} commands, "
-                f"~{estimate / 60:.1f} min"
-            )
-            run_commands(commands, args.jobs, STATE / spec.group / f"{attempt}-{round_}", log)
+            commands = plan_commands(spec, todo, args.jobs, launcher)
+            # a launcher's commands only wait on its cluster: all of them at once
+            parallel = len(commands) if launcher else args.jobs
+            estimate = sum(c.cost for c in commands) / max(1, min(parallel, len(commands)))
+            where = f" through {launcher[0]}" if launcher else f", ~{estimate / 60:.1f} min"
+            log(f"round {round_}: {len(todo)} runs in {len(commands)} commands{where}")
+            run_commands(commands, parallel, STATE / spec.group / f"{attempt}-{round_}", log)
             before = len(chosen)
             chosen = reconcile(spec)
             if len(chosen) == before:

@@ -4,6 +4,8 @@ the suite leaves nothing in the checkout (:func:`_checkout_untouched`)."""
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -66,3 +68,14 @@ def _checkout_untouched(workdir: Path) -> Iterator[None]:
 def _isolated_tracking(tracking_uri: str, workdir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("MLFLOW_TRACKING_URI", tracking_uri)
     monkeypatch.chdir(workdir)  # Hydra's outputs/ and multirun/ of in-process runs
+
+
+@pytest.fixture(scope="session")
+def smoke_index(tmp_path_factory: pytest.TempPathFactory) -> str:
+    """results/index.yaml of the checkout for the smoke profile (built once: ~2 min), for the
+    smoke projects of tests/test_dvc.py and tests/test_cluster.py."""
+    out = tmp_path_factory.mktemp("index") / "index.yaml"
+    command = [sys.executable, "-m", "pipelines.index", "--profile", "smoke", "--output", str(out)]
+    root = Path(__file__).resolve().parents[1]
+    subprocess.run(command, cwd=root, check=True, timeout=900, capture_output=True)
+    return out.read_text()

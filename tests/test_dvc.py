@@ -221,15 +221,6 @@ def _stages_run(output: str) -> set[str]:
     return set(re.findall(r"Running stage '([^']+)'", output))
 
 
-@pytest.fixture(scope="module")
-def smoke_index(tmp_path_factory: pytest.TempPathFactory) -> str:
-    """results/index.yaml of the checkout for the smoke profile (built once: ~2 min)."""
-    out = tmp_path_factory.mktemp("index") / "index.yaml"
-    command = [sys.executable, "-m", "pipelines.index", "--profile", "smoke", "--output", str(out)]
-    subprocess.run(command, cwd=ROOT, check=True, timeout=900, capture_output=True)
-    return out.read_text()
-
-
 def _smoke_project(tmp_path: Path, index: str) -> tuple[Path, dict[str, str]]:
     """A copy of the project without outputs on the smoke profile, its index stage done."""
     project = tmp_path / "project"

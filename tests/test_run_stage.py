@@ -216,13 +216,82 @@ def test_plan_commands_split_whole_sweeps_and_pin_partial_ones() -> None:
     assert sum(len(c.jobs) for c in whole) == 4
 
 
+def test_a_launcher_runs_each_whole_sweep_as_one_command() -> None:
+    """With $ADAPT_PIPELINE_LAUNCHER the launcher spreads a sweep's jobs: no split by seed."""
+
+    class Spec:
+        sweeps = [["a"]]
+        jobs = [_job(0, s, "x=1") for s in range(4)]
+
+        def arguments(self, sweep):
+            return ["experiment=g", *self.sweeps[sweep]]
+
+    launcher = ["hydra/launcher=ray_cluster"]
+    (command,) = run.plan_commands(Spec(), Spec.jobs, parallel=2, launcher=launcher)
+    assert command.arguments == ["experiment=g", "a", "seed=0,1,2,3"] and len(command.jobs) == 4
+    assert command.argv(Path("out"))[-2:] == ["hydra/launcher=ray_cluster", "hydra.sweep.dir=out"]
+    assert len(run.plan_commands(Spec(), Spec.jobs, parallel=2)) == 2  # locally: two commands
+
+
+def test_the_pipeline_launcher_is_a_hydra_launcher_or_one_line() -> None:
+    assert run.launcher_overrides({}) == []
+    chosen = run.launcher_overrides({run.LAUNCHER_ENV: "ray_cluster"})
+    assert chosen == ["hydra/launcher=ray_cluster"]
+    with pytest.raises(ValueError) as error:
+        run.launcher_overrides({run.LAUNCHER_ENV: "rai"})
+    assert str(error.value).startswith("ADAPT_PIPELINE_LAUNCHER=rai: not a Hydra launcher (one of:")
+    assert "ray_cluster" in str(error.value) and "\n" not in str(error.value)
+
+
+def test_the_cluster_driver_runs_each_set_of_studies_once() -> None:
+    from pipelines import cluster
+
+    status = {
+        "run@fig4_03": [],
+        "sweep@fig4_21": [],
+        "sweep@fig4_25": [],
+        "plot@fig4_03": [],
+        "index": [],
+        "sweep@fig4_09": [],
+    }
+    stages = cluster.stale_stages(status)
+    assert stages == ["run@fig4_03", "sweep@fig4_09", "sweep@fig4_21", "sweep@fig4_25"]
+    contours = {
+        "fig4_09": {"panels": ["fig4_09"]},
+        "fig4_21": {"panels": ["fig4_21", "fig4_25"]},
+        "fig4_25": {"panels": ["fig4_21", "fig4_25"]},
+    }
+    kept = cluster.one_per_study_set(stages, contours)
+    assert kept == ["run@fig4_03", "sweep@fig4_09", "sweep@fig4_21"]  # 4.25's are 4.21's studies
+    contours["fig4_25"] = {"panels": ["fig4_25", "fig4_09"]}
+    with pytest.raises(ValueError, match="sweep@fig4_25: shares some studies"):
+        cluster.one_per_study_set(stages, contours)
+    argv = cluster.StageJobs("sweep@fig4_21").argv(Path("out"))
+    assert argv[1:] == ["-m", "pipelines.contour", "fig4_21", "--sweeps-only"]
+    assert cluster.StageJobs("run@fig4_03").argv(Path("out"))[3:] == ["fig4_03", "--no-export"]
+
+
+def test_the_cluster_driver_without_a_launcher_says_so_in_one_line() -> None:
+    env = {k: v for k, v in os.environ.items() if k != run.LAUNCHER_ENV}
+    done = subprocess.run(
+        [sys.executable, "-m", "pipelines.cluster", "--dry-run"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and "ADAPT_PIPELINE_LAUNCHER is not set" in done.stderr
+
+
 _SLEEPING_COMMANDS = """
 import os, sys, time
 from pathlib import Path
 from pipelines.run import run_commands
 
 class Sleeper:  # a Command whose process writes its pid and sleeps
-    sweep, jobs = 0, []
+    label = "sleeper"
     def argv(self, output):
         code = f"import os, time; open({str(output) + '.pid'!r}, 'w').write(str(os.getpid()))"
         return [sys.executable, "-c", code + "; time.sleep(120)"]
@@ -263,7 +332,7 @@ def test_sigterm_stops_the_commands_of_a_stage(tmp_path: Path) -> None:
 
 def test_run_commands_restores_the_sigterm_handler(tmp_path: Path) -> None:
     class Quick:
-        sweep, jobs = 0, []
+        label = "quick"
 
         def argv(self, output):
             return [sys.executable, "-c", "pass"]

@@ -13,6 +13,8 @@ version of one job; ``python -m pipelines.index --stale`` lists the stages a bum
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Mapping
 
 #: component → version ("*": everything; the DVC stages and MLflow job matching read this)
@@ -25,7 +27,7 @@ RESULTS_VERSION: dict[str, int] = {
 
 
 #: config keys added after results were computed, each with the (flattened) value at which it
-#: reproduces them: a job's identity (``pipelines.spec.job_key``, the index's study configs)
+#: reproduces them: a job's identity (:func:`job_key`, the index's study configs)
 #: leaves such a key out at that value, so adding it with that default stales no result. A
 #: key's entry is added with the key; ``tests/test_goldens.py`` re-runs, with the key set to
 #: it, every golden recorded without the key (the class's default must be that value).
@@ -66,3 +68,10 @@ def job_version(params: Mapping[str, str], versions: Mapping[str, int] = RESULTS
     used = {str(value) for value in params.values()}
     own = sorted(f"{name}={versions[name]}" for name in versions if name != "*" and name in used)
     return "+".join([str(versions["*"]), *own])
+
+
+def job_key(params: Mapping[str, str]) -> str:
+    """A short stable id of a resolved, flattened config (without its keys at their neutral value,
+    :func:`identity`): the pipeline's job, and a run's tag ``job.key``."""
+    blob = json.dumps(identity(params), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha1(blob.encode()).hexdigest()[:16]

@@ -35,9 +35,10 @@ from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 
+from adapt.run.cli import SKIP_FINISHED_ENV
 from adapt.run.config import CONF_DIR
-from adapt.version import job_version
-from pipelines.spec import PROJECT_ROOT, GroupSpec, Job, job_key
+from adapt.version import job_key, job_version
+from pipelines.spec import PROJECT_ROOT, GroupSpec, Job
 
 STATE = PROJECT_ROOT / "multirun" / "pipeline"
 TERMINAL_FAILURES = ("NumericalError",)
@@ -118,6 +119,8 @@ class Command:
             "--multirun",
             *self.arguments,
             *self.launcher,
+            # a job a launcher retries after its run FINISHED (a lost worker) ends at once
+            f"+hydra.job.env_set.{SKIP_FINISHED_ENV}=1",
             f"hydra.sweep.dir={output}",
         ]
 

@@ -14,9 +14,7 @@ params equal a job's is that job's run.
 
 from __future__ import annotations
 
-import hashlib
 import itertools
-import json
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -30,7 +28,7 @@ from omegaconf import OmegaConf
 import adapt.core.envs  # noqa: F401  (env registration, used by resolvers)
 from adapt.run.config import CONF_DIR, PIPELINE_KEY, run_config  # also registers the resolvers
 from adapt.run.tracking import flatten
-from adapt.version import identity
+from adapt.version import job_key
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 PARAMS_FILE = PROJECT_ROOT / "params.yaml"
@@ -155,13 +153,6 @@ def load_group_files(names: list[str] | None = None) -> dict[str, GroupFile]:
                 str(OmegaConf.select(cfg, "names.algorithm", default="")),
             )
     return out
-
-
-def job_key(params: dict[str, str]) -> str:
-    """A short stable id of a resolved, flattened config (without its keys at their neutral value,
-    :func:`adapt.version.identity`)."""
-    blob = json.dumps(identity(params), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ A missing server program fails these tests (adapt.local_servers.ServerError), it
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import secrets
@@ -504,6 +505,25 @@ def _ray_pipeline(tmp_path: Path, cluster: Cluster, index: str) -> tuple[Path, d
     return project, {**env, **cluster.env, "ADAPT_PIPELINE_LAUNCHER": "ray_cluster"}
 
 
+def _mlflow_client(cluster: Cluster, monkeypatch: pytest.MonkeyPatch) -> MlflowClient:
+    """A client of the cluster's MLflow server, as the sweeps' user."""
+    monkeypatch.setenv("MLFLOW_TRACKING_USERNAME", cluster.mlflow_user)
+    monkeypatch.setenv("MLFLOW_TRACKING_PASSWORD", cluster.mlflow_password)
+    return MlflowClient(cluster.mlflow_uri)
+
+
+def _ray_workers_running_a_job() -> list[int]:
+    """The pids of the Ray workers running a Hydra job now (their title: ``ray::_run_job``)."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if proc.name.isdigit() and (proc / "cmdline").read_bytes().startswith(b"ray::_run_job"):
+                pids.append(int(proc.name))
+        except OSError:
+            continue
+    return pids
+
+
 @pytest.mark.slow
 def test_a_run_and_a_contour_stage_through_ray_give_the_local_tables(
     cluster, tmp_path, smoke_index
@@ -532,3 +552,53 @@ def test_a_run_and_a_contour_stage_through_ray_give_the_local_tables(
     logs = "".join(p.read_text() for p in remote.glob("multirun/pipeline/fig4_03/*/cmd*.log"))
     in_ray = re.findall(r"\(_run_job pid=\d+\)\S*\s+tracked\s+MLflow run (\w+)", logs)
     assert sorted(in_ray) == sorted(curves[1]["run_id"].unique())  # each run in a Ray worker
+
+
+@pytest.mark.slow
+def test_kill_9_of_a_ray_worker_mid_stage_then_a_rerun_runs_no_job_twice(
+    cluster, tmp_path, smoke_index, monkeypatch
+) -> None:
+    """A worker killed mid-job: Ray re-runs its task, and the stage run again finds every job
+    done: one FINISHED run per job, none twice (not even when the worker died after its run
+    finished: the retried job finds that run and ends, pipelines.run's ADAPT_SKIP_FINISHED)."""
+    project, env = _ray_pipeline(tmp_path, cluster, smoke_index)
+    client = _mlflow_client(cluster, monkeypatch)
+    command = [sys.executable, "-m", "pipelines.run", "fig4_37", "--no-export"]
+    log = (tmp_path / "stage.log").open("w")
+    stage = subprocess.Popen(command, cwd=project, env=env, stdout=log, stderr=subprocess.STDOUT)
+
+    def runs(status: str) -> list:
+        experiment = client.get_experiment_by_name("fig4_37")
+        if experiment is None:
+            return []
+        query = f"attributes.status = '{status}'"
+        return client.search_runs([experiment.experiment_id], query, max_results=1000)
+
+    def victims() -> list[int]:
+        """Ray workers whose job's MLflow run is RUNNING (its owner: the worker's pid)."""
+        owners = {json.loads(r.data.tags["adapt.owner"])["pid"] for r in runs("RUNNING")}
+        return sorted(owners & set(_ray_workers_running_a_job()))
+
+    def killable() -> bool:
+        assert stage.poll() is None, (tmp_path / "stage.log").read_text()[-3000:]
+        return bool(runs("FINISHED")) and bool(victims())
+
+    wait_for(killable, 900, "a finished run and a Ray worker running the next")
+    os.kill(victims()[0], signal.SIGKILL)
+    assert stage.wait(timeout=1200) == 0, (tmp_path / "stage.log").read_text()[-3000:]
+    from tests.test_dvc import _call
+
+    again = _call([sys.executable, "-m", "pipelines.run", "fig4_37"], project, env, timeout=600)
+    jobs = int(again.stdout.split(" runs, ")[0].rsplit(" ", 1)[1])
+    assert f"{jobs} runs, {jobs} done" in again.stdout and "round" not in again.stdout
+    finished = runs("FINISHED")
+    keys = Counter(r.data.tags.get("pipeline.job") for r in finished)
+    assert len(finished) == jobs and len(keys) == jobs and None not in keys  # each job once
+    # the killed job's run ended KILLED and Ray's retry ran it anew, or (killed after the run
+    # finished) the retry found it FINISHED and ended at once (ADAPT_SKIP_FINISHED)
+    logs = "".join(p.read_text() for p in project.glob("multirun/pipeline/fig4_37/*/cmd*.log"))
+    assert "A worker died or was killed while executing a task" in logs
+    killed = runs("KILLED")
+    assert killed or "not run again" in logs
+    assert all("is gone" in r.data.tags["error"] for r in killed)
+    assert not runs("RUNNING") and not runs("FAILED")

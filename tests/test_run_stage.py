@@ -229,7 +229,11 @@ def test_a_launcher_runs_each_whole_sweep_as_one_command() -> None:
     launcher = ["hydra/launcher=ray_cluster"]
     (command,) = run.plan_commands(Spec(), Spec.jobs, parallel=2, launcher=launcher)
     assert command.arguments == ["experiment=g", "a", "seed=0,1,2,3"] and len(command.jobs) == 4
-    assert command.argv(Path("out"))[-2:] == ["hydra/launcher=ray_cluster", "hydra.sweep.dir=out"]
+    assert command.argv(Path("out"))[-3:] == [
+        "hydra/launcher=ray_cluster",
+        "+hydra.job.env_set.ADAPT_SKIP_FINISHED=1",
+        "hydra.sweep.dir=out",
+    ]
     assert len(run.plan_commands(Spec(), Spec.jobs, parallel=2)) == 2  # locally: two commands
 
 
@@ -455,3 +459,42 @@ def test_every_configured_class_is_a_component_a_version_entry_can_name() -> Non
         params = {"algorithm._target_": target, "seed": "0"}
         assert job_version(params, {"*": 1, target: 2}) == f"1+{target}=2"
         assert job_version(params, {"*": 1, "adapt.core.Other": 2}) == "1"
+
+
+def test_a_job_whose_run_finished_ends_at_once_when_the_pipeline_retries_it(tmp_path) -> None:
+    """ADAPT_SKIP_FINISHED=1 (the run stages' ``hydra.job.env_set``): a job run again — as Ray
+    re-runs the task of a killed worker whose run had finished — logs no second run; another
+    seed still runs, and without the variable the job runs again."""
+    from mlflow.tracking import MlflowClient
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    env = {**os.environ, "MLFLOW_TRACKING_URI": uri, "ADAPT_HOME": str(tmp_path)}
+
+    def train(*overrides: str) -> str:
+        command = [
+            sys.executable,
+            "-m",
+            "adapt.train",
+            "env=deepsea",
+            "n=3",
+            "total_timesteps=2000",
+            "hydra.run.dir=" + str(tmp_path / "out"),
+            *overrides,
+        ]
+        done = subprocess.run(
+            command, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+        return done.stdout
+
+    skip = "+hydra.job.env_set.ADAPT_SKIP_FINISHED=1"
+    first = train(skip)
+    again = train(skip)
+    run_id = first.split("tracked  MLflow run ", 1)[1].split(",", 1)[0]
+    assert again.strip() == f"done     MLflow run {run_id} is this job's, FINISHED: not run again"
+    train(skip, "seed=1")
+    train()
+    client = MlflowClient(uri)
+    runs = client.search_runs([e.experiment_id for e in client.search_experiments()])
+    seeds = sorted(r.data.tags["seed"] for r in runs if r.info.status == "FINISHED")
+    assert seeds == ["0", "0", "1"]

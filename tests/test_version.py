@@ -184,7 +184,7 @@ def test_a_changed_number_inside_a_core_computation_fails_its_golden(name, monke
 
 
 def test_a_key_at_its_neutral_value_is_left_out_of_a_jobs_identity() -> None:
-    from pipelines.spec import job_key
+    from adapt.version import job_key
 
     params = {"env.id": "adapt/DeepSea-v0", "seed": "0"}
     neutral = {"env.deterministic": "True"}
@@ -207,7 +207,7 @@ def test_a_key_at_its_neutral_value_is_left_out_of_a_jobs_identity() -> None:
 def test_a_components_key_at_its_neutral_value_is_left_out_of_that_components_jobs_only() -> None:
     """ADAPT's ``algorithm.natural_step`` (issue 33) is left out at ``None`` of ADAPT's jobs,
     which never had it, and kept in Counting's, whose results were identified with it."""
-    from pipelines.spec import job_key
+    from adapt.version import job_key
 
     adapt = {"algorithm._target_": "adapt.core.algorithms.adapt.ADAPT", "seed": "0"}
     counting = {"algorithm._target_": "adapt.core.algorithms.counting.Counting", "seed": "0"}

@@ -31,7 +31,7 @@ from adapt.run.config import (
     validate,
 )
 from adapt.run.names import run_names, trial_run_name
-from adapt.version import job_version
+from adapt.version import job_key, job_version
 
 
 def _choices() -> dict[str, str]:
@@ -52,6 +52,7 @@ def describe(cfg: DictConfig, choices: dict[str, str] | None = None) -> tuple[st
 
     choices = _choices() if choices is None else choices
     names = run_names(cfg)
+    flat = flatten(OmegaConf.to_container(cfg, resolve=True))
     objective = names.label.objective
     tags = {
         "env": names.env_label,
@@ -65,11 +66,26 @@ def describe(cfg: DictConfig, choices: dict[str, str] | None = None) -> tuple[st
         "mode": "exploitation-only" if names.offline else "online",
         "protocol": names.protocol,
         # what the run's numbers are keyed by, with its config (adapt/version.py)
-        "results.version": job_version(flatten(OmegaConf.to_container(cfg, resolve=True))),
+        "results.version": job_version(flat),
+        "job.key": job_key(flat),  # a FINISHED run of it lets a retried job end at once
     }
     if "experiment" in choices:
         tags["experiment"] = choices["experiment"]
     return names.run_name, tags
+
+
+#: ``1``: a job whose FINISHED run (same config and results version: tags ``job.key``,
+#: ``results.version``) is in its experiment ends at once. The pipeline's run stages set it
+#: (``hydra.job.env_set``), so that a job a cluster re-runs after losing its worker (Ray retries
+#: the task of a killed worker, even one whose run had finished) is not run twice.
+SKIP_FINISHED_ENV = "ADAPT_SKIP_FINISHED"
+
+
+def _finished_run(cfg: DictConfig) -> str | None:
+    from adapt.run.tracking import finished_run
+
+    _, tags = describe(cfg)
+    return finished_run(cfg.experiment_name, tags["job.key"], tags["results.version"])
 
 
 def _raise_keyboard_interrupt(signum: int, frame: Any) -> None:
@@ -231,6 +247,11 @@ def main(cfg: DictConfig) -> float | None:
     cfg = run_config(cfg)
     if OmegaConf.select(cfg, "sweep.trial") is not None:
         return run_trial(cfg)  # an Optuna trial: errors go back to the sweeper, which goes on
+    if os.environ.get(SKIP_FINISHED_ENV) == "1":
+        done = _finished_run(cfg)
+        if done:
+            print(f"done     MLflow run {done} is this job's, FINISHED: not run again", flush=True)
+            return None
     try:
         final, history, run_id = run_tracked(cfg)
         print(" ".join(f"{k}={v:.4f}" for k, v in final.items()))

@@ -846,6 +846,23 @@ def write_learning_curve(
 # --- Queries for the DVC pipeline (pipelines/): runs by experiment, metric histories, tags ---
 
 
+def finished_run(
+    experiment: str, key: str, version: str, mlflow_client: MlflowClient | None = None
+) -> str | None:
+    """The id of a FINISHED run of ``experiment`` tagged ``job.key`` = ``key`` and
+    ``results.version`` = ``version`` (:func:`adapt.run.cli.describe`), else None."""
+    mlflow_client = mlflow_client or client()
+    found = mlflow_client.get_experiment_by_name(experiment)
+    if found is None:
+        return None
+    query = (
+        f"attributes.status = 'FINISHED' and tags.`job.key` = '{key}' "
+        f"and tags.`results.version` = '{version}'"
+    )
+    runs = mlflow_client.search_runs([found.experiment_id], query, max_results=1)
+    return runs[0].info.run_id if runs else None
+
+
 def experiment_runs(experiment: str, mlflow_client: MlflowClient | None = None) -> list[dict]:
     """Every (non-deleted) run of experiment ``experiment``, oldest first, as plain dicts.
 

@@ -594,11 +594,9 @@ def test_kill_9_of_a_ray_worker_mid_stage_then_a_rerun_runs_no_job_twice(
     finished = runs("FINISHED")
     keys = Counter(r.data.tags.get("pipeline.job") for r in finished)
     assert len(finished) == jobs and len(keys) == jobs and None not in keys  # each job once
-    # the killed job's run ended KILLED and Ray's retry ran it anew, or (killed after the run
-    # finished) the retry found it FINISHED and ended at once (ADAPT_SKIP_FINISHED)
+    # Ray retried the killed worker's task: its run, if it had one, ended KILLED and the job ran
+    # anew, or (killed after its run finished) the retry found that run and ended at once
     logs = "".join(p.read_text() for p in project.glob("multirun/pipeline/fig4_37/*/cmd*.log"))
     assert "A worker died or was killed while executing a task" in logs
-    killed = runs("KILLED")
-    assert killed or "not run again" in logs
-    assert all("is gone" in r.data.tags["error"] for r in killed)
+    assert all("is gone" in r.data.tags["error"] for r in runs("KILLED"))
     assert not runs("RUNNING") and not runs("FAILED")

@@ -82,8 +82,11 @@ SKIP_FINISHED_ENV = "ADAPT_SKIP_FINISHED"
 
 
 def _finished_run(cfg: DictConfig) -> str | None:
-    from adapt.run.tracking import finished_run
+    """The job's FINISHED run, after ending the runs of this host's dead processes: a worker
+    killed while its finished run was still in its spool leaves it RUNNING until then."""
+    from adapt.run.tracking import finished_run, reap_dead_runs
 
+    reap_dead_runs()
     _, tags = describe(cfg)
     return finished_run(cfg.experiment_name, tags["job.key"], tags["results.version"])
 

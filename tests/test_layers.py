@@ -53,7 +53,10 @@ def test_a_layer_imports_nothing_above_it(layer: str) -> None:
 
 
 def test_the_package_has_no_flat_modules_but_its_entry_points() -> None:
-    """The layers are folders; at the top only the package's entry points and its servers."""
+    """The layers are folders; at the top only the package's entry points, its servers, the
+    results version and the CPU pins (which ``adapt/__init__.py`` sets before any layer loads
+    numpy or torch)."""
     flat = {p.name for p in (ROOT / "adapt").glob("*.py")}
     entry_points = {"train.py", "sync.py", "api.py"}
-    assert flat <= {"__init__.py", "local_servers.py", "version.py", *entry_points}, flat
+    allowed = {"__init__.py", "local_servers.py", "version.py", "cpu_dispatch.py", *entry_points}
+    assert flat <= allowed, flat

@@ -95,6 +95,36 @@ def test_old_stores_refused_in_one_line_and_left_as_they_are(old: Path) -> None:
     assert digests(old) == before  # neither migrated nor touched
 
 
+def test_a_store_another_process_is_creating_is_waited_for_not_refused(old: Path) -> None:
+    """A store mid-creation passes through its migrations' older revisions: while its creator
+    holds the store's lock (here: upgrading the old store), a client waits for it, then reads
+    the store at its head revision (CI once saw a sweep refuse a store its peer was creating)."""
+    from adapt.run import tracking
+
+    uri = f"sqlite:///{old / 'mlflow.db'}"
+    code = (
+        "import subprocess, sys, time\n"
+        "from adapt.run.tracking import sqlite_lock\n"
+        "with sqlite_lock(sys.argv[1]):\n"
+        "    print('held', flush=True)\n"
+        "    time.sleep(3)\n"
+        "    subprocess.run([sys.argv[2], 'db', 'upgrade', sys.argv[1]], check=True,"
+        " capture_output=True)\n"
+    )
+    holder = subprocess.Popen(
+        [sys.executable, "-c", code, uri, program("mlflow")], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert holder.stdout.readline() == "held\n"
+        tracking._check_schema.cache_clear()
+        store = tracking._client_for(uri)
+        assert holder.wait(timeout=300) == 0
+    finally:
+        holder.kill()
+        holder.wait()
+    assert "Default" in [e.name for e in store.search_experiments()]
+
+
 @pytest.mark.slow
 def test_the_cli_ends_with_the_upgrade_line(old: Path) -> None:
     """A run refused by the old MLflow store; a sweep (on a new MLflow store) by the old study."""

@@ -94,9 +94,11 @@ def client() -> MlflowClient:
 def _client_for(uri: str) -> MlflowClient:
     """Built once, under :func:`sqlite_lock`: building the first client creates a new store's
     schema, which processes started together would race to do. A store of an older MLflow is
-    refused first (:func:`check_schema`): building the client would migrate it."""
-    check_schema(uri)
+    refused first (:func:`check_schema`): building the client would migrate it. The check is
+    under the lock too: a store another process is creating passes through its migrations'
+    revisions, each an older MLflow's to a reader that does not wait for it."""
     with sqlite_lock(uri):
+        check_schema(uri)
         return MlflowClient(tracking_uri=uri)
 
 

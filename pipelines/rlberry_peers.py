@@ -23,12 +23,25 @@ mapped affinely into [0, 1], :func:`unit_map`, so its Beta-Bernoulli model is va
     /work/rlberry-venv/bin/python pipelines/rlberry_peers.py run --agent ucbvi --label tuned \\
         --param real_time_dp=true bonus_scale_factor=<chosen>   # rlberry_ucbvi_tuned.csv
 
+bsuite's deep_sea_stochastic (``--stochastic``; issue 33): the tables of our Deep Sea with
+``deterministic=False`` (``deepsea_stochastic_<N>.npz``: the transitions of a right move that
+fails with probability 1/N, and the env's ``reward_noise_std`` and ``bad_actions``) become a
+:class:`NoisyRewards` FiniteMDP: N(0, std²) noise on each step's mean reward, and each
+episode's bad flag (a left move on the diagonal, as the env reports it: noisy returns cannot
+tell), written as the rows' ``bad`` column into ``results/bsuite/deep_sea_stochastic/`` and met
+by that experiment's criterion (:data:`CRITERIA`):
+
+    .venv/bin/python -m pipelines.rlberry_peers tables --stochastic
+    /work/rlberry-venv/bin/python pipelines/rlberry_peers.py run --stochastic --agent ucbvi \
+        --label tuned --param real_time_dp=true bonus_scale_factor=0
+
 The table becomes an rlberry ``FiniteMDP`` (every transition of the table; a terminal outcome
 goes to one extra absorbing state of reward 0). Each agent plans over horizon N (γ = 1, the
 agents' finite-horizon setting) and learns in chunks of 10 episodes (``fit(10)``); the returns
 of its training episodes are read from its writer (``episode_rewards``) and written as rows
 ``agent, seed, size, episode, return, wall_seconds``. Like the ADAPT-family runs, a run stops
-at the end of the chunk where bsuite's criterion is first met (0.9 running bad fraction).
+at the end of the chunk where bsuite's criterion is first met (0.9 running bad fraction;
+deep_sea_stochastic: 0.8, from episode 100 on).
 
 ``--budget K`` (K < 10,000) cuts runs at K episodes where the whole budget does not fit the
 machine (dense planning, H·S²·A a step: UCBVI ~0.04 s an episode at N = 28, ~0.7 s at N = 50).
@@ -49,10 +62,21 @@ RESULTS = Path(__file__).resolve().parents[1] / "results" / "bsuite"
 TABLES = RESULTS / "tables"
 CHUNK = 10
 BUDGET = 10_000
+#: bsuite's criteria (its analyses' ``find_solution``), experiment → (threshold of the running
+#: bad fraction, first episode counted): deep_sea's, and deep_sea_stochastic's harsher one
+CRITERIA = {"deep_sea": (0.9, 1), "deep_sea_stochastic": (0.8, 100)}
+#: where each experiment's tables go (``pipelines.bsuite.experiment_folder``)
+FOLDERS = {"deep_sea": RESULTS, "deep_sea_stochastic": RESULTS / "deep_sea_stochastic"}
 
 
-def export_tables(sizes: list[int], folder: Path = TABLES) -> None:
-    """(project venv) Write ``deepsea_<N>.npz``: our DeepSea's table (TabularModel.from_env)."""
+def table_path(size: int, stochastic: bool = False, folder: Path = TABLES) -> Path:
+    """The exported table of Deep Sea N (``deepsea_<N>.npz``; ``deepsea_stochastic_<N>.npz``)."""
+    return folder / f"deepsea{'_stochastic' if stochastic else ''}_{size}.npz"
+
+
+def export_tables(sizes: list[int], folder: Path = TABLES, stochastic: bool = False) -> None:
+    """(project venv) Write :func:`table_path`: our DeepSea's table (TabularModel.from_env);
+    ``stochastic`` (``deterministic=False``): with its ``reward_noise_std`` and ``bad_actions``."""
     import gymnasium as gym
 
     import adapt.core.envs  # noqa: F401
@@ -60,9 +84,14 @@ def export_tables(sizes: list[int], folder: Path = TABLES) -> None:
 
     folder.mkdir(parents=True, exist_ok=True)
     for n in sizes:
-        model = TabularModel.from_env(gym.make("adapt/DeepSea-v0", size=n))
-        np.savez(folder / f"deepsea_{n}.npz", sa=model.sa, next_state=model.next_state,
-                 prob=model.prob, reward=model.reward, initial=model.initial)
+        env = gym.make("adapt/DeepSea-v0", size=n, deterministic=not stochastic)
+        model = TabularModel.from_env(env)
+        extra = {}
+        if stochastic:
+            extra = {"reward_noise_std": env.unwrapped.reward_noise_std,
+                     "bad_actions": env.unwrapped.bad_actions}
+        np.savez(table_path(n, stochastic, folder), sa=model.sa, next_state=model.next_state,
+                 prob=model.prob, reward=model.reward, initial=model.initial, **extra)
 
 
 def unit_map(reward: np.ndarray) -> tuple[float, float]:
@@ -81,12 +110,43 @@ def unit_return(mapped: float, size: int, low: float, width: float) -> float:
     return mapped * width + size * low
 
 
-def finite_mdp(path: Path, unit_rewards: bool = False):
-    """rlberry FiniteMDP of a table: continuation as stored, terminal mass to an absorbing state
-    (reward 0; never acted on within the horizon N); ``unit_rewards``: mapped into [0, 1]."""
-    from rlberry.envs import FiniteMDP
+class NoisyRewards:
+    """The stochastic Deep Sea's extras over a FiniteMDP (mixed in before it, :func:`finite_mdp`):
+    N(0, ``noise_std[s, a]``²) noise on the mean reward of each step, drawn from the env's
+    seeded ``rng``, and each episode's bsuite bad flag: whether it took a pair of
+    ``bad_actions`` (a left move on the diagonal). An episode is what lies between two
+    ``reset`` calls; :meth:`bad_flags` lists the flags of every episode begun so far."""
 
-    table = np.load(path)
+    noise_std: np.ndarray
+    bad_actions: np.ndarray
+
+    def reset(self, seed=None, options=None):
+        if getattr(self, "_steps", 0):
+            self._flags.append(self._bad)
+        if not hasattr(self, "_flags"):
+            self._flags = []
+        self._bad, self._steps = False, 0
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action):
+        self._bad = self._bad or bool(self.bad_actions[self.state, action])
+        self._steps += 1
+        return super().step(action)
+
+    def reward_fn(self, state, action, next_state):
+        mean = super().reward_fn(state, action, next_state)
+        std = self.noise_std[state, action]
+        return mean + std * self.rng.normal() if std else mean
+
+    def bad_flags(self) -> list[bool]:
+        return [*getattr(self, "_flags", []), *([self._bad] if getattr(self, "_steps", 0) else [])]
+
+
+def mdp_arrays(table) -> dict[str, np.ndarray]:
+    """A table's FiniteMDP arrays (``R``, ``P``, ``initial``; and ``noise_std``,
+    ``bad_actions`` of a stochastic table) over its states plus one absorbing state: the
+    continuation as stored, the terminal mass to the absorbing state (reward 0, no noise, never
+    bad; never acted on within the horizon N)."""
     n_states, n_actions = table["reward"].shape
     p = np.zeros((n_states + 1, n_actions, n_states + 1))
     sa = table["sa"]
@@ -95,24 +155,56 @@ def finite_mdp(path: Path, unit_rewards: bool = False):
     p[n_states, :, n_states] = 1.0
     reward = np.zeros((n_states + 1, n_actions))
     reward[:n_states] = table["reward"]
+    arrays = {"R": reward, "P": p, "initial": np.append(table["initial"], 0.0)}
+    for key, dtype in (("reward_noise_std", float), ("bad_actions", bool)):
+        if key in table:
+            padded = np.zeros((n_states + 1, n_actions), dtype=dtype)
+            padded[:n_states] = table[key]
+            arrays["noise_std" if key == "reward_noise_std" else key] = padded
+    return arrays
+
+
+def finite_mdp(path: Path, unit_rewards: bool = False):
+    """rlberry FiniteMDP of a table (:func:`mdp_arrays`), a :class:`NoisyRewards` one for a
+    stochastic table; ``unit_rewards``: mapped into [0, 1] (not for noisy rewards, which leave
+    it: one line)."""
+    from rlberry.envs import FiniteMDP
+
+    table = np.load(path)
+    arrays = mdp_arrays(table)
     if unit_rewards:
+        if "noise_std" in arrays:
+            raise SystemExit("--unit-rewards --stochastic: N(0, 1) reward noise leaves [0, 1], "
+                             "so no affine map makes the rewards Bernoulli means")
         low, width = unit_map(table["reward"])
-        reward[:n_states] = (table["reward"] - low) / width
-    initial = np.append(table["initial"], 0.0)
-    return FiniteMDP(reward, p, initial_state_distribution=initial)
+        arrays["R"][:-1] = (table["reward"] - low) / width
+    if "noise_std" not in arrays:
+        return FiniteMDP(arrays["R"], arrays["P"], initial_state_distribution=arrays["initial"])
+    env = type("NoisyFiniteMDP", (NoisyRewards, FiniteMDP), {})(
+        arrays["R"], arrays["P"], initial_state_distribution=arrays["initial"])
+    env.noise_std, env.bad_actions = arrays["noise_std"], arrays["bad_actions"]
+    return env
 
 
-def solve_episode(returns: list[float]) -> int | None:
-    """bsuite's ``find_solution`` on returns: the first episode (1-based) whose running fraction
-    of bad episodes (return < 1/2, adapt.core.envs.deepsea) is below 0.9; ``None`` if none."""
-    bad = np.cumsum(np.asarray(returns) < 0.5)
-    below = np.flatnonzero(bad / np.arange(1, len(bad) + 1) < 0.9)
+def solve_episode(
+    returns: list[float], bad: list[bool] | None = None, experiment: str = "deep_sea"
+) -> int | None:
+    """bsuite's ``find_solution`` of ``experiment`` (:data:`CRITERIA`): the first episode
+    (1-based), from its first counted one on, whose running fraction of bad episodes is below
+    its threshold (deep_sea: 0.9 from episode 1; deep_sea_stochastic: 0.8 from episode 100);
+    ``None`` if none. The bad flags are ``bad`` where the env reported them, else read from the
+    returns (return < 1/2, adapt.core.envs.deepsea: the deterministic Deep Sea only)."""
+    threshold, first = CRITERIA[experiment]
+    flags = np.asarray(returns) < 0.5 if bad is None else np.asarray(bad, dtype=bool)
+    episode = np.arange(1, len(flags) + 1)
+    below = np.flatnonzero((np.cumsum(flags) / episode < threshold) & (episode >= first))
     return int(below[0]) + 1 if len(below) else None
 
 
-def solved(returns: list[float]) -> bool:
-    """bsuite's 0.9 criterion met at some episode (:func:`solve_episode`)."""
-    return solve_episode(returns) is not None
+def solved(returns: list[float], bad: list[bool] | None = None,
+           experiment: str = "deep_sea") -> bool:
+    """bsuite's criterion met at some episode (:func:`solve_episode`)."""
+    return solve_episode(returns, bad, experiment) is not None
 
 
 def _jit_ucbvi_planning() -> None:
@@ -160,25 +252,32 @@ def run(
     tables: Path = TABLES,
     params: dict | None = None,
     unit_rewards: bool = False,
-) -> tuple[list[float], float]:
+    stochastic: bool = False,
+) -> tuple[list[float], list[bool] | None, float]:
     """One run until bsuite's criterion is met (checked every ``CHUNK`` episodes) or ``budget``
-    episodes: the env's returns of its episodes (mapped back if ``unit_rewards``) and its wall
-    seconds."""
-    path = tables / f"deepsea_{size}.npz"
+    episodes: the env's returns of its episodes (mapped back if ``unit_rewards``), their bad
+    flags (``stochastic``: as the env reports them, else ``None``) and its wall seconds."""
+    path = table_path(size, stochastic, tables)
+    experiment = "deep_sea_stochastic" if stochastic else "deep_sea"
     env = finite_mdp(path, unit_rewards)
     low, width = unit_map(np.load(path)["reward"]) if unit_rewards else (0.0, 1.0)
     agent = make_agent(name, env, size, seed, params)
     started = time.perf_counter()
-    done = 0
+    done, bad = 0, None
     while done < budget:
         agent.fit(CHUNK)
         done += CHUNK
         data = agent.writer.data
         mapped = data[data["tag"] == "episode_rewards"].sort_values("global_step")["value"]
         returns = [unit_return(float(r), size, low, width) for r in mapped]
-        if solved(returns):
+        if stochastic:  # the agent's own copy of the env stepped (rlberry copies it)
+            bad = agent.env.unwrapped.bad_flags()
+            if len(bad) != len(returns):
+                raise RuntimeError(f"{len(bad)} bad flags for {len(returns)} episodes: the "
+                                   f"agent's episodes are not its env's resets")
+        if solved(returns, bad, experiment):
             break
-    return returns, time.perf_counter() - started
+    return returns, bad, time.perf_counter() - started
 
 
 def agent_name(name: str, budget: int = BUDGET, label: str = "") -> str:
@@ -235,7 +334,8 @@ SCAN_HEADER = "agent,config,unit_rewards,seed,size,episodes,solve_episode,wall_s
 def scan(args) -> int:
     """Every config of ``--grid`` (over ``--param``) × sizes × seeds, one summary row a run
     (``solve_episode`` empty: not solved within the budget); resumes an interrupted scan."""
-    out = args.out or RESULTS / "scans" / f"rlberry_{args.agent}.csv"
+    suffix = "_stochastic" if args.stochastic else ""
+    out = args.out or RESULTS / "scans" / f"rlberry_{args.agent}{suffix}.csv"
     out.parent.mkdir(parents=True, exist_ok=True)
     if not out.exists():
         out.write_text(SCAN_HEADER)
@@ -249,15 +349,20 @@ def scan(args) -> int:
             for seed in args.seeds:
                 if (config, unit, seed, size) in done:
                     continue
-                returns, wall = run(args.agent, size, seed, args.budget, args.tables,
-                                    {**fixed, **params}, args.unit_rewards)
-                first = solve_episode(returns)
+                returns, bad, wall = run(args.agent, size, seed, args.budget, args.tables,
+                                         {**fixed, **params}, args.unit_rewards, args.stochastic)
+                first = solve_episode(returns, bad, experiment(args))
                 with out.open("a") as f:
                     f.write(f"{args.agent},{config},{unit},{seed},{size},{len(returns)},"
                             f"{'' if first is None else first},{wall:.3f}\n")
                 print(f"{args.agent} [{config}] unit={unit} N={size} seed={seed}: "
                       f"solved at {first}, {wall:.1f} s", flush=True)
     return 0
+
+
+def experiment(args) -> str:
+    """The bsuite experiment of a command: deep_sea, or deep_sea_stochastic (``--stochastic``)."""
+    return "deep_sea_stochastic" if args.stochastic else "deep_sea"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -278,30 +383,37 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--label", default="", help="run: the agent is rlberry-<agent>-<label>")
     parser.add_argument("--grid", nargs="*", default=[], metavar="KEY=V1,V2",
                         help="scan: the configs, every combination")
+    parser.add_argument("--stochastic", action="store_true",
+                        help="bsuite's deep_sea_stochastic: its tables, criterion and folder; "
+                             "the rows gain the episodes' bad flags (column bad)")
     args = parser.parse_args(argv)
     if args.command == "tables":
-        export_tables(args.sizes, args.tables)
+        export_tables(args.sizes, args.tables, args.stochastic)
         return 0
     if args.command == "scan":
         return scan(args)
     params = parse_params(args.param)
     agent = agent_name(args.agent, args.budget, args.label)
-    out = args.out or RESULTS / f"{agent.replace('-', '_').replace('@', '_')}.csv"
+    folder = FOLDERS[experiment(args)]
+    out = args.out or folder / f"{agent.replace('-', '_').replace('@', '_')}.csv"
     if not out.exists():
-        out.write_text("agent,seed,size,episode,return,wall_seconds\n")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        bad_column = "bad," if args.stochastic else ""
+        out.write_text(f"agent,seed,size,episode,return,{bad_column}wall_seconds\n")
     done = finished_runs(out)
     for size in args.sizes:
         for seed in args.seeds:
             if (seed, size) in done:
                 print(f"{args.agent} N={size} seed={seed}: in {out.name} already", flush=True)
                 continue
-            returns, wall = run(args.agent, size, seed, args.budget, args.tables, params,
-                                args.unit_rewards)
+            returns, bad, wall = run(args.agent, size, seed, args.budget, args.tables, params,
+                                     args.unit_rewards, args.stochastic)
             with out.open("a") as f:  # one run at a time: an interrupted sweep keeps its runs
                 for i, r in enumerate(returns, start=1):
-                    f.write(f"{agent},{seed},{size},{i},{r!r},{wall:.3f}\n")
+                    flag = "" if bad is None else f"{int(bad[i - 1])},"
+                    f.write(f"{agent},{seed},{size},{i},{r!r},{flag}{wall:.3f}\n")
             print(f"{args.agent} N={size} seed={seed}: {len(returns)} episodes, "
-                  f"solved={solved(returns)}, {wall:.1f} s", flush=True)
+                  f"solved={solved(returns, bad, experiment(args))}, {wall:.1f} s", flush=True)
     return 0
 
 

@@ -1,5 +1,7 @@
 """pipelines/rlberry_peers.py's pure parts (rlberry itself runs in a venv of its own): the affine
-reward map of PSRL's runs and bsuite's solve episode, checked by brute force on our Deep Sea."""
+reward map of PSRL's runs and bsuite's solve episode, checked by brute force on our Deep Sea; the
+stochastic Deep Sea's FiniteMDP (its arrays, noise and bad flags) against our env, whose own
+tests check it against bsuite's."""
 
 from __future__ import annotations
 
@@ -7,15 +9,20 @@ import itertools
 
 import gymnasium as gym
 import numpy as np
+import pandas as pd
 import pytest
 
 import adapt.core.envs  # noqa: F401
 from adapt.core.tabular import TabularModel
 from pipelines.rlberry_peers import (
+    NoisyRewards,
     config_text,
+    export_tables,
     grid_configs,
+    mdp_arrays,
     parse_params,
     solve_episode,
+    table_path,
     unit_map,
     unit_return,
 )
@@ -88,3 +95,96 @@ def test_scan_configs_are_every_combination_in_order() -> None:
     assert config_text({}) == "defaults"
     with pytest.raises(SystemExit, match="expected key=value"):
         parse_params(["bonus_scale_factor"])
+
+
+def test_solve_episode_of_deep_sea_stochastic_is_bsuites_from_its_flags() -> None:
+    """The stochastic criterion (running bad fraction below 0.8, from episode 100 on) on the env's
+    flags, against bsuite's own deep_sea_stochastic ``find_solution`` on the same logs."""
+    from pipelines.bsuite import bsuite_log, solutions
+
+    assert solve_episode([0.99] * 120, [False] * 120, "deep_sea_stochastic") == 100
+    assert solve_episode([0.99] * 99, [False] * 99, "deep_sea_stochastic") is None
+    rng = np.random.default_rng(1)
+    runs = [rng.random(300) < p for p in np.linspace(0.7, 0.9, 40)]
+    ours = [solve_episode(np.zeros(len(bad)), bad, "deep_sea_stochastic") for bad in runs]
+    logs = pd.concat([bsuite_log(np.zeros(len(bad)), 10, bad, agent="x", seed=i)
+                      for i, bad in enumerate(runs)])
+    found = solutions(logs, analysis="bsuite.experiments.deep_sea_stochastic.analysis")
+    theirs = [int(row.episode) if row.solved else None for row in found.itertuples()]
+    assert ours == theirs and any(ours) and None in ours
+
+
+class FiniteMDPSteps:
+    """rlberry's ``FiniteMDP`` stepping (rlberry/envs/finite_mdp.py: ``reset`` draws the initial
+    state, ``step`` samples ``P[s, a]`` and rewards ``reward_fn``), for the project's venv."""
+
+    def __init__(self, R, P, initial, seed):
+        self.R, self.P, self.initial = R, P, initial
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self, seed=None, options=None):
+        self.state = int(self.rng.choice(len(self.initial), p=self.initial))
+        return self.state, {}
+
+    def step(self, action):
+        next_state = int(self.rng.choice(self.P.shape[2], p=self.P[self.state, action]))
+        reward = self.reward_fn(self.state, action, next_state)
+        self.state = next_state
+        return next_state, reward, False, False, {}
+
+    def reward_fn(self, state, action, next_state):
+        return self.R[state, action]
+
+
+class NoisyFiniteMDPSteps(NoisyRewards, FiniteMDPSteps):
+    pass
+
+
+def test_the_stochastic_finite_mdp_is_our_stochastic_deep_sea(tmp_path) -> None:
+    """``tables --stochastic`` then :func:`mdp_arrays`: the transitions of our
+    ``deterministic=False`` Deep Sea (a right move fails with probability 1/N), its mean rewards,
+    noise and bad pairs (an absorbing state past the end); :class:`NoisyRewards` replaying the
+    env's episodes reports the env's bad flags, and its noise on the two noisy cells is N(0, 1)."""
+    size = 5
+    export_tables([size], tmp_path, stochastic=True)
+    arrays = mdp_arrays(np.load(table_path(size, True, tmp_path)))
+    env = gym.make("adapt/DeepSea-v0", size=size, deterministic=False)
+    base = env.unwrapped
+    absorbing = size * size
+    for state in range(size * size):
+        for action in range(2):
+            expected = np.zeros(absorbing + 1)
+            for prob, next_state, reward, terminated in base.P[state][action]:
+                expected[absorbing if terminated else next_state] += prob
+                assert reward == arrays["R"][state, action]
+            np.testing.assert_allclose(arrays["P"][state, action], expected, atol=1e-15)
+    right = base.action_mapping[0, 0]  # from cell 0 a right move reaches (1, 1) w.p. 1 - 1/N
+    assert arrays["P"][0, right, size + 1] == pytest.approx(1 - 1 / size)
+    assert arrays["noise_std"][absorbing].sum() == 0 and not arrays["bad_actions"][absorbing].any()
+    np.testing.assert_array_equal(arrays["noise_std"][:absorbing], base.reward_noise_std)
+    np.testing.assert_array_equal(arrays["bad_actions"][:absorbing], base.bad_actions)
+
+    mdp = NoisyFiniteMDPSteps(arrays["R"], arrays["P"], arrays["initial"], seed=0)
+    mdp.noise_std, mdp.bad_actions = arrays["noise_std"], arrays["bad_actions"]
+    policy = np.random.default_rng(0)
+    flags, noise = [], {0: [], 1: []}
+    for episode in range(400):
+        state, _ = env.reset(seed=episode)
+        mdp.reset()
+        done = False
+        while not done:
+            action = int(policy.integers(2))
+            mdp.state = state  # the env's trajectory, replayed
+            _, reward, *_ = mdp.step(action)
+            if arrays["noise_std"][state, action]:
+                noise[action].append(reward - arrays["R"][state, action])
+            else:
+                assert reward == arrays["R"][state, action]
+            state, _, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+        flags.append(info["bad_episode"])
+    assert mdp.bad_flags() == flags and 0 < sum(flags) < len(flags)
+    draws = np.concatenate([noise[0], noise[1]])
+    assert len(draws) > 200
+    assert abs(draws.mean()) < 4 / np.sqrt(len(draws))  # N(0, 1): mean within 4 standard errors
+    assert abs(draws.std() - 1) < 4 / np.sqrt(2 * len(draws))

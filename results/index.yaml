@@ -5,9 +5,9 @@ run_groups:
 - bsuite_deep_sea
 - bsuite_deep_sea_adapt
 - bsuite_deep_sea_adapt_bonus
-- bsuite_deep_sea_adapt_natural
-- bsuite_deep_sea_adapt_natural_n100
 - bsuite_deep_sea_counting
+- bsuite_deep_sea_counting_bonus
+- bsuite_deep_sea_counting_bonus_n100
 - bsuite_deep_sea_n100
 - bsuite_deep_sea_ppo_1000
 - bsuite_deep_sea_ppo_n10_26
@@ -56,9 +56,9 @@ episode_groups:
 - bsuite_deep_sea
 - bsuite_deep_sea_adapt
 - bsuite_deep_sea_adapt_bonus
-- bsuite_deep_sea_adapt_natural
-- bsuite_deep_sea_adapt_natural_n100
 - bsuite_deep_sea_counting
+- bsuite_deep_sea_counting_bonus
+- bsuite_deep_sea_counting_bonus_n100
 - bsuite_deep_sea_n100
 - bsuite_deep_sea_ppo_1000
 - bsuite_deep_sea_ppo_n10_26
@@ -69,9 +69,9 @@ bsuite_experiments:
   - bsuite_deep_sea
   - bsuite_deep_sea_adapt
   - bsuite_deep_sea_adapt_bonus
-  - bsuite_deep_sea_adapt_natural
-  - bsuite_deep_sea_adapt_natural_n100
   - bsuite_deep_sea_counting
+  - bsuite_deep_sea_counting_bonus
+  - bsuite_deep_sea_counting_bonus_n100
   - bsuite_deep_sea_n100
   - bsuite_deep_sea_ppo_1000
   - bsuite_deep_sea_ppo_n10_26
@@ -195,11 +195,11 @@ contours:
     - fig4_39
 run:
   bsuite_deep_sea:
-    jobs: 53940747043b76b3
-    count: 210
+    jobs: c86cd10903ed4a4b
+    count: 105
     version: '1'
     components:
-    - adapt.core.algorithms.counting.Counting
+    - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.envs.deepsea.BsuiteSolved
     - adapt.core.exploration.Bonus
     - adapt.core.features.onehot.OneHotFeatures
@@ -224,26 +224,6 @@ run:
     - adapt.core.exploration.Bonus
     - adapt.core.features.onehot.OneHotFeatures
     - torch.optim.Adam
-  bsuite_deep_sea_adapt_natural:
-    jobs: 90242dc77d06cdb1
-    count: 105
-    version: '1'
-    components:
-    - adapt.core.algorithms.adapt.ADAPT
-    - adapt.core.envs.deepsea.BsuiteSolved
-    - adapt.core.exploration.Bonus
-    - adapt.core.features.onehot.OneHotFeatures
-    - torch.optim.Adam
-  bsuite_deep_sea_adapt_natural_n100:
-    jobs: b433cb49c1832e4e
-    count: 5
-    version: '1'
-    components:
-    - adapt.core.algorithms.adapt.ADAPT
-    - adapt.core.envs.deepsea.BsuiteSolved
-    - adapt.core.exploration.Bonus
-    - adapt.core.features.onehot.OneHotFeatures
-    - torch.optim.Adam
   bsuite_deep_sea_counting:
     jobs: af722920dbc4cad7
     count: 105
@@ -254,12 +234,32 @@ run:
     - adapt.core.exploration.NoExploration
     - adapt.core.features.onehot.OneHotFeatures
     - torch.optim.Adam
-  bsuite_deep_sea_n100:
-    jobs: 3c5f31d21add63cc
+  bsuite_deep_sea_counting_bonus:
+    jobs: f323481551e99473
+    count: 210
+    version: '1'
+    components:
+    - adapt.core.algorithms.counting.Counting
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_counting_bonus_n100:
+    jobs: 04b034d3d8aa59f1
     count: 5
     version: '1'
     components:
     - adapt.core.algorithms.counting.Counting
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.exploration.Bonus
+    - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_n100:
+    jobs: a38966ccba61884d
+    count: 5
+    version: '1'
+    components:
+    - adapt.core.algorithms.adapt.ADAPT
     - adapt.core.envs.deepsea.BsuiteSolved
     - adapt.core.exploration.Bonus
     - adapt.core.features.onehot.OneHotFeatures

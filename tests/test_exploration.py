@@ -129,7 +129,7 @@ class _Returns(TrainingCallback):
 
 
 def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int, **kwargs):
-    """The experiment=bsuite_deep_sea settings: batches of 10 episodes, 10 epochs of Adam
+    """The experiment=bsuite_deep_sea_counting_bonus settings: batches of 10 episodes, 10 epochs of Adam
     (lr 0.3, eps 1e-30) from a fresh optimizer state every batch (or natural steps)."""
     torch.manual_seed(seed)
     env = gym.make("adapt/DeepSea-v0", size=size)
@@ -546,15 +546,15 @@ def test_a_censored_peer_is_a_lower_bound_in_its_agents_column() -> None:
     assert "cut at 1,000 episodes where it has no whole-budget run" in line
 
 
-def test_the_adapt_natural_preset_solves_deep_sea_within_3n_episodes() -> None:
-    """experiment=bsuite_deep_sea_adapt_natural (ADAPT: ridge fit, consistent J, count bonus,
+def test_the_bsuite_deep_sea_preset_solves_deep_sea_within_3n_episodes() -> None:
+    """experiment=bsuite_deep_sea (its best explorer, ADAPT: ridge fit, consistent J, count bonus,
     natural steps, an update after every episode; benchmarks/exploration.md, phase 6) at N = 8, a
     size bsuite does not score, seed 0: bsuite's find_solution meets its criterion within 3·N = 24
     episodes, the run stops there (the preset's stop), and the greedy policy's exact return is the
     optimum 0.99."""
     from adapt.run.build import build
 
-    cfg = compose_train("experiment=bsuite_deep_sea_adapt_natural", "n=8", "seed=0")
+    cfg = compose_train("experiment=bsuite_deep_sea", "n=8", "seed=0")
     assert cfg.algorithm._target_ == "adapt.core.algorithms.adapt.ADAPT"
     assert cfg.algorithm.objective == "consistent" and cfg.algorithm.batch_size == 8
     assert cfg.algorithm.exploration._target_ == "adapt.core.exploration.Bonus"
@@ -579,8 +579,7 @@ def test_the_adapt_natural_groups_run_one_explorer() -> None:
         cfg.pop("experiment_name"), cfg.pop("pipeline")  # the pipeline block is not run config
         return cfg
 
-    assert plain("experiment=bsuite_deep_sea_adapt_natural_n100") == plain(
-        "experiment=bsuite_deep_sea_adapt_natural", "n=100")
+    assert plain("experiment=bsuite_deep_sea_n100") == plain("experiment=bsuite_deep_sea", "n=100")
     stochastic = compose_train("experiment=bsuite_deep_sea_stochastic_adapt", "n=12")
     assert stochastic.algorithm._target_ == "adapt.core.algorithms.adapt.ADAPT"
     assert (stochastic.algorithm.natural_step, stochastic.algorithm.batch_size) == (10, 12)

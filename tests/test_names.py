@@ -146,14 +146,15 @@ def test_titles_come_from_the_group_files() -> None:
 def test_adapt_with_natural_steps_is_named_like_countings() -> None:
     """``algorithm.natural_step`` adds ``-natural`` to ADAPT's label as to Counting's; the printed
     J takes no natural steps (``ADAPT.natural_objectives``), so it has no such label."""
-    cfg = compose_train("experiment=bsuite_deep_sea", "algorithm=adapt", "n=20",
-                        "algorithm.natural_step=10")
+    cfg = compose_train("experiment=bsuite_deep_sea_counting_bonus", "algorithm=adapt",
+                        "n=20", "algorithm.natural_step=10")
     assert names.run_names(cfg).run_name == "adapt-consistent-bonus-natural/deepsea-n20/seed0"
     assert names.run_names(cfg).label.legend == "ADAPT (consistent J, bonus, natural steps)"
     natural = {key for key in names.labels() if key.startswith("adapt-") and "natural" in key}
     assert natural == {"adapt-consistent-natural", "adapt-consistent-bonus-natural",
                        "adapt-consistent-posterior-natural"}
-    plain = names.run_names(compose_train("experiment=bsuite_deep_sea", "algorithm=adapt"))
+    plain = names.run_names(compose_train("experiment=bsuite_deep_sea_counting_bonus",
+                                                 "algorithm=adapt"))
     assert plain.label.key == "adapt-consistent-bonus"
 
 

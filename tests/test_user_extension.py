@@ -157,7 +157,7 @@ FILES = {
     "conf/experiment/my_deepsea.yaml": """
         # @package _global_
         defaults:
-          - bsuite_deep_sea
+          - bsuite_deep_sea_counting_bonus
           - override /env: bsuite_deepsea
           - _self_
         experiment_name: my_deepsea

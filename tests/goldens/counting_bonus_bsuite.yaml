@@ -1,6 +1,6 @@
-# Golden run counting_bonus_bsuite (pipelines/goldens.py): the run of results/bsuite_deep_sea/curves.csv.gz where the columns equal `where`,
+# Golden run counting_bonus_bsuite (pipelines/goldens.py): the run of results/bsuite_deep_sea_counting_bonus/curves.csv.gz where the columns equal `where`,
 # re-run for its first `checkpoints` evaluation points. Written by `python -m pipelines.goldens record`.
-group: bsuite_deep_sea
+group: bsuite_deep_sea_counting_bonus
 where:
   label: counting-bonus
   n: '10'
@@ -57,7 +57,7 @@ config:
     features: onehot
     optimizer: adam
   total_timesteps: 100000
-  experiment_name: bsuite_deep_sea
+  experiment_name: bsuite_deep_sea_counting_bonus
   threads: 1
   progress: false
   eval:

@@ -129,8 +129,8 @@ class _Returns(TrainingCallback):
 
 
 def _deep_sea_run(algorithm, exploration, size: int, episodes: int, seed: int, **kwargs):
-    """The experiment=bsuite_deep_sea_counting_bonus settings: batches of 10 episodes, 10 epochs of Adam
-    (lr 0.3, eps 1e-30) from a fresh optimizer state every batch (or natural steps)."""
+    """The experiment=bsuite_deep_sea_counting_bonus settings: batches of 10 episodes, 10 epochs
+    of Adam (lr 0.3, eps 1e-30) from a fresh optimizer state every batch (or natural steps)."""
     torch.manual_seed(seed)
     env = gym.make("adapt/DeepSea-v0", size=size)
     features = OneHotFeatures(env.observation_space, env.action_space)

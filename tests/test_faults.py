@@ -332,7 +332,6 @@ def test_a_full_disk_is_one_line_and_keeps_what_was_stored(tmp_path: Path) -> No
         subprocess.run(["umount", "-l", str(disk)], check=False)
 
 
-
 def test_the_reaper_ends_dead_runs_of_this_host_only(tracking_uri: str) -> None:
     """``reap_dead_runs`` (every run's start, ``pipelines.run``'s reconcile): KILLED for a run
     whose process of this host is gone; a live one and another host's are left RUNNING."""
@@ -360,3 +359,64 @@ def test_the_reaper_ends_dead_runs_of_this_host_only(tracking_uri: str) -> None:
     assert states == {"dead": "KILLED", "alive": "RUNNING", "elsewhere": "RUNNING"}
     reason = store.get_run(runs["dead"]).data.tags["error"]
     assert reason.startswith(f"its process {dead.pid} on ") and "is gone" in reason
+
+
+def test_a_dead_run_whose_spool_another_process_delivers_is_waited_for(
+    tracking_uri: str, tmp_path: Path
+) -> None:
+    """Two jobs starting together on a cluster both reap the run of a killed worker, its end
+    FINISHED still in its spool: the one that finds the other delivering it (the spool's lock
+    taken) returns once the store holds that end — so the retried job, asking next for its
+    FINISHED run, finds it and is not run twice (CI at 5895ca8: 17 runs of 16 jobs)."""
+    import threading
+
+    from mlflow.tracking import MlflowClient
+
+    from adapt.run.owner import current_owner
+    from adapt.run.spool import Spool, end_op, metric_op
+    from adapt.run.tracking import OWNER_TAG, SPOOL_TAG, ensure_experiment, reap_dead_runs
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    owner = {**current_owner(), "pid": dead.pid}
+    store = MlflowClient(tracking_uri)
+    run_id = store.create_run(ensure_experiment("reaped-twice")).info.run_id
+    folder = tmp_path / "spool" / run_id
+    store.set_tag(run_id, SPOOL_TAG, str(folder))
+    store.set_tag(run_id, OWNER_TAG, json.dumps(owner))
+    spool = Spool.create(folder, tracking_uri, run_id, owner)
+    now = int(time.time() * 1000)
+    spool.append(metric_op("eval/return", 1.0, now, 0))
+    spool.append(end_op("FINISHED", now))
+    spool.close()
+    holder = subprocess.Popen(  # the other reaper: holds the spool's lock while it delivers
+        [
+            sys.executable,
+            "-c",
+            "import sys; from filelock import FileLock; lock = FileLock(sys.argv[1]); "
+            "lock.acquire(); print('locked', flush=True); sys.stdin.readline(); lock.release()",
+            str(folder / "lock"),
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert holder.stdout.readline().strip() == "locked"
+    seen: dict[str, object] = {}
+
+    def reap() -> None:
+        seen["reaped"] = reap_dead_runs(store)
+        seen["status"] = store.get_run(run_id).info.status
+
+    reaper = threading.Thread(target=reap)
+    reaper.start()
+    time.sleep(2.0)
+    assert reaper.is_alive(), f"the reaper returned while the spool was being delivered: {seen}"
+    store.log_metric(run_id, "eval/return", 1.0, now, 0)  # what the other reaper delivers …
+    store.set_terminated(run_id, "FINISHED", now)  # … its end last, then it frees the spool
+    holder.communicate("\n", timeout=60)
+    shutil.rmtree(folder)
+    reaper.join(timeout=60)
+    assert not reaper.is_alive()
+    assert seen == {"reaped": [run_id], "status": "FINISHED"}
+    assert store.get_run(run_id).info.status == "FINISHED"

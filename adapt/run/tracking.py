@@ -31,7 +31,7 @@ from mlflow.entities import Metric, Param, RunStatus, RunTag
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 
-from adapt.run.spool import Spool, batches, counts, end_op, metric_op, tags_op
+from adapt.run.spool import OPS, Spool, batches, counts, end_op, metric_op, tags_op
 
 HOME_ENV = "ADAPT_HOME"
 _URL_PASSWORD = re.compile(r"(?P<head>[A-Za-z][\w+.-]*://[^\s:/@'\"]*:)[^\s@/'\"]+(?=@)")
@@ -1079,16 +1079,43 @@ def reap_dead_runs(mlflow_client: MlflowClient | None = None) -> list[str]:
                     "is gone; ended KILLED by the next command that opened the store"
                 )
                 folder = Path(run.data.tags.get(SPOOL_TAG) or spool_folder(run.info.run_id))
-                if (folder / "ops.jsonl").is_file():
-                    deliver_spool(folder, mlflow_client, reason)
-                else:
-                    mlflow_client.set_tag(run.info.run_id, "error", reason)
-                    mlflow_client.set_terminated(run.info.run_id, status="KILLED")
+                _end_dead_run(run.info.run_id, folder, mlflow_client, reason)
                 reaped.append(run.info.run_id)
             token = page.token
             if not token:
                 break
     return reaped
+
+
+#: how long :func:`reap_dead_runs` waits for another process delivering a dead run's spool
+REAP_WAIT_SECONDS = 600.0
+
+
+def _end_dead_run(run_id: str, folder: Path, mlflow_client: MlflowClient, reason: str) -> None:
+    """Bring RUNNING run ``run_id`` of a dead process to its end: its spool delivered (its end
+    FINISHED, if it had finished), else KILLED — and, when another process is delivering that
+    spool, wait until the store holds the end, so that a retried job asking next for a FINISHED
+    run is told the truth (two workers' jobs reap the same dead run together on a cluster)."""
+    deadline = time.monotonic() + REAP_WAIT_SECONDS
+    while True:
+        if (folder / OPS).is_file():
+            if deliver_spool(folder, mlflow_client, reason).get("busy") != 1:
+                return
+        # no spool left (none was written, or its deliverer removed it after the end): the
+        # store says whether that end was delivered; a run still RUNNING here had no spool
+        status = mlflow_client.get_run(run_id).info.status
+        if status != "RUNNING":
+            return
+        if not (folder / OPS).is_file():
+            mlflow_client.set_tag(run_id, "error", reason)
+            mlflow_client.set_terminated(run_id, status="KILLED")
+            return
+        if time.monotonic() > deadline:
+            raise TrackingError(
+                f"run {run_id}: another process has been delivering its spool {folder} for "
+                f"{REAP_WAIT_SECONDS:.0f} s and the store still has it RUNNING"
+            )
+        time.sleep(0.2)
 
 
 def deliver_spool(
@@ -1098,7 +1125,8 @@ def deliver_spool(
     the store, in order, and remove the spool. A spool without its run's end (the process was
     killed) gets it first: the run's :data:`SERIES_ARTIFACT` from the spooled metrics, an
     ``error`` tag (``reason``) and the end KILLED. Idempotent: what was delivered is counted in
-    the spool, and a metric delivered twice is stored once. Returns the counts delivered."""
+    the spool, and a metric delivered twice is stored once. Returns the counts delivered
+    (``busy``: 1 when another process holds the spool's lock, delivering it now)."""
     from filelock import FileLock, Timeout
 
     from adapt.run.owner import gone
@@ -1110,7 +1138,11 @@ def deliver_spool(
         lock = FileLock(str(folder / "lock"), timeout=0)
         lock.acquire()
     except Timeout:
-        return {"operations": 0}  # another process is delivering it
+        return {"operations": 0, "busy": 1}  # another process is delivering it
+    if not (folder / OPS).is_file():  # delivered and removed meanwhile (the lock made anew)
+        lock.release()
+        box.remove()
+        return {"operations": 0}
     try:
         ops = box.ops()
         if not any("end" in op for op in ops):

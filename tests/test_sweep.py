@@ -488,6 +488,7 @@ def test_stale_trials_are_told_fail_or_their_finished_value(
     host fails once its heartbeat is older than the grace period."""
     from adapt.run.tracking import TrackedRun
     from hydra_plugins.adapt_sweeper._owners import HEARTBEAT_ATTR, OWNER_ATTR, current_owner
+    from hydra_plugins.adapt_sweeper._sampler import SLOT_ATTR, free_slot, held_slot
     from hydra_plugins.adapt_sweeper._study import Settler
 
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
@@ -520,6 +521,9 @@ def test_stale_trials_are_told_fail_or_their_finished_value(
     assert "is gone" in second.user_attrs["fail_reason"]
     assert "no heartbeat for over 30" in third.user_attrs["fail_reason"]
     assert MlflowClient(tracking_uri).get_run(killed.run_id).info.status == "KILLED"
+    # asked before slots, each FAIL trial frees its number: the next trial is proposed as trial 1
+    assert [t.user_attrs.get(SLOT_ATTR) for t in after] == [None, 1, 2, None]
+    assert [held_slot(t) for t in after] == [0, None, None, 3] and free_slot(after, 4) == 1
 
 
 def test_no_repeated_proposal_and_trial_k_has_its_own_seed() -> None:
@@ -541,6 +545,84 @@ def test_no_repeated_proposal_and_trial_k_has_its_own_seed() -> None:
     many = proposals(40)  # 100 points: 40 independent draws would repeat some (p > 0.999)
     assert len(set(many)) == 40
     assert proposals(5) == many[:5] and proposals(5, seed=1) != many[:5]
+
+
+def test_a_study_continued_after_a_cut_off_trial_is_the_uninterrupted_study() -> None:
+    """A trial cut off (FAIL with ``fail_reason``, as the sweeper's settler marks a trial of a
+    killed or interrupted sweep) frees its slot: the trials asked after it are the uninterrupted
+    study's, trial for trial, TPE's proposals (from the 11th trial on) included. A trial whose
+    objective failed keeps its slot: the next trial is proposed as the next one."""
+    from optuna.distributions import IntDistribution
+    from optuna.samplers import TPESampler
+
+    from hydra_plugins.adapt_sweeper import _space
+    from hydra_plugins.adapt_sweeper._sampler import TrialSeededSampler
+
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    space = {"a": IntDistribution(0, 99), "b": IntDistribution(0, 99)}
+
+    def complete_trials(cut: int | None = None, failed: int | None = None) -> list[tuple]:
+        sampler = TrialSeededSampler(lambda s: TPESampler(seed=s), list(space), 3)
+        study = optuna.create_study(direction="maximize", sampler=sampler)
+        while len(study.get_trials(states=(TrialState.COMPLETE,))) < 14:
+            trial = study.ask()
+            sampler.record_slot(study, trial)  # as the sweep does (_loop._ask)
+            a, b = (_space.suggest(trial, n, d) for n, d in space.items())
+            if trial.number in (cut, failed):
+                attr = "fail_reason" if trial.number == cut else "error"
+                trial.set_user_attr(attr, "its sweep is gone" if attr == "fail_reason" else "nan")
+                study.tell(trial, state=TrialState.FAIL)
+            else:
+                study.tell(trial, -float((a - 37) ** 2 + (b - 61) ** 2))
+        done = study.get_trials(states=(TrialState.COMPLETE,))
+        return [(t.params["a"], t.params["b"], t.value) for t in done]
+
+    straight = complete_trials()
+    assert len(set(straight)) == 14
+    assert complete_trials(cut=5) == straight  # cut in the random start-up phase
+    assert complete_trials(cut=11) == straight  # cut among TPE's proposals
+    failed = complete_trials(failed=5)
+    assert failed[:5] == straight[:5] and failed[5:9] == straight[6:10]  # random start-up
+
+
+@pytest.mark.slow
+def test_a_sweep_killed_mid_trial_then_continued_is_the_uninterrupted_sweep(
+    tmp_path, tracking_uri
+) -> None:
+    """``kill -9`` of a sweep (one job at a time, as the pipeline runs a study) in a trial, then
+    the same command: the study's COMPLETE trials are the uninterrupted sweep's, parameters and
+    values, TPE's proposals included (12 trials)."""
+    straight, cut = (Sweep(tmp_path / k, tracking_uri) for k in ("straight", "cut"))
+    for sweep in (straight, cut):
+        sweep.folder.mkdir()
+    proc = cut.start(*SLOWER, n_trials=12)
+
+    def killable() -> bool:
+        assert proc.poll() is None, (cut.folder / "sweep.log").read_text()[-3000:]
+        trials = by_role(cut.runs(), "trial")
+        done = sum(r.info.status == "FINISHED" for r in trials)
+        now = time.time() * 1000  # a trial 0.5 s into its 2-4 s: the kill lands inside it
+        started = [
+            r for r in trials if r.info.status == "RUNNING" and now - r.info.start_time > 500
+        ]
+        return done >= 2 and bool(started)
+
+    wait_for(killable, 200, "two finished trials and one running")
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    wait_for(lambda: not group_alive(proc.pid), 30, "the sweep to die")
+    again = cut.run(*SLOWER, n_trials=12, timeout=400)
+    assert again.returncode == 0, again.stderr[-3000:]
+    uninterrupted = straight.run(*SLOWER, n_trials=12, timeout=400)
+    assert uninterrupted.returncode == 0, uninterrupted.stderr[-3000:]
+
+    def complete(sweep: Sweep) -> list[tuple]:
+        trials = sweep.study("deepsea-n4").get_trials(states=(TrialState.COMPLETE,))
+        return [(tuple(sorted(t.params.items())), t.value) for t in trials]
+
+    resumed = cut.study("deepsea-n4")
+    assert [t.state for t in resumed.trials].count(TrialState.FAIL) == 1, resumed.trials
+    assert complete(cut) == complete(straight) and len(complete(cut)) == 12
 
 
 @pytest.mark.slow

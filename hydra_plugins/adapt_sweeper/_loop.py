@@ -190,6 +190,7 @@ class Sweep:
         asked: list[optuna.Trial] = []
         for _ in range(n):
             trial = study.ask()
+            plan.sampler.record_slot(study, trial)
             trial.set_user_attr(OWNER_ATTR, self.owner)
             self.heartbeat.add(trial)
             if not claimed(study, trial.number, self.n_trials):

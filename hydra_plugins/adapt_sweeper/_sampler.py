@@ -1,8 +1,15 @@
 """A sampler seeded per trial, which never proposes a taken parameter set (README, "Sweeps").
 
 Each trial gets a fresh sampler built from the sampler config with a seed derived from
-``sampler.seed`` and the trial number, so trial k's random start-up proposal is the same
-whether the study ran in one go, resumed, in batches or shared; no private sampler state.
+``sampler.seed`` and the trial's *slot*, so the k-th proposal is the same whether the study ran
+in one go, resumed, in batches or shared; no private sampler state. A trial's slot is the
+smallest not held by another trial (user attr ``slot``; a trial from before slots holds its
+number): a trial cut off by an interruption (FAIL with ``fail_reason``, set by the sweeper's
+settler, which gives a trial asked before slots its number as its slot) or skipped frees its
+slot, so the trial asked after it is proposed as the cut-off one was, and a study continued
+after a kill is the study an uninterrupted run gives (one job at a time). A trial whose
+objective failed keeps its slot (its proposal would fail again). The committed studies' FAIL
+trials, settled before slots, hold their numbers: they replay as they were run.
 """
 
 from __future__ import annotations
@@ -22,6 +29,10 @@ log = logging.getLogger(__name__)
 #: builds a sampler from its config with the given seed (None: unseeded)
 SamplerFactory = Callable[[int | None], BaseSampler]
 TAKEN_STATES = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+#: a trial's user attr: the slot its proposal was seeded with
+SLOT_ATTR = "slot"
+#: user attrs of a FAIL trial that never gave its objective (cut off, or skipped): its slot is free
+FREEING_ATTRS = ("fail_reason", "skipped")
 
 
 def derived_seed(*parts: int) -> int:
@@ -29,10 +40,28 @@ def derived_seed(*parts: int) -> int:
     return int(np.random.SeedSequence([abs(int(p)) for p in parts]).generate_state(1)[0])
 
 
+def held_slot(trial: FrozenTrial) -> int | None:
+    """The slot ``trial`` holds: its user attr ``slot`` (its number if it has none: a trial of a
+    study from before slots), None if it is a FAIL that never gave its objective."""
+    slot = trial.user_attrs.get(SLOT_ATTR)
+    if slot is None:
+        return trial.number
+    if trial.state == TrialState.FAIL and any(a in trial.user_attrs for a in FREEING_ATTRS):
+        return None
+    return int(slot)
+
+
+def free_slot(trials: Sequence[FrozenTrial], number: int) -> int:
+    """The smallest slot no trial of ``trials`` but trial ``number`` holds (:func:`held_slot`)."""
+    held = {held_slot(t) for t in trials if t.number != number}
+    return next(slot for slot in range(len(held) + 1) if slot not in held)
+
+
 class TrialSeededSampler(BaseSampler):
-    """Delegates trial k to ``factory(derived_seed(seed, k))``; a complete proposal equal to the
-    parameters of a COMPLETE, RUNNING or WAITING trial is drawn again from a sampler with another
-    derived seed (a random one after half of ``max_draws``)."""
+    """Delegates the trial in slot k (:func:`free_slot`) to ``factory(derived_seed(seed, k))``;
+    a complete proposal equal to the parameters of a COMPLETE, RUNNING or WAITING trial is drawn
+    again from a sampler with another derived seed (a random one after half of ``max_draws``).
+    The sweep stores each trial's slot (:meth:`record_slot`) right after asking it."""
 
     def __init__(
         self,
@@ -48,18 +77,30 @@ class TrialSeededSampler(BaseSampler):
         self.repeats_avoided = 0
         self._shared = factory(None) if seed is None else None
         self._by_trial: dict[int, BaseSampler] = {}
+        self._slots: dict[int, int] = {}
         #: the delegate's class name (for the MLflow parent run's tags)
         self.kind = type(self._shared or factory(seed)).__name__
 
-    def _for(self, number: int) -> BaseSampler:
+    def slot(self, study: optuna.Study, number: int) -> int:
+        """Trial ``number``'s slot: chosen at its first proposal, fixed from then on."""
+        if number not in self._slots:
+            self._slots[number] = free_slot(study.get_trials(deepcopy=False), number)
+        return self._slots[number]
+
+    def record_slot(self, study: optuna.Study, trial: optuna.Trial) -> None:
+        """Store ``trial``'s slot in the study (user attr ``slot``), for the trials asked next."""
+        trial.set_user_attr(SLOT_ATTR, self.slot(study, trial.number))
+
+    def _for(self, study: optuna.Study, number: int) -> BaseSampler:
         if self._shared is not None:
             return self._shared
         if number not in self._by_trial:
-            self._by_trial[number] = self.factory(derived_seed(self.seed or 0, number))
+            slot = self.slot(study, number)
+            self._by_trial[number] = self.factory(derived_seed(self.seed or 0, slot))
         return self._by_trial[number]
 
-    def _redraw(self, number: int, draw: int) -> BaseSampler:
-        seed = derived_seed(self.seed or 0, number, draw + 1)
+    def _redraw(self, study: optuna.Study, number: int, draw: int) -> BaseSampler:
+        seed = derived_seed(self.seed or 0, self.slot(study, number), draw + 1)
         if draw < self.max_draws // 2:
             return self.factory(seed)
         return RandomSampler(seed=seed)
@@ -74,12 +115,12 @@ class TrialSeededSampler(BaseSampler):
     def infer_relative_search_space(
         self, study: optuna.Study, trial: FrozenTrial
     ) -> dict[str, BaseDistribution]:
-        return self._for(trial.number).infer_relative_search_space(study, trial)
+        return self._for(study, trial.number).infer_relative_search_space(study, trial)
 
     def sample_relative(
         self, study: optuna.Study, trial: FrozenTrial, search_space: dict[str, BaseDistribution]
     ) -> dict[str, Any]:
-        params = self._for(trial.number).sample_relative(study, trial, search_space)
+        params = self._for(study, trial.number).sample_relative(study, trial, search_space)
         if not all(n in params for n in self.names):
             return params
         taken = self._taken(study, trial)
@@ -87,7 +128,8 @@ class TrialSeededSampler(BaseSampler):
             if tuple(params[n] for n in self.names) not in taken:
                 break
             self.repeats_avoided += 1
-            params = self._redraw(trial.number, draw).sample_relative(study, trial, search_space)
+            sampler = self._redraw(study, trial.number, draw)
+            params = sampler.sample_relative(study, trial, search_space)
         return params
 
     def sample_independent(
@@ -97,7 +139,7 @@ class TrialSeededSampler(BaseSampler):
         param_name: str,
         param_distribution: BaseDistribution,
     ) -> Any:
-        sampler = self._for(trial.number)
+        sampler = self._for(study, trial.number)
         value = sampler.sample_independent(study, trial, param_name, param_distribution)
         others = [n for n in self.names if n != param_name]
         if param_name not in self.names or not all(n in trial.params for n in others):
@@ -111,7 +153,7 @@ class TrialSeededSampler(BaseSampler):
             if key(value) not in taken:
                 return value
             self.repeats_avoided += 1
-            sampler = self._redraw(trial.number, draw)
+            sampler = self._redraw(study, trial.number, draw)
             value = sampler.sample_independent(study, trial, param_name, param_distribution)
         log.warning(
             "trial %d repeats %s: the search space looks exhausted", trial.number, key(value)
@@ -125,9 +167,10 @@ class TrialSeededSampler(BaseSampler):
         state: TrialState,
         values: Sequence[float] | None,
     ) -> None:
-        self._for(trial.number).after_trial(study, trial, state, values)
+        self._for(study, trial.number).after_trial(study, trial, state, values)
+        self._slots.pop(trial.number, None)
         if self._shared is None:
             self._by_trial.pop(trial.number, None)
 
     def reseed_rng(self) -> None:
-        """Nothing to do: every trial's sampler is seeded from its number."""
+        """Nothing to do: every trial's sampler is seeded from its slot."""

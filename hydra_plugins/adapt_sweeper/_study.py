@@ -18,6 +18,7 @@ from adapt.run.config import run_config
 from adapt.run.tracking import flatten, kill_running, redact, study_runs
 from adapt.sweeps.studies import SweepError, open_storage  # noqa: F401  (open_storage re-exported)
 from hydra_plugins.adapt_sweeper._owners import stale_reason
+from hydra_plugins.adapt_sweeper._sampler import SLOT_ATTR
 
 log = logging.getLogger(__name__)
 
@@ -108,13 +109,19 @@ def claimed(study: optuna.Study, number: int, n_trials: int) -> bool:
 
 class Settler:
     """Ends trials nobody runs any more: COMPLETE with the objective of their MLflow trial run if
-    it FINISHED (user attr ``recovered``), else FAIL (user attr ``fail_reason``); their MLflow
-    runs still RUNNING end KILLED."""
+    it FINISHED (user attr ``recovered``), else FAIL (user attr ``fail_reason``, and ``slot``:
+    the slot it frees, its number for a trial asked before slots); their MLflow runs still
+    RUNNING end KILLED."""
 
     def __init__(self, storage: optuna.storages.BaseStorage, experiment: str, grace: float) -> None:
         self.storage = storage
         self.experiment = experiment
         self.grace = grace
+
+    def _trial_id(self, study: optuna.Study, number: int) -> int:
+        """A trial of another process: the storage's public API addresses it by number."""
+        study_id = self.storage.get_study_id_from_name(study.study_name)
+        return self.storage.get_trial_id_from_study_id_trial_number(study_id, number)
 
     def _set_user_attr(
         self, study: optuna.Study, number: int, held: optuna.Trial | None, key: str, value: Any
@@ -122,10 +129,12 @@ class Settler:
         if held is not None:
             held.set_user_attr(key, value)
             return
-        # a trial of another process: the storage's public API addresses it by number
-        study_id = self.storage.get_study_id_from_name(study.study_name)
-        trial_id = self.storage.get_trial_id_from_study_id_trial_number(study_id, number)
-        self.storage.set_trial_user_attr(trial_id, key, value)
+        self.storage.set_trial_user_attr(self._trial_id(study, number), key, value)
+
+    def _user_attrs(self, study: optuna.Study, number: int, held: optuna.Trial | None) -> dict:
+        if held is not None:
+            return dict(held.user_attrs)
+        return dict(self.storage.get_trial(self._trial_id(study, number)).user_attrs)
 
     def settle(
         self, study: optuna.Study, number: int, reason: str, held: optuna.Trial | None = None
@@ -142,6 +151,8 @@ class Settler:
                 study.tell(number, value)
                 log.info("trial %d finished before %s: COMPLETE (%.4f)", number, reason, value)
                 return "COMPLETE"
+            if SLOT_ATTR not in self._user_attrs(study, number, held):  # asked before slots
+                self._set_user_attr(study, number, held, SLOT_ATTR, number)
             self._set_user_attr(study, number, held, "fail_reason", reason)
             study.tell(number, state=TrialState.FAIL)
         except RuntimeError as error:  # another sweep process settled it first

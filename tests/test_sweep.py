@@ -17,6 +17,7 @@ from collections import Counter
 from pathlib import Path
 
 import optuna
+import pandas as pd
 import pytest
 import sqlalchemy.exc
 from hydra import compose, initialize_config_dir
@@ -487,8 +488,8 @@ def test_stale_trials_are_told_fail_or_their_finished_value(
     COMPLETE with the objective of their FINISHED trial run (``recovered``); a trial of another
     host fails once its heartbeat is older than the grace period."""
     from adapt.run.tracking import TrackedRun
+    from adapt.sweeps.studies import SLOT_ATTR, free_slot, held_slot
     from hydra_plugins.adapt_sweeper._owners import HEARTBEAT_ATTR, OWNER_ATTR, current_owner
-    from hydra_plugins.adapt_sweeper._sampler import SLOT_ATTR, free_slot, held_slot
     from hydra_plugins.adapt_sweeper._study import Settler
 
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
@@ -623,6 +624,17 @@ def test_a_sweep_killed_mid_trial_then_continued_is_the_uninterrupted_sweep(
     resumed = cut.study("deepsea-n4")
     assert [t.state for t in resumed.trials].count(TrialState.FAIL) == 1, resumed.trials
     assert complete(cut) == complete(straight) and len(complete(cut)) == 12
+
+    def table(sweep: Sweep):  # the study's exported table (the sweep@ stages' trials.csv)
+        from adapt.sweeps.contour import Panel, trials_table
+
+        name = f"{sweep.experiment}/adapt-consistent/deepsea-n4"
+        storage = resolve_storage(sweep.storage)
+        arguments = tuple(o for o in SLOWER if "interval" not in o)
+        panel = Panel("p", name, storage, "", 1, True, "consistent J", "text", arguments)
+        return trials_table("f", [panel]).drop(columns="study")
+
+    pd.testing.assert_frame_equal(table(cut), table(straight))  # the cut trial has no row
 
 
 @pytest.mark.slow

@@ -41,6 +41,7 @@ from adapt.run.config import (
 from adapt.run.names import run_names
 from adapt.run.tracking import home, redact
 from adapt.sweeps.studies import (
+    held_slot,
     hydra_quoted,
     open_storage,
     parent_attr,
@@ -162,7 +163,10 @@ TRIAL_COLUMNS = [
 
 
 def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
-    """One row per trial of each panel's study (a study not created yet has none)."""
+    """One row per trial of each panel's study (a study not created yet has none), ``number``
+    its slot (:func:`adapt.sweeps.studies.held_slot`): a trial cut off by an interruption has no
+    row, and the trial asked after it takes its number, so a study continued after a kill gives
+    the uninterrupted study's table."""
     import optuna
 
     rows = []
@@ -174,7 +178,9 @@ def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
         except KeyError:
             continue
         optimum = optimal_return(list(panel.arguments))
-        for trial in study.get_trials(deepcopy=False):
+        held = [(held_slot(t), t) for t in study.get_trials(deepcopy=False)]
+        kept = sorted(((s, t) for s, t in held if s is not None), key=lambda p: (p[0], p[1].number))
+        for slot, trial in kept:
             rows.append(
                 {
                     "figure": figure,
@@ -182,7 +188,7 @@ def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
                     "objective": panel.objective,
                     "protocol": panel.protocol,
                     "study": panel.study_name,
-                    "number": trial.number,
+                    "number": slot,
                     "state": trial.state.name,
                     "algorithm.batch_size": trial.params.get("algorithm.batch_size"),
                     "algorithm.epochs": trial.params.get("algorithm.epochs"),

@@ -10,7 +10,7 @@ import hashlib
 import os
 import re
 import unicodedata
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,6 +22,7 @@ from adapt.run.tracking import home, redact, sqlite_lock  # noqa: F401  (sqlite_
 
 if TYPE_CHECKING:
     from optuna.storages import BaseStorage
+    from optuna.trial import FrozenTrial
 
 STORAGE_ENV = "ADAPT_SWEEP_STORAGE"
 #: study user attr prefix of the study's MLflow parent run id (one per tracking store)
@@ -33,6 +34,11 @@ SCHEMA_LOCK_KEY = 0x4144415054  # "ADAPT"
 MAX_STUDY_NAME = 250
 #: how a journal file's path ends (``hydra.sweeper.storage=/shared/sweeps/optuna.log``)
 JOURNAL_SUFFIX = ".log"
+#: a trial's user attr: its slot, the place in the study it takes (the sweeper's sampler seeds
+#: its proposal from it; a trial asked after a cut-off one takes that one's slot)
+SLOT_ATTR = "slot"
+#: user attrs of a FAIL trial that never gave its objective (cut off, or skipped): its slot is free
+FREEING_ATTRS = ("fail_reason", "skipped")
 
 
 class SweepError(ConfigError):
@@ -225,3 +231,22 @@ def hydra_quoted(text: str) -> str:
 def parent_attr(tracking_uri: str) -> str:
     """The study user attr holding its parent run's id in the MLflow store ``tracking_uri``."""
     return f"{PARENT_ATTR}:{hashlib.sha1(tracking_uri.encode()).hexdigest()[:10]}"
+
+
+def held_slot(trial: FrozenTrial) -> int | None:
+    """The slot ``trial`` holds: its user attr ``slot`` (its number if it has none: a trial of a
+    study from before slots), None if it is a FAIL that never gave its objective."""
+    from optuna.trial import TrialState
+
+    slot = trial.user_attrs.get(SLOT_ATTR)
+    if slot is None:
+        return trial.number
+    if trial.state == TrialState.FAIL and any(a in trial.user_attrs for a in FREEING_ATTRS):
+        return None
+    return int(slot)
+
+
+def free_slot(trials: Sequence[FrozenTrial], number: int) -> int:
+    """The smallest slot no trial of ``trials`` but trial ``number`` holds (:func:`held_slot`)."""
+    held = {held_slot(t) for t in trials if t.number != number}
+    return next(slot for slot in range(len(held) + 1) if slot not in held)

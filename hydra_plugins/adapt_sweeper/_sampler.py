@@ -24,37 +24,18 @@ from optuna.distributions import BaseDistribution
 from optuna.samplers import BaseSampler, RandomSampler
 from optuna.trial import FrozenTrial, TrialState
 
+from adapt.sweeps.studies import SLOT_ATTR, free_slot
+
 log = logging.getLogger(__name__)
 
 #: builds a sampler from its config with the given seed (None: unseeded)
 SamplerFactory = Callable[[int | None], BaseSampler]
 TAKEN_STATES = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
-#: a trial's user attr: the slot its proposal was seeded with
-SLOT_ATTR = "slot"
-#: user attrs of a FAIL trial that never gave its objective (cut off, or skipped): its slot is free
-FREEING_ATTRS = ("fail_reason", "skipped")
 
 
 def derived_seed(*parts: int) -> int:
     """A 32-bit seed from integers (numpy's SeedSequence)."""
     return int(np.random.SeedSequence([abs(int(p)) for p in parts]).generate_state(1)[0])
-
-
-def held_slot(trial: FrozenTrial) -> int | None:
-    """The slot ``trial`` holds: its user attr ``slot`` (its number if it has none: a trial of a
-    study from before slots), None if it is a FAIL that never gave its objective."""
-    slot = trial.user_attrs.get(SLOT_ATTR)
-    if slot is None:
-        return trial.number
-    if trial.state == TrialState.FAIL and any(a in trial.user_attrs for a in FREEING_ATTRS):
-        return None
-    return int(slot)
-
-
-def free_slot(trials: Sequence[FrozenTrial], number: int) -> int:
-    """The smallest slot no trial of ``trials`` but trial ``number`` holds (:func:`held_slot`)."""
-    held = {held_slot(t) for t in trials if t.number != number}
-    return next(slot for slot in range(len(held) + 1) if slot not in held)
 
 
 class TrialSeededSampler(BaseSampler):

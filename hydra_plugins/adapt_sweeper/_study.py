@@ -16,9 +16,12 @@ from optuna.trial import TrialState
 
 from adapt.run.config import run_config
 from adapt.run.tracking import flatten, kill_running, redact, study_runs
-from adapt.sweeps.studies import SweepError, open_storage  # noqa: F401  (open_storage re-exported)
+from adapt.sweeps.studies import (  # noqa: F401  (open_storage re-exported)
+    SLOT_ATTR,
+    SweepError,
+    open_storage,
+)
 from hydra_plugins.adapt_sweeper._owners import stale_reason
-from hydra_plugins.adapt_sweeper._sampler import SLOT_ATTR
 
 log = logging.getLogger(__name__)
 

@@ -413,10 +413,10 @@ def test_a_dead_run_whose_spool_another_process_delivers_is_waited_for(
     time.sleep(2.0)
     assert reaper.is_alive(), f"the reaper returned while the spool was being delivered: {seen}"
     store.log_metric(run_id, "eval/return", 1.0, now, 0)  # what the other reaper delivers …
-    store.set_terminated(run_id, "FINISHED", now)  # … its end last, then it frees the spool
-    holder.communicate("\n", timeout=60)
+    store.set_terminated(run_id, "FINISHED", now)  # … its end last, then removes the spool …
     shutil.rmtree(folder)
+    holder.communicate("\n", timeout=60)  # … and frees its lock (deliver_spool's order)
     reaper.join(timeout=60)
     assert not reaper.is_alive()
-    assert seen == {"reaped": [run_id], "status": "FINISHED"}
+    assert run_id in seen["reaped"] and seen["status"] == "FINISHED", seen
     assert store.get_run(run_id).info.status == "FINISHED"

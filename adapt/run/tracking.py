@@ -1168,9 +1168,9 @@ def deliver_spool(
         for _ in deliver_ops(mlflow_client, box, ops, start):
             pass
         delivered = counts(ops[start:])
+        box.remove()  # under the lock: a process that takes the lock next finds no spool
     finally:
         lock.release()
-    box.remove()
     return delivered
 
 

@@ -121,7 +121,7 @@ class Settler:
         self.experiment = experiment
         self.grace = grace
 
-    def _trial_id(self, study: optuna.Study, number: int) -> int:
+    def _storage_id(self, study: optuna.Study, number: int) -> int:
         """A trial of another process: the storage's public API addresses it by number."""
         study_id = self.storage.get_study_id_from_name(study.study_name)
         return self.storage.get_trial_id_from_study_id_trial_number(study_id, number)
@@ -132,12 +132,12 @@ class Settler:
         if held is not None:
             held.set_user_attr(key, value)
             return
-        self.storage.set_trial_user_attr(self._trial_id(study, number), key, value)
+        self.storage.set_trial_user_attr(self._storage_id(study, number), key, value)
 
     def _user_attrs(self, study: optuna.Study, number: int, held: optuna.Trial | None) -> dict:
         if held is not None:
             return dict(held.user_attrs)
-        return dict(self.storage.get_trial(self._trial_id(study, number)).user_attrs)
+        return dict(self.storage.get_trial(self._storage_id(study, number)).user_attrs)
 
     def settle(
         self, study: optuna.Study, number: int, reason: str, held: optuna.Trial | None = None

@@ -241,7 +241,7 @@ class Sweep:
             returns = self.launcher.launch(overrides, initial_job_idx=self.job_idx)
         except BaseException:
             for trial in asked:
-                self.settler.settle(study, trial.number, "the sweep was interrupted", trial)
+                self.settler.settle(study, trial, "the sweep was interrupted")
             raise
         finally:
             self.heartbeat.discard([t.number for t in asked])

@@ -12,7 +12,7 @@ from typing import Any
 import optuna
 from omegaconf import DictConfig, OmegaConf, open_dict
 from optuna.samplers import BaseSampler
-from optuna.trial import TrialState
+from optuna.trial import FrozenTrial, TrialState
 
 from adapt.run.config import run_config
 from adapt.run.tracking import flatten, kill_running, redact, study_runs
@@ -127,22 +127,17 @@ class Settler:
         return self.storage.get_trial_id_from_study_id_trial_number(study_id, number)
 
     def _set_user_attr(
-        self, study: optuna.Study, number: int, held: optuna.Trial | None, key: str, value: Any
+        self, study: optuna.Study, trial: optuna.Trial | FrozenTrial, key: str, value: Any
     ) -> None:
-        if held is not None:
-            held.set_user_attr(key, value)
+        if isinstance(trial, optuna.Trial):
+            trial.set_user_attr(key, value)
             return
-        self.storage.set_trial_user_attr(self._storage_id(study, number), key, value)
+        self.storage.set_trial_user_attr(self._storage_id(study, trial.number), key, value)
 
-    def _user_attrs(self, study: optuna.Study, number: int, held: optuna.Trial | None) -> dict:
-        if held is not None:
-            return dict(held.user_attrs)
-        return dict(self.storage.get_trial(self._storage_id(study, number)).user_attrs)
-
-    def settle(
-        self, study: optuna.Study, number: int, reason: str, held: optuna.Trial | None = None
-    ) -> str:
-        """Settle RUNNING trial ``number`` (``held``: its Trial, if this process asked it)."""
+    def settle(self, study: optuna.Study, trial: optuna.Trial | FrozenTrial, reason: str) -> str:
+        """Settle RUNNING ``trial``: its Trial if this process asked it, else its FrozenTrial (as
+        :meth:`settle_stale` read it; no further read of its user attrs)."""
+        number = trial.number
         runs = study_runs(self.experiment, study.study_name, number)
         trial_run = next((r for r in runs if r.data.tags.get("sweep.role") == "trial"), None)
         value = None
@@ -150,13 +145,13 @@ class Settler:
             value = trial_run.data.metrics.get("objective")
         try:
             if value is not None and math.isfinite(value):
-                self._set_user_attr(study, number, held, "recovered", trial_run.info.run_id)
+                self._set_user_attr(study, trial, "recovered", trial_run.info.run_id)
                 study.tell(number, value)
                 log.info("trial %d finished before %s: COMPLETE (%.4f)", number, reason, value)
                 return "COMPLETE"
-            if SLOT_ATTR not in self._user_attrs(study, number, held):  # asked before slots
-                self._set_user_attr(study, number, held, SLOT_ATTR, number)
-            self._set_user_attr(study, number, held, "fail_reason", reason)
+            if SLOT_ATTR not in trial.user_attrs:  # asked before slots
+                self._set_user_attr(study, trial, SLOT_ATTR, number)
+            self._set_user_attr(study, trial, "fail_reason", reason)
             study.tell(number, state=TrialState.FAIL)
         except RuntimeError as error:  # another sweep process settled it first
             log.info("trial %d: %s", number, error)
@@ -171,4 +166,4 @@ class Settler:
         for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
             reason = stale_reason(trial, self.grace, now)
             if reason:
-                self.settle(study, trial.number, reason)
+                self.settle(study, trial, reason)

@@ -548,6 +548,77 @@ def test_no_repeated_proposal_and_trial_k_has_its_own_seed() -> None:
     assert proposals(5) == many[:5] and proposals(5, seed=1) != many[:5]
 
 
+def test_a_trial_of_another_process_told_here_builds_no_sampler(tmp_path) -> None:
+    """The settler tells another process's trial in this one: no delegate is built for it (no
+    seed, no slot lookup); a trial asked here is passed to its own delegate once."""
+    from optuna.distributions import IntDistribution
+    from optuna.samplers import RandomSampler
+
+    from hydra_plugins.adapt_sweeper._sampler import TrialSeededSampler
+
+    space = {"a": IntDistribution(0, 9)}
+    built: list[int | None] = []
+    told: list[int] = []
+
+    class Counted(RandomSampler):
+        def after_trial(self, study, trial, state, values) -> None:
+            told.append(trial.number)
+
+    def factory(seed: int | None) -> RandomSampler:
+        built.append(seed)
+        return Counted(seed=seed)
+
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    other = optuna.create_study(study_name="s", storage=storage)
+    foreign = other.ask(fixed_distributions=space)
+    sampler = TrialSeededSampler(factory, list(space), seed=0)
+    here = optuna.load_study(study_name="s", storage=storage, sampler=sampler)
+    before = len(built)  # the sampler's class name, read once at construction
+    here.tell(foreign.number, state=TrialState.FAIL)
+    assert len(built) == before and told == []
+    own = here.ask(fixed_distributions=space)
+    here.tell(own, 0.0)
+    assert len(built) == before + 1 and told == [own.number]
+
+
+def test_two_processes_asking_at_once_never_take_one_freed_slot(tmp_path) -> None:
+    """Trial 3 is asked by another sweep process while trial 4 is asked here; slot 1 is free
+    (trial 1 was cut off). Trial 4 waits until trial 3 has stored its slot, so only trial 3
+    takes slot 1 and trial 4 takes the next (3): no two trials share a slot."""
+    import threading
+
+    from optuna.samplers import RandomSampler
+
+    from adapt.sweeps.studies import SLOT_ATTR, held_slot
+    from hydra_plugins.adapt_sweeper._sampler import TrialSeededSampler
+
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    study = optuna.create_study(study_name="s", storage=storage)
+    for number in range(3):
+        trial = study.ask()
+        trial.set_user_attr(SLOT_ATTR, number)
+        if number == 1:
+            trial.set_user_attr("fail_reason", "its sweep is gone")
+            study.tell(trial, state=TrialState.FAIL)
+        else:
+            study.tell(trial, 0.0)
+    elsewhere = optuna.load_study(study_name="s", storage=storage)  # as the other process opens it
+    other = elsewhere.ask()  # trial 3: its slot is not stored yet
+    mine = study.ask()  # trial 4
+    sampler = TrialSeededSampler(lambda s: RandomSampler(seed=s), ["a"], seed=0)
+    took: list[int] = []
+    asking = threading.Thread(target=lambda: took.append(sampler.slot(study, mine.number)))
+    asking.start()
+    time.sleep(0.5)
+    assert asking.is_alive()  # waiting for trial 3
+    other.set_user_attr(SLOT_ATTR, 1)  # as the other process's sampler chose
+    asking.join(timeout=30)
+    assert took == [3]
+    mine.set_user_attr(SLOT_ATTR, took[0])
+    slots = [held_slot(t) for t in study.get_trials()]
+    assert slots == [0, None, 2, 1, 3]
+
+
 def test_a_study_continued_after_a_cut_off_trial_is_the_uninterrupted_study() -> None:
     """A trial cut off (FAIL with ``fail_reason``, as the sweeper's settler marks a trial of a
     killed or interrupted sweep) frees its slot: the trials asked after it are the uninterrupted

@@ -7,15 +7,19 @@ smallest not held by another trial (user attr ``slot``; a trial from before slot
 number): a trial cut off by an interruption (FAIL with ``fail_reason``, set by the sweeper's
 settler, which gives a trial asked before slots its number as its slot) or skipped frees its
 slot, so the trial asked after it is proposed as the cut-off one was, and a study continued
-after a kill is the study an uninterrupted run gives (one job at a time). A trial whose
-objective failed keeps its slot (its proposal would fail again). The committed studies' FAIL
-trials, settled before slots, hold their numbers: they replay as they were run.
+after a kill is the study an uninterrupted run gives (one job at a time). Trials take slots in
+the order of their numbers (:func:`trials_with_slots`), so sweep processes sharing a study never
+take one slot twice. A trial whose objective failed keeps its slot (its proposal would fail
+again). The committed studies' FAIL trials, settled before slots, hold their numbers: they
+replay as they were run.
 """
 
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable, Sequence
+from datetime import datetime
 from typing import Any
 
 import numpy as np
@@ -31,11 +35,39 @@ log = logging.getLogger(__name__)
 #: builds a sampler from its config with the given seed (None: unseeded)
 SamplerFactory = Callable[[int | None], BaseSampler]
 TAKEN_STATES = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+#: the longest wait, in seconds, for a trial asked just before (by another sweep process) to
+#: store its slot; a trial asked longer ago without one holds its number (:func:`held_slot`)
+SLOT_WAIT = 10.0
 
 
 def derived_seed(*parts: int) -> int:
     """A 32-bit seed from integers (numpy's SeedSequence)."""
     return int(np.random.SeedSequence([abs(int(p)) for p in parts]).generate_state(1)[0])
+
+
+def trials_with_slots(
+    study: optuna.Study, number: int, wait: float = SLOT_WAIT
+) -> list[FrozenTrial]:
+    """The study's trials once each RUNNING trial numbered below ``number`` and asked under
+    ``wait`` seconds ago holds a slot (user attr ``slot``, stored right after it is asked): trials
+    take their slots in the order of their numbers, so two sweep processes on one study never
+    take the same freed slot. After ``wait`` seconds the trials as they are."""
+    deadline = time.monotonic() + wait
+    while True:
+        trials = study.get_trials(deepcopy=False)
+        now = datetime.now()
+        pending = [
+            t
+            for t in trials
+            if t.number < number
+            and t.state == TrialState.RUNNING
+            and SLOT_ATTR not in t.user_attrs
+            and t.datetime_start is not None
+            and (now - t.datetime_start).total_seconds() < wait
+        ]
+        if not pending or time.monotonic() >= deadline:
+            return trials
+        time.sleep(0.02)
 
 
 class TrialSeededSampler(BaseSampler):
@@ -65,7 +97,7 @@ class TrialSeededSampler(BaseSampler):
     def slot(self, study: optuna.Study, number: int) -> int:
         """Trial ``number``'s slot: chosen at its first proposal, fixed from then on."""
         if number not in self._slots:
-            self._slots[number] = free_slot(study.get_trials(deepcopy=False), number)
+            self._slots[number] = free_slot(trials_with_slots(study, number), number)
         return self._slots[number]
 
     def record_slot(self, study: optuna.Study, trial: optuna.Trial) -> None:
@@ -148,10 +180,12 @@ class TrialSeededSampler(BaseSampler):
         state: TrialState,
         values: Sequence[float] | None,
     ) -> None:
-        self._for(study, trial.number).after_trial(study, trial, state, values)
+        """Passed to the trial's delegate, if this process built one (a trial of another
+        process, told by the settler, has none here: none is built for it)."""
+        delegate = self._shared or self._by_trial.pop(trial.number, None)
+        if delegate is not None:
+            delegate.after_trial(study, trial, state, values)
         self._slots.pop(trial.number, None)
-        if self._shared is None:
-            self._by_trial.pop(trial.number, None)
 
     def reseed_rng(self) -> None:
         """Nothing to do: every trial's sampler is seeded from its slot."""

@@ -129,13 +129,16 @@ def exact_mean(values: list[float]) -> float:
 SEED_MEANS = ("eval/return", "eval/exact_return", "eval/optimal_return")
 
 
-def run_trial(cfg: DictConfig) -> float:
+def run_trial(cfg: DictConfig) -> Any:
     """One Optuna trial of a sweep (the job the sweeper launches, README "Sweeps"):
     ``sweep.seeds`` single runs, tracked as children of the trial's run, itself a child of the
     sweep's parent run; returns the mean final ``eval/exact_return`` (tabular envs) or
-    ``eval/return``."""
+    ``eval/return``. With ``sweep.pruning`` (a ``_target_`` the sweeper sets when a pruner is
+    configured) the mean over the seeds so far is reported after each seed but the last, and
+    a trial its pruner prunes returns the pruning's marker instead, its later seeds not run."""
     import numpy as np
     import torch
+    from hydra.utils import instantiate
 
     from adapt.core.algorithms.base import NumericalError
     from adapt.run.tracking import (
@@ -167,6 +170,12 @@ def run_trial(cfg: DictConfig) -> float:
             f"{redact(tracking_uri())}: give the workers the sweep's MLFLOW_TRACKING_URI"
         )
     params = flatten(OmegaConf.to_container(cfg, resolve=True))
+    pruning_cfg = OmegaConf.select(cfg, "sweep.pruning")
+    pruning = (
+        instantiate(pruning_cfg, study=str(meta.study), trial=int(meta.trial))
+        if pruning_cfg is not None
+        else None
+    )
     finals, means, metric = [], [], "eval/return"
     last: list[dict[str, float]] = []  # each seed's final evaluation metrics
     with TrackedRun(
@@ -196,6 +205,12 @@ def run_trial(cfg: DictConfig) -> float:
             means.append(float(np.mean([p for _, p in curve])))
             tracked.log_metric(f"seed{i}/final", value, 0)
             tracked.log_metric(f"seed{i}/mean_over_training", means[-1], 0)
+            if pruning is not None and i < seeds - 1:
+                so_far = exact_mean(finals)
+                tracked.log_metric("objective/intermediate", so_far, i)
+                if pruning.report(i, so_far):
+                    tracked.set_tags({"sweep.pruned": str(i), "objective_metric": metric})
+                    return pruning.pruned(i, so_far)
         objective = exact_mean(finals)
         tracked.log_metric("objective", objective, 0)
         # beside the objective, the means of the seed runs' latest eval/* values, at their last

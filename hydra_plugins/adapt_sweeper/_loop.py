@@ -24,11 +24,13 @@ from hydra.types import HydraContext
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict, read_write
 from optuna.distributions import BaseDistribution
+from optuna.pruners import BasePruner, NopPruner
 from optuna.samplers import BaseSampler
 from optuna.trial import TrialState
 
 from adapt.run.config import ConfigError, validate
 from adapt.run.tracking import TrackingError, ensure_experiment, redact
+from adapt.sweeps.pruning import Pruned
 from adapt.sweeps.studies import (
     SweepError,
     check_study_name,
@@ -42,6 +44,7 @@ from hydra_plugins.adapt_sweeper import _runs, _space
 from hydra_plugins.adapt_sweeper._owners import OWNER_ATTR, Heartbeat, current_owner
 from hydra_plugins.adapt_sweeper._sampler import SamplerFactory, TrialSeededSampler
 from hydra_plugins.adapt_sweeper._study import (
+    DONE_STATES,
     Settler,
     claimed,
     open_storage,
@@ -63,6 +66,8 @@ class Plan:
     fixed: dict[str, str]
     storage_url: str
     sampler: TrialSeededSampler
+    #: the pruner's config (None: no pruning), recorded in the study and built by each trial
+    pruner: dict | None = None
 
     @property
     def fixed_overrides(self) -> list[str]:
@@ -93,6 +98,33 @@ def sampler_factory(sampler_cfg: DictConfig) -> SamplerFactory:
         return sampler
 
     return build
+
+
+def pruner_config(pruner_cfg: DictConfig | None) -> dict | None:
+    """The pruner's config as the study records it; None for none (``NopPruner``). A config
+    that does not build an Optuna pruner is a SweepError."""
+    if pruner_cfg is None:
+        return None
+    target = pruner_cfg.get("_target_")
+    try:
+        pruner = instantiate(pruner_cfg)
+    except Exception as error:  # Hydra's InstantiationException, from the pruner's own error
+        cause = " ".join(str(error.__cause__ or error).split())
+        raise SweepError(f"hydra.sweeper.pruner: {target}: {cause}") from None
+    if not isinstance(pruner, BasePruner):
+        raise SweepError(f"hydra.sweeper.pruner: {target} is not an Optuna pruner")
+    if isinstance(pruner, NopPruner):
+        return None
+    return OmegaConf.to_container(pruner_cfg, resolve=True)
+
+
+def done_text(trials: Sequence[optuna.trial.FrozenTrial], n_trials: int) -> str:
+    """``3/5 trials COMPLETE``, or with pruned trials ``4/5 trials COMPLETE or PRUNED (1
+    PRUNED)``: the trials that ended with a result, of the ``n_trials`` the sweep runs."""
+    pruned = sum(t.state == TrialState.PRUNED for t in trials)
+    done = pruned + sum(t.state == TrialState.COMPLETE for t in trials)
+    text = f"{done}/{n_trials} trials COMPLETE"
+    return f"{text} or PRUNED ({pruned} PRUNED)" if pruned else text
 
 
 class Sweep:
@@ -144,6 +176,7 @@ class Sweep:
         except Exception as error:
             raise SweepError(f"hydra.sweeper.params: {error}".splitlines()[0]) from None
         factory = sampler_factory(sweeper.sampler)
+        pruner = pruner_config(sweeper.get("pruner"))
         try:
             job_cfg = self.compose([f"{k}={v}" for k, v in fixed.items()])
         except Exception as error:
@@ -156,7 +189,7 @@ class Sweep:
             name = check_study_name(study_name_for(job_cfg), "experiment_name")
         seed = sweeper.sampler.get("seed")
         sampler = TrialSeededSampler(factory, list(space), None if seed is None else int(seed))
-        return Plan(name, job_cfg, space, fixed, storage_url, sampler)
+        return Plan(name, job_cfg, space, fixed, storage_url, sampler, pruner)
 
     def _check(self, job_cfg: DictConfig, space: Mapping[str, BaseDistribution]) -> None:
         """One-line errors for bad sweep input, before any storage or compute is touched."""
@@ -211,16 +244,40 @@ class Sweep:
             f"++sweep.study={hydra_quoted(study.study_name)}",  # data, never override syntax
             f"++sweep.parent_run_id={hydra_quoted(self.parent_run_id)}",
             f"++sweep.swept=[{','.join(trial.params)}]",
+            *self._pruning_overrides(plan),
+        ]
+
+    @staticmethod
+    def _pruning_overrides(plan: Plan) -> list[str]:
+        """A trial's link to its study's pruner (:class:`adapt.sweeps.pruning.TrialPruning`),
+        built by the trial from its config; none without a pruner."""
+        if plan.pruner is None:
+            return []
+        return [
+            "++sweep.pruning._target_=adapt.sweeps.pruning.TrialPruning",
+            f"++sweep.pruning.storage={hydra_quoted(redact(plan.storage_url))}",
         ]
 
     def _tell(
         self, study: optuna.Study, asked: Sequence[optuna.Trial], returns: Sequence[JobReturn]
     ) -> int:
-        """Tell every trial its value, or FAIL with its ``error``; the number of failures."""
+        """Tell every trial its value, PRUNED if its pruner stopped it, or FAIL with its
+        ``error``; the number of failures."""
         failures = 0
         for trial, ret in zip(asked, returns, strict=True):
             try:
-                value = float(ret.return_value)
+                returned = ret.return_value
+                if isinstance(returned, Pruned):
+                    study.tell(trial, state=TrialState.PRUNED)
+                    log.info(
+                        "trial %d: %s PRUNED after seed %d (%.4f)",
+                        trial.number,
+                        trial.params,
+                        returned.step,
+                        returned.value,
+                    )
+                    continue
+                value = float(returned)
                 if not math.isfinite(value):
                     raise ValueError(f"objective is {value}")
             except Exception as error:
@@ -270,15 +327,14 @@ class Sweep:
             while True:
                 self.settler.settle_stale(study)
                 trials = study.get_trials(deepcopy=False)
-                complete = sum(t.state == TrialState.COMPLETE for t in trials)
+                complete = sum(t.state in DONE_STATES for t in trials)
                 running = sum(t.state == TrialState.RUNNING for t in trials)
                 missing = self.n_trials - complete - running
                 if budget is None:
                     budget = max(missing, 0)
                     log.info(
-                        "%d/%d trials COMPLETE, %d running elsewhere: %d to run here",
-                        complete,
-                        self.n_trials,
+                        "%s, %d running elsewhere: %d to run here",
+                        done_text(trials, self.n_trials),
                         running,
                         budget,
                     )
@@ -301,12 +357,12 @@ class Sweep:
             self._summarise(study, plan, "KILLED")
             raise
         self.heartbeat.stop()
-        complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+        trials = study.get_trials(deepcopy=False, states=DONE_STATES)
+        complete = len(trials)
         log.info(
-            "Study %s: %d/%d trials COMPLETE (%d failed in this run, %d repeats avoided)",
+            "Study %s: %s (%d failed in this run, %d repeats avoided)",
             study.study_name,
-            complete,
-            self.n_trials,
+            done_text(trials, self.n_trials),
             failed_here,
             plan.sampler.repeats_avoided,
         )
@@ -353,6 +409,7 @@ class Sweep:
                     plan.sampler,
                     recorded,
                     plan.described,
+                    plan.pruner,
                 )
         except sqlalchemy.exc.SQLAlchemyError as error:
             raise storage_error(plan.storage_url, error) from None

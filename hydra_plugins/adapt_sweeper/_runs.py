@@ -87,6 +87,9 @@ def summarise(
     complete = [t for t in trials if t.state == TrialState.COMPLETE]
     failed = [t for t in trials if t.state == TrialState.FAIL]
     metrics = {"trials/complete": len(complete), "trials/failed": len(failed)}
+    pruned = sum(t.state == TrialState.PRUNED for t in trials)
+    if pruned:  # a study with a pruner (hydra/sweeper/pruner)
+        metrics["trials/pruned"] = pruned
     if complete:
         best = study.best_trial
         metrics["best/value"] = best.value
@@ -101,6 +104,7 @@ def summarise(
             "best_value": best.value,
             "complete": len(complete),
             "failed": len(failed),
+            **({"pruned": pruned} if pruned else {}),
             "parent_run_id": run_id,  # the sweep's MLflow run (adapt.sweeps.api reads it)
         }
         sweep_dir.mkdir(parents=True, exist_ok=True)  # a re-run of a complete study ran no job

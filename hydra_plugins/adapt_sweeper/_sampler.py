@@ -34,7 +34,7 @@ log = logging.getLogger(__name__)
 
 #: builds a sampler from its config with the given seed (None: unseeded)
 SamplerFactory = Callable[[int | None], BaseSampler]
-TAKEN_STATES = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+TAKEN_STATES = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING, TrialState.WAITING)
 #: the longest wait, in seconds, for a trial asked just before (by another sweep process) to
 #: store its slot; a trial asked longer ago without one holds its number (:func:`held_slot`)
 SLOT_WAIT = 10.0
@@ -72,9 +72,10 @@ def trials_with_slots(
 
 class TrialSeededSampler(BaseSampler):
     """Delegates the trial in slot k (:func:`free_slot`) to ``factory(derived_seed(seed, k))``;
-    a complete proposal equal to the parameters of a COMPLETE, RUNNING or WAITING trial is drawn
-    again from a sampler with another derived seed (a random one after half of ``max_draws``).
-    The sweep stores each trial's slot (:meth:`record_slot`) right after asking it."""
+    a complete proposal equal to the parameters of a COMPLETE, PRUNED, RUNNING or WAITING trial
+    is drawn again from a sampler with another derived seed (a random one after half of
+    ``max_draws``). The sweep stores each trial's slot (:meth:`record_slot`) right after asking
+    it."""
 
     def __init__(
         self,

@@ -16,6 +16,7 @@ from optuna.trial import FrozenTrial, TrialState
 
 from adapt.run.config import run_config
 from adapt.run.tracking import flatten, kill_running, redact, study_runs
+from adapt.sweeps.pruning import PRUNER_ATTR
 from adapt.sweeps.studies import (  # noqa: F401  (open_storage re-exported)
     SLOT_ATTR,
     SweepError,
@@ -28,7 +29,9 @@ log = logging.getLogger(__name__)
 CONFIG_ATTR = "adapt:config"
 SPACE_ATTR = "adapt:search_space"
 CREATED_ATTR = "adapt:created"
-LIVE_STATES = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+#: the states of a trial that ended with a result: its objective, or pruned between its seeds
+DONE_STATES = (TrialState.COMPLETE, TrialState.PRUNED)
+LIVE_STATES = (*DONE_STATES, TrialState.RUNNING, TrialState.WAITING)
 #: root keys that do not change a trial's result, left out of the study's recorded config
 NEUTRAL_KEYS = (
     "progress",
@@ -65,9 +68,11 @@ def open_study(
     sampler: BaseSampler,
     recorded: dict[str, str],
     space: dict[str, str],
+    pruner: dict | None = None,
 ) -> tuple[optuna.Study, bool]:
     """The study ``name`` (created with its config if new) and whether it was created; a
-    different direction, search space or trial config of an existing one is a SweepError."""
+    different direction, search space, pruner (``pruner``: its config, None for none) or trial
+    config of an existing one is a SweepError."""
     try:
         study = optuna.create_study(
             study_name=name, storage=storage, sampler=sampler, direction=direction
@@ -78,6 +83,8 @@ def open_study(
         study.set_user_attr(CONFIG_ATTR, recorded)
         study.set_user_attr(SPACE_ATTR, space)
         study.set_user_attr(CREATED_ATTR, time.time())
+        if pruner is not None:
+            study.set_user_attr(PRUNER_ATTR, pruner)
         return study, True
     where = f"study {name} in {redact(url)}"
     wanted = optuna.study.StudyDirection[direction.upper()]
@@ -92,6 +99,13 @@ def open_study(
             f"hydra.sweeper.params: {where} searched {old_space}, this sweep {space}; "
             "name another study (hydra.sweeper.study_name=...)"
         )
+    old_pruner = study.user_attrs.get(PRUNER_ATTR)
+    if old_pruner != pruner:
+        raise SweepError(
+            f"hydra.sweeper.pruner: {where} was pruned by {old_pruner or 'none'}, this sweep by "
+            f"{pruner or 'none'}; re-run with its pruner or name another study "
+            "(hydra.sweeper.study_name=...)"
+        )
     old = study.user_attrs.get(CONFIG_ATTR) or {}
     differ = [k for k in sorted(set(old) & set(recorded)) if old[k] != recorded[k]]
     if differ:
@@ -104,8 +118,8 @@ def open_study(
 
 
 def claimed(study: optuna.Study, number: int, n_trials: int) -> bool:
-    """Whether trial ``number`` is among the first ``n_trials`` live (COMPLETE, RUNNING or
-    WAITING) trials of the study."""
+    """Whether trial ``number`` is among the first ``n_trials`` live (COMPLETE, PRUNED,
+    RUNNING or WAITING) trials of the study."""
     ahead = [t for t in study.get_trials(deepcopy=False, states=LIVE_STATES) if t.number < number]
     return len(ahead) < n_trials
 

@@ -1,9 +1,11 @@
 """Structured config of ``hydra/sweeper=adapt_optuna``, registered in Hydra's ConfigStore;
 its fields' rules (``metadata``) are what :func:`validate_sweeper` checks.
 
-The samplers are this plugin's own ``_target_`` configs, ``hydra/sweeper/sampler=tpe|random|
-cmaes|gp|qmc|nsgaii``: the keys hydra-optuna-sweeper 1.3 documents (a config written for it runs
-unchanged), on the arguments of Optuna's samplers today. ``null`` leaves an argument at Optuna's
+The samplers and pruners are this plugin's own ``_target_`` configs,
+``hydra/sweeper/sampler=tpe|random|cmaes|gp|qmc|nsgaii`` (the keys hydra-optuna-sweeper 1.3
+documents: a config written for it runs unchanged) and ``hydra/sweeper/pruner=none|median|
+percentile|successive_halving|hyperband|threshold`` (hydra-optuna-sweeper has none), on the
+arguments of Optuna's samplers and pruners today. ``null`` leaves an argument at Optuna's
 default. No ``from __future__ import annotations``: OmegaConf reads these annotations at run
 time.
 """
@@ -111,12 +113,90 @@ SAMPLERS = {
 
 
 @dataclass
+class NopPrunerConf:
+    """optuna.pruners.NopPruner (the default): no trial is pruned."""
+
+    _target_: str = "optuna.pruners.NopPruner"
+
+
+@dataclass
+class MedianPrunerConf:
+    """optuna.pruners.MedianPruner: pruned below the median of the other trials at a step."""
+
+    _target_: str = "optuna.pruners.MedianPruner"
+    n_startup_trials: int = 5
+    n_warmup_steps: int = 0
+    interval_steps: int = 1
+    n_min_trials: int = 1
+
+
+@dataclass
+class PercentilePrunerConf:
+    """optuna.pruners.PercentilePruner."""
+
+    _target_: str = "optuna.pruners.PercentilePruner"
+    percentile: float = 25.0
+    n_startup_trials: int = 5
+    n_warmup_steps: int = 0
+    interval_steps: int = 1
+    n_min_trials: int = 1
+
+
+@dataclass
+class SuccessiveHalvingPrunerConf:
+    """optuna.pruners.SuccessiveHalvingPruner (asynchronous successive halving)."""
+
+    _target_: str = "optuna.pruners.SuccessiveHalvingPruner"
+    min_resource: Any = "auto"
+    reduction_factor: int = 4
+    min_early_stopping_rate: int = 0
+    bootstrap_count: int = 0
+
+
+@dataclass
+class HyperbandPrunerConf:
+    """optuna.pruners.HyperbandPruner."""
+
+    _target_: str = "optuna.pruners.HyperbandPruner"
+    min_resource: int = 1
+    max_resource: Any = "auto"
+    reduction_factor: int = 3
+    bootstrap_count: int = 0
+
+
+@dataclass
+class ThresholdPrunerConf:
+    """optuna.pruners.ThresholdPruner: pruned outside [lower, upper]."""
+
+    _target_: str = "optuna.pruners.ThresholdPruner"
+    lower: float | None = None
+    upper: float | None = None
+    n_warmup_steps: int = 0
+    interval_steps: int = 1
+
+
+#: ``hydra/sweeper/pruner=<name>``: a trial's steps are its seeds (adapt.sweeps.pruning)
+PRUNERS = {
+    "none": NopPrunerConf,
+    "median": MedianPrunerConf,
+    "percentile": PercentilePrunerConf,
+    "successive_halving": SuccessiveHalvingPrunerConf,
+    "hyperband": HyperbandPrunerConf,
+    "threshold": ThresholdPrunerConf,
+}
+
+
+@dataclass
 class AdaptOptunaSweeperConf:
     _target_: str = "hydra_plugins.adapt_sweeper.sweeper.AdaptOptunaSweeper"
-    defaults: list[Any] = field(default_factory=lambda: [{"sampler": "tpe"}])
+    defaults: list[Any] = field(default_factory=lambda: [{"sampler": "tpe"}, {"pruner": "none"}])
 
     # an Optuna sampler config (``_target_`` and its arguments); ``seed`` seeds every trial's
     sampler: Any = MISSING
+
+    # an Optuna pruner config; a trial's steps are its seeds (sweep.seeds): after each seed but
+    # the last it reports the mean final return so far, and a pruned trial runs no more seeds
+    pruner: Any = MISSING
 
     # the thesis maximises the average reward
     direction: str = field(default="maximize", metadata=rule(one_of(("maximize", "minimize"))))
@@ -154,10 +234,11 @@ def validate_sweeper(sweeper: DictConfig) -> None:
     check_node(sweeper, rules_of(AdaptOptunaSweeperConf), "hydra.sweeper.")
 
 
-for _name, _node in SAMPLERS.items():
-    ConfigStore.instance().store(
-        group="hydra/sweeper/sampler", name=_name, node=_node, provider="adapt"
-    )
+for _group, _nodes in (("sampler", SAMPLERS), ("pruner", PRUNERS)):
+    for _name, _node in _nodes.items():
+        ConfigStore.instance().store(
+            group=f"hydra/sweeper/{_group}", name=_name, node=_node, provider="adapt"
+        )
 ConfigStore.instance().store(
     group="hydra/sweeper",
     name="adapt_optuna",

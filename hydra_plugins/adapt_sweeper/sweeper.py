@@ -19,6 +19,7 @@ class AdaptOptunaSweeper(Sweeper):
     def __init__(self, **options: Any) -> None:
         # ``sampler`` arrives instantiated by Hydra; each trial builds its own from the config
         options.pop("sampler", None)
+        options.pop("pruner", None)  # likewise: the sweep and its trials build it from the config
         self.options = options
 
     def setup(

@@ -143,6 +143,8 @@ def study_identities(
         cfg = compose_sweep(list(panel.arguments))
         sweeper = OmegaConf.to_container(cfg.hydra.sweeper, resolve=True)
         sweeper.pop("storage", None)
+        if str(sweeper.get("pruner", {}).get("_target_", "")).endswith(".NopPruner"):
+            sweeper.pop("pruner")  # no pruning (the default): the identity it had before pruners
         body = run_config(cfg)
         with open_dict(body):
             body.pop("hydra")

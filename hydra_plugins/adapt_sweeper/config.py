@@ -131,15 +131,11 @@ class MedianPrunerConf:
 
 
 @dataclass
-class PercentilePrunerConf:
-    """optuna.pruners.PercentilePruner."""
+class PercentilePrunerConf(MedianPrunerConf):
+    """optuna.pruners.PercentilePruner: the median pruner's arguments and a ``percentile``."""
 
     _target_: str = "optuna.pruners.PercentilePruner"
     percentile: float = 25.0
-    n_startup_trials: int = 5
-    n_warmup_steps: int = 0
-    interval_steps: int = 1
-    n_min_trials: int = 1
 
 
 @dataclass

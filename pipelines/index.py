@@ -40,6 +40,7 @@ from omegaconf import OmegaConf, open_dict
 from adapt.run.config import CONF_DIR, run_config  # also registers the resolvers
 from adapt.run.tracking import flatten
 from adapt.sweeps.contour import Panel, panels_for
+from adapt.sweeps.pruning import recorded_pruner
 from adapt.sweeps.studies import hydra_quoted
 from adapt.version import identity, job_version
 from pipelines.spec import (
@@ -143,8 +144,10 @@ def study_identities(
         cfg = compose_sweep(list(panel.arguments))
         sweeper = OmegaConf.to_container(cfg.hydra.sweeper, resolve=True)
         sweeper.pop("storage", None)
-        if str(sweeper.get("pruner", {}).get("_target_", "")).endswith(".NopPruner"):
-            sweeper.pop("pruner")  # no pruning (the default): the identity it had before pruners
+        sweeper.pop("pruner", None)  # as the study records it; none: the identity before pruners
+        pruner = recorded_pruner(cfg.hydra.sweeper.get("pruner"))
+        if pruner is not None:
+            sweeper["pruner"] = pruner
         body = run_config(cfg)
         with open_dict(body):
             body.pop("hydra")

@@ -169,3 +169,26 @@ def test_a_component_bump_changes_only_the_entries_of_the_groups_using_it(
     ]
     entries = [*everything["run"].values(), *everything["sweep"].values()]
     assert {e["version"].split("+")[0] for e in entries} == {"2"}  # the core's; components follow
+
+
+@pytest.mark.parametrize(
+    ("pruner", "prunes"),
+    [
+        ("hydra.sweeper.pruner._target_=tests.test_pruning.QuietPruner", False),  # a NopPruner
+        ("hydra/sweeper/pruner=median", True),
+    ],
+)
+def test_a_study_identity_holds_its_pruner_only_when_it_prunes(
+    some_files, monkeypatch, pruner: str, prunes: bool
+) -> None:
+    """The index hashes a study's pruner as the sweep records it in the study
+    (``adapt.sweeps.pruning.recorded_pruner``): one that prunes nothing keeps the identity the
+    study had before pruners, one that prunes moves it."""
+    panels = index.contour_panels(some_files)[SOME_CONTOUR]
+    before = index._study_entries(SOME_CONTOUR, panels, some_files, "smoke")
+    compose = index.compose_sweep
+    monkeypatch.setattr(index, "compose_sweep", lambda overrides: compose([*overrides, pruner]))
+    after = index._study_entries(SOME_CONTOUR, panels, some_files, "smoke")
+    assert (after["studies"] != before["studies"]) is prunes
+    assert {k: v for k, v in after.items() if k != "studies"} == {
+        k: v for k, v in before.items() if k != "studies"}

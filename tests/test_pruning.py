@@ -8,9 +8,9 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 from optuna.trial import TrialState
 
-from adapt.sweeps.pruning import PRUNER_ATTR, TrialPruning
+from adapt.sweeps.pruning import PRUNER_ATTR, TrialPruning, recorded_pruner
 from adapt.sweeps.studies import SweepError
-from hydra_plugins.adapt_sweeper._loop import done_text, pruner_config
+from hydra_plugins.adapt_sweeper._loop import done_text
 from hydra_plugins.adapt_sweeper.config import PRUNERS
 from tests.test_sweep import TINY, Sweep, by_role, composed
 
@@ -28,7 +28,7 @@ def test_the_pruner_group_is_the_one_the_tests_know_and_none_by_default() -> Non
     assert set(PRUNERS) == set(CLASSES)
     cfg = composed("experiment=fig4_15")
     assert cfg.hydra.runtime.choices["hydra/sweeper/pruner"] == "none"
-    assert pruner_config(cfg.hydra.sweeper.pruner) is None  # nothing recorded, no reports
+    assert recorded_pruner(cfg.hydra.sweeper.pruner) is None  # nothing recorded, no reports
 
 
 @pytest.mark.parametrize("name", sorted(set(CLASSES) - {"none"}))
@@ -36,24 +36,36 @@ def test_each_pruner_config_composes_and_builds_its_pruner(name: str) -> None:
     bound = ["hydra.sweeper.pruner.lower=0.5"] if name == "threshold" else []
     cfg = composed("experiment=fig4_15", f"hydra/sweeper/pruner={name}", *bound)
     assert cfg.hydra.runtime.choices["hydra/sweeper/pruner"] == name
-    recorded = pruner_config(cfg.hydra.sweeper.pruner)
+    recorded = recorded_pruner(cfg.hydra.sweeper.pruner)
     assert type(instantiate(recorded)) is CLASSES[name]
 
 
 def test_a_threshold_without_bounds_is_one_line() -> None:
     cfg = composed("experiment=fig4_15", "hydra/sweeper/pruner=threshold")
     with pytest.raises(SweepError) as raised:
-        pruner_config(cfg.hydra.sweeper.pruner)
+        recorded_pruner(cfg.hydra.sweeper.pruner)
     assert str(raised.value) == (
         "hydra.sweeper.pruner: optuna.pruners.ThresholdPruner: "
         "Either lower or upper must be specified."
     )
 
 
+class QuietPruner(optuna.pruners.NopPruner):
+    """A pruner that prunes nothing under another name."""
+
+
+def test_any_pruner_that_prunes_nothing_is_recorded_as_none() -> None:
+    """One rule for "no pruning", shared by the sweep (what the study records) and the index
+    (what a study's identity hashes): a NopPruner, or any subclass of it."""
+    cfg = composed("experiment=fig4_15", "hydra.sweeper.pruner._target_="
+                   "tests.test_pruning.QuietPruner")
+    assert recorded_pruner(cfg.hydra.sweeper.pruner) is None
+
+
 def test_a_config_that_builds_no_pruner_is_one_line() -> None:
     cfg = OmegaConf.create({"_target_": "optuna.samplers.RandomSampler"})
     with pytest.raises(SweepError, match="^hydra.sweeper.pruner: optuna.samplers.RandomSampler "):
-        pruner_config(cfg)
+        recorded_pruner(cfg)
 
 
 def test_a_trial_is_pruned_below_the_median_of_the_others_at_its_step(tmp_path) -> None:

@@ -16,10 +16,34 @@ from dataclasses import dataclass
 from typing import Any
 
 from adapt.run.tracking import redact
-from adapt.sweeps.studies import STORAGE_ENV, open_storage
+from adapt.sweeps.studies import STORAGE_ENV, SweepError, open_storage
 
 #: study user attr: the config of the pruner its trials are pruned by (absent: none)
 PRUNER_ATTR = "adapt:pruner"
+
+
+def recorded_pruner(pruner_cfg: Any) -> dict | None:
+    """The pruner config ``hydra.sweeper.pruner`` as a study records it (:data:`PRUNER_ATTR`)
+    and the index hashes it into the study's identity; ``None`` for no pruning (a
+    ``NopPruner``, the default). A config that does not build an Optuna pruner is a SweepError
+    (one line)."""
+    import optuna
+    from hydra.utils import instantiate
+    from omegaconf import OmegaConf
+
+    if pruner_cfg is None:
+        return None
+    target = pruner_cfg.get("_target_")
+    try:
+        pruner = instantiate(pruner_cfg)
+    except Exception as error:  # Hydra's InstantiationException, from the pruner's own error
+        cause = " ".join(str(error.__cause__ or error).split())
+        raise SweepError(f"hydra.sweeper.pruner: {target}: {cause}") from None
+    if not isinstance(pruner, optuna.pruners.BasePruner):
+        raise SweepError(f"hydra.sweeper.pruner: {target} is not an Optuna pruner")
+    if isinstance(pruner, optuna.pruners.NopPruner):
+        return None
+    return OmegaConf.to_container(pruner_cfg, resolve=True)
 
 
 @dataclass(frozen=True)

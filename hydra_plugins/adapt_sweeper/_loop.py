@@ -24,13 +24,12 @@ from hydra.types import HydraContext
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict, read_write
 from optuna.distributions import BaseDistribution
-from optuna.pruners import BasePruner, NopPruner
 from optuna.samplers import BaseSampler
 from optuna.trial import TrialState
 
 from adapt.run.config import ConfigError, validate
 from adapt.run.tracking import TrackingError, ensure_experiment, redact
-from adapt.sweeps.pruning import Pruned
+from adapt.sweeps.pruning import Pruned, recorded_pruner
 from adapt.sweeps.studies import (
     SweepError,
     check_study_name,
@@ -100,24 +99,6 @@ def sampler_factory(sampler_cfg: DictConfig) -> SamplerFactory:
     return build
 
 
-def pruner_config(pruner_cfg: DictConfig | None) -> dict | None:
-    """The pruner's config as the study records it; None for none (``NopPruner``). A config
-    that does not build an Optuna pruner is a SweepError."""
-    if pruner_cfg is None:
-        return None
-    target = pruner_cfg.get("_target_")
-    try:
-        pruner = instantiate(pruner_cfg)
-    except Exception as error:  # Hydra's InstantiationException, from the pruner's own error
-        cause = " ".join(str(error.__cause__ or error).split())
-        raise SweepError(f"hydra.sweeper.pruner: {target}: {cause}") from None
-    if not isinstance(pruner, BasePruner):
-        raise SweepError(f"hydra.sweeper.pruner: {target} is not an Optuna pruner")
-    if isinstance(pruner, NopPruner):
-        return None
-    return OmegaConf.to_container(pruner_cfg, resolve=True)
-
-
 def done_text(trials: Sequence[optuna.trial.FrozenTrial], n_trials: int) -> str:
     """``3/5 trials COMPLETE``, or with pruned trials ``4/5 trials COMPLETE or PRUNED (1
     PRUNED)``: the trials that ended with a result, of the ``n_trials`` the sweep runs."""
@@ -176,7 +157,7 @@ class Sweep:
         except Exception as error:
             raise SweepError(f"hydra.sweeper.params: {error}".splitlines()[0]) from None
         factory = sampler_factory(sweeper.sampler)
-        pruner = pruner_config(sweeper.get("pruner"))
+        pruner = recorded_pruner(sweeper.get("pruner"))
         try:
             job_cfg = self.compose([f"{k}={v}" for k, v in fixed.items()])
         except Exception as error:

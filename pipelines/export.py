@@ -4,8 +4,9 @@
   and the report are drawn from it on a fresh clone, without the MLflow store): ``run_id``,
   the run's label, seed and every config key that varies within the group, then the metrics
   logged at that step (``eval/exact_return``, ``eval/return``, ``train/episode_return`` and,
-  for exploitation-only runs, where the step is the epoch, ``train/objective``) and the run's
-  ``optimal_return``.
+  for exploitation-only runs, where the step is the epoch, ``train/objective``), the run's
+  ``optimal_return`` and its ``wall_seconds`` (MLflow's start to end; empty for a run that has
+  not ended, and in the tables written before it was exported).
 * ``runs.csv`` — one row per run: its condition, status, final value and area under the curve
   of the primary metric, and whether it ended near-optimal.
 * ``summary.csv`` — one row per condition: seeds, means with 95% bootstrap intervals, and the
@@ -108,6 +109,7 @@ def curves_table(
             "status": record["status"],
             **{k: params.get(k, "") for k in config_columns},
             "optimal_return": optimal[0][1] if optimal else np.nan,
+            "wall_seconds": wall_seconds(record),
         }
         steps = sorted({s for values in series.values() for s in values})
         for step in steps:
@@ -122,6 +124,7 @@ def curves_table(
         *ID_COLUMNS,
         *config_columns,
         "optimal_return",
+        "wall_seconds",
         "step",
         *CURVE_METRICS,
     ]
@@ -129,6 +132,13 @@ def curves_table(
     return table.sort_values(["label", *config_columns, "seed", "step"], kind="stable").reset_index(
         drop=True
     )
+
+
+def wall_seconds(record: Mapping) -> float:
+    """A run's wall time in seconds: MLflow's ``end_time`` − ``start_time`` (ms); NaN for a run
+    that has not ended or a record without them."""
+    start, end = record.get("start_time"), record.get("end_time")
+    return (end - start) / 1000.0 if start is not None and end is not None else np.nan
 
 
 def config_columns(table: pd.DataFrame) -> list[str]:
@@ -272,8 +282,9 @@ def read_curves(group: str, root: Path | None = None) -> pd.DataFrame:
     table = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[""])
     for column in ("seed", "step"):
         table[column] = table[column].astype(int)
-    for column in ("optimal_return", *CURVE_METRICS):
-        table[column] = pd.to_numeric(table[column], errors="coerce")
+    for column in ("optimal_return", "wall_seconds", *CURVE_METRICS):
+        if column in table:  # wall_seconds: absent from the tables written before it
+            table[column] = pd.to_numeric(table[column], errors="coerce")
     for column in config_columns(table):
         table[column] = table[column].fillna("")
     return table

@@ -543,9 +543,11 @@ def test_a_run_and_a_contour_stage_through_ray_give_the_local_tables(
     curves = [pd.read_csv(p / "results/fig4_03/curves.csv.gz") for p in (local, remote)]
     assert curves[0]["run_id"].nunique() == 12
     assert not set(curves[0]["run_id"]) & set(curves[1]["run_id"])  # another store's runs
-    pd.testing.assert_frame_equal(*(c.drop(columns="run_id") for c in curves))
-    trials = [(p / "results/fig4_09/trials.csv").read_text() for p in (local, remote)]
-    assert trials[0] == trials[1] and trials[0].count("\n") > 3
+    assert curves[0]["wall_seconds"].gt(0).all() and curves[1]["wall_seconds"].gt(0).all()
+    pd.testing.assert_frame_equal(*(c.drop(columns=["run_id", "wall_seconds"]) for c in curves))
+    trials = [pd.read_csv(p / "results/fig4_09/trials.csv") for p in (local, remote)]
+    assert len(trials[0]) > 3 and trials[0]["wall_seconds"].gt(0).all()
+    pd.testing.assert_frame_equal(*(t.drop(columns="wall_seconds") for t in trials))
     for project, environment in ((local, local_env), (remote, env)):
         status = _call([*DVC, "status", *stages], project, environment).stdout
         assert "up to date" in status, status

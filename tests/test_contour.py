@@ -121,3 +121,19 @@ def test_contour_figure_keeps_its_texts_inside_and_off_the_panels(objectives) ->
         assert inside and box.y1 <= canvas.y1 + 1, f"{text.get_text()!r} leaves the figure"
     legends = [legend.get_window_extent(renderer) for legend in fig.legends]
     assert legends and not any(lg.overlaps(panel) for lg in legends for panel in panels)
+
+
+def test_a_trial_wall_time_is_asked_to_told_and_empty_while_it_runs() -> None:
+    from datetime import datetime, timedelta
+
+    import optuna
+
+    from adapt.sweeps.contour import trial_seconds
+
+    start = datetime(2026, 12, 22, 1, 0, 0)
+    done = optuna.trial.create_trial(value=1.0)
+    done.datetime_start, done.datetime_complete = start, start + timedelta(seconds=90.5)
+    assert trial_seconds(done) == 90.5
+    running = optuna.trial.create_trial(state=optuna.trial.TrialState.RUNNING)
+    running.datetime_start = start
+    assert trial_seconds(running) is None

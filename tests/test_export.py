@@ -5,6 +5,7 @@ from __future__ import annotations
 import gzip
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from pipelines import export
@@ -33,6 +34,24 @@ def test_online_runs_have_no_objective_column_values() -> None:
     records = [record("o0", 0, offline=False)]
     curves = export.curves_table("g", records, {"o0": history([0.0, 1.0])})
     assert curves["train/objective"].isna().all()
+
+
+def test_each_run_has_its_wall_time_and_an_old_table_reads_without_it(tmp_path: Path) -> None:
+    """``wall_seconds``: MLflow's end − start (ms) of each run, on each of its rows; empty for
+    a run without an end. A table written before the column existed still reads."""
+    ended = {**record("e0", 0, offline=False), "start_time": 1_000, "end_time": 3_500}
+    running = {**record("r0", 1, offline=False), "start_time": 2_000, "end_time": None}
+    curves = export.curves_table("g", [ended, running], {
+        "e0": history([0.0, 1.0]), "r0": history([0.0])})
+    walls = curves.groupby("run_id")["wall_seconds"].agg(list).to_dict()
+    assert walls["e0"] == [2.5, 2.5] and len(walls["r0"]) == 1 and pd.isna(walls["r0"][0])
+    assert export.config_columns(curves) == export.config_columns(
+        curves.drop(columns="wall_seconds"))  # not a config column
+    export.write_curves(curves.drop(columns="wall_seconds"), tmp_path / "old")
+    old = export.read_curves("old", tmp_path)
+    assert "wall_seconds" not in old and len(old) == 3
+    export.write_curves(curves, tmp_path / "new")
+    assert export.read_curves("new", tmp_path)["wall_seconds"].tolist()[:2] == [2.5, 2.5]
 
 
 def test_runs_and_summary_tables() -> None:

@@ -703,7 +703,7 @@ def test_a_sweep_killed_mid_trial_then_continued_is_the_uninterrupted_sweep(
         storage = resolve_storage(sweep.storage)
         arguments = tuple(o for o in SLOWER if "interval" not in o)
         panel = Panel("p", name, storage, "", 1, True, "consistent J", "text", arguments)
-        return trials_table("f", [panel]).drop(columns="study")
+        return trials_table("f", [panel]).drop(columns=["study", "wall_seconds"])
 
     pd.testing.assert_frame_equal(table(cut), table(straight))  # the cut trial has no row
 

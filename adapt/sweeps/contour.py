@@ -159,7 +159,16 @@ TRIAL_COLUMNS = [
     "value",
     "seeds",
     "optimal_return",
+    "wall_seconds",  # the trial's, asked to told (all its seeds); empty while it runs
 ]
+
+
+def trial_seconds(trial) -> float | None:
+    """A finished trial's wall time in seconds (Optuna's ``datetime_start`` to
+    ``datetime_complete``); ``None`` while it runs."""
+    if trial.datetime_start is None or trial.datetime_complete is None:
+        return None
+    return (trial.datetime_complete - trial.datetime_start).total_seconds()
 
 
 def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
@@ -195,6 +204,7 @@ def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
                     "value": trial.value,
                     "seeds": panel.seeds,
                     "optimal_return": optimum,
+                    "wall_seconds": trial_seconds(trial),
                 }
             )
     return pd.DataFrame(rows, columns=TRIAL_COLUMNS)

@@ -13,6 +13,7 @@ run_groups:
 - bsuite_deep_sea_ppo_n10_26
 - bsuite_deep_sea_stochastic
 - bsuite_deep_sea_stochastic_adapt
+- bsuite_deep_sea_stochastic_ppo_1000
 - fig4_01
 - fig4_02
 - fig4_03
@@ -64,6 +65,7 @@ episode_groups:
 - bsuite_deep_sea_ppo_n10_26
 - bsuite_deep_sea_stochastic
 - bsuite_deep_sea_stochastic_adapt
+- bsuite_deep_sea_stochastic_ppo_1000
 bsuite_experiments:
   deep_sea:
   - bsuite_deep_sea
@@ -78,6 +80,7 @@ bsuite_experiments:
   deep_sea_stochastic:
   - bsuite_deep_sea_stochastic
   - bsuite_deep_sea_stochastic_adapt
+  - bsuite_deep_sea_stochastic_ppo_1000
 figures:
   fig4_01: fig4_01
   fig4_02: fig4_02
@@ -303,6 +306,16 @@ run:
     - adapt.core.envs.deepsea.BsuiteSolved
     - adapt.core.exploration.Bonus
     - adapt.core.features.onehot.OneHotFeatures
+    - torch.optim.Adam
+  bsuite_deep_sea_stochastic_ppo_1000:
+    jobs: 80f1883cd44aefa6
+    count: 105
+    version: '1'
+    components:
+    - adapt.core.algorithms.sb3.StableBaselinesAgent
+    - adapt.core.envs.deepsea.BsuiteSolved
+    - adapt.core.features.onehot.OneHotFeatures
+    - stable_baselines3.PPO
     - torch.optim.Adam
   fig4_01:
     jobs: ea531fcd856e1794

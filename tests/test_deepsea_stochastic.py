@@ -431,7 +431,8 @@ def test_each_bsuite_experiment_scores_its_own_groups(monkeypatch) -> None:
     experiments = index["bsuite_experiments"]
     assert sorted(g for groups in experiments.values() for g in groups) == sorted(
         index["episode_groups"])
-    stochastic_groups = ["bsuite_deep_sea_stochastic", "bsuite_deep_sea_stochastic_adapt"]
+    stochastic_groups = ["bsuite_deep_sea_stochastic", "bsuite_deep_sea_stochastic_adapt",
+                         "bsuite_deep_sea_stochastic_ppo_1000"]
     assert experiments["deep_sea_stochastic"] == stochastic_groups
     group = GroupFile("g", {"sweeps": [""], "episodes": True}, "adapt/DeepSea-v0", 10, "counting")
     assert group.bsuite_experiment == "deep_sea"
@@ -448,8 +449,9 @@ def test_each_bsuite_experiment_scores_its_own_groups(monkeypatch) -> None:
     assert set(calls) == {bsuite.DEEP_SEA, stochastic}
     folder, tables = calls[stochastic]
     assert folder == bsuite.RESULTS / "deep_sea_stochastic"
-    assert tables[:2] == [bsuite.EPISODES / f"{group}.csv.gz" for group in stochastic_groups]
-    assert all(t.parent == folder for t in tables[2:])  # its peers' tables, beside its scores
+    ours = len(stochastic_groups)
+    assert tables[:ours] == [bsuite.EPISODES / f"{group}.csv.gz" for group in stochastic_groups]
+    assert all(t.parent == folder for t in tables[ours:])  # its peers' tables, beside its scores
     folder, deep_sea_tables = calls[bsuite.DEEP_SEA]
     assert folder == bsuite.RESULTS
     assert not set(tables) & set(deep_sea_tables)

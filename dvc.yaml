@@ -156,6 +156,7 @@ stages:
       - results/bsuite/rlberry_ucbvi_1000.csv.gz
       - results/bsuite/rlberry_psrl_1000.csv.gz
       - results/bsuite/rlberry_ucbvi_tuned.csv.gz   # the scan's choice (benchmarks/exploration.md, phase 7)
+      - results/bsuite/deep_sea_stochastic/rlberry_ucbvi_tuned.csv.gz   # the same, on deep_sea_stochastic
       - adapt/core/envs/deepsea.py
       - pipelines/py
       - pipelines/bsuite.py

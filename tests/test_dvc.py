@@ -110,7 +110,8 @@ def test_the_bsuite_stage_scores_every_episode_table_it_depends_on(monkeypatch) 
     assert sorted(t for t in read if t.startswith("results/episodes/")) == sorted(
         f"results/episodes/{group}.csv.gz" for group in groups
     ), "the folder holds exactly the episode groups' tables"
-    assert len([t for t in read if "rlberry_" in t]) == 5  # UCBVI and PSRL, cut, UCBVI tuned
+    # deep_sea: UCBVI and PSRL, each also cut, and UCBVI tuned; deep_sea_stochastic: UCBVI tuned
+    assert len([t for t in read if "rlberry_" in t]) == 6
 
 
 #: what is not a source file: the pipeline's outputs, the lock, the README (its tables of

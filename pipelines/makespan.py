@@ -31,7 +31,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipelines.episodes import RUN, read_episodes
+from pipelines.episodes import RUN
 from pipelines.index import load_index
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -91,7 +91,9 @@ def _run_walls(group: str, results: Path) -> pd.Series:
             return table.groupby("run_id", sort=False)["wall_seconds"].first().dropna()
     episodes = results / "episodes" / f"{group}.csv.gz"
     if episodes.exists():
-        walls = read_episodes(episodes).groupby(RUN, sort=False)["wall_seconds"].first()
+        # one wall time per run, on each of its rows: the compact table is enough (no expand)
+        table = pd.read_csv(episodes, usecols=[*RUN, "wall_seconds"])
+        walls = table.groupby(RUN, sort=False)["wall_seconds"].first()
         walls.index = [f"{agent} seed={seed} n={size}" for agent, seed, size in walls.index]
         return walls.dropna()
     return pd.Series(dtype=float)
@@ -120,12 +122,13 @@ def measured_jobs(
         if not studies and trials["study"].isin(seen).any():
             continue  # the second figure of a pair: its studies are counted
         walls = trials.get("wall_seconds", pd.Series(index=trials.index, dtype=float))
+        measured = 0
         for study in studies:
             seen.add(study)
             own = walls[trials["study"] == study]
             if len(own) and own.notna().all():
                 jobs.append(Job(stage, study, float(own.sum())))
-        measured = sum(job.stage == stage for job in jobs)
+                measured += 1
         missing = int(index["sweep"][figure]["count"]) - measured
         if missing > 0:
             unmeasured[stage] = missing

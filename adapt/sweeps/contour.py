@@ -164,11 +164,9 @@ TRIAL_COLUMNS = [
 
 
 def trial_seconds(trial) -> float | None:
-    """A finished trial's wall time in seconds (Optuna's ``datetime_start`` to
-    ``datetime_complete``); ``None`` while it runs."""
-    if trial.datetime_start is None or trial.datetime_complete is None:
-        return None
-    return (trial.datetime_complete - trial.datetime_start).total_seconds()
+    """A finished trial's wall time in seconds (Optuna's ``FrozenTrial.duration``, start to
+    complete); ``None`` while it runs."""
+    return trial.duration.total_seconds() if trial.duration is not None else None
 
 
 def trials_table(figure: str, panels: Sequence[Panel]) -> pd.DataFrame:
